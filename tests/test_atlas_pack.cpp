@@ -356,6 +356,15 @@ TEST(AtlasPack, Deterministic) {
   o.width = o.height = 512;
   PackResult a = radatlas::atlas::packFixed(charts, o), b = radatlas::atlas::packFixed(charts, o);
   EXPECT_TRUE(samePlacements(a, b));
+  // The trial packings of a round run on two threads or one: the same result either way.
+  PackOptions o1 = o, o2 = o;
+  o1.threads = 1;
+  o2.threads = 2;
+  PackResult a1 = radatlas::atlas::packFixed(charts, o1), a2 = radatlas::atlas::packFixed(charts, o2);
+  EXPECT_TRUE(samePlacements(a, a1));
+  EXPECT_TRUE(samePlacements(a1, a2));
+  EXPECT_EQ(a1.scale, a2.scale);
+  EXPECT_EQ(a1.trials, a2.trials);
   PackResult c = radatlas::atlas::packScaled(charts, a.scale * 0.7f, o);
   PackResult d = radatlas::atlas::packScaled(charts, a.scale * 0.7f, o);
   EXPECT_TRUE(samePlacements(c, d));

@@ -20,9 +20,13 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <thread>
+#include <exception>
 #include <unordered_map>
 
 #include "atlas/chart.h"
@@ -970,69 +974,138 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     if (options.rotate90) cap = std::max(cap, capFor(p.box.y, p.box.x));
     sMax = std::min(sMax, cap);
   }
-  if (totalArea > 0) sMax = std::min(sMax, std::sqrt(double(W) * H / totalArea));
+  const double sFull = totalArea > 0 ? std::sqrt(double(W) * H / totalArea) : sMax;  // 100% fill
+  sMax = std::min(sMax, sFull);
   if (!std::isfinite(sMax)) {
     // Every chart is a point: the scale changes nothing.
     sMax = 1.0;
   }
-  std::vector<Placement> cur;
-  Page page;
-  // Search on the scale. Each trial packs everything; what it leaves tells where to go next: a
-  // success that used only the lower usedH rows can grow by about sqrt(H / usedH); a failure
-  // that placed a fraction f of the area must shrink by about sqrt(f). Within a bracket the
-  // success's estimate is tried when it is below the midpoint. Stops when hi / lo < 1.005.
-  // Success is not monotone in the scale (a slightly larger scale can pack where a smaller one
-  // did not), so once a bracket exists a failure gets a second opinion from the other order.
-  double lo = 0, hi = std::numeric_limits<double>::infinity(), predLo = 0;
-  double s = totalArea > 0 ? std::min(sMax, std::sqrt(0.7 * W * H / totalArea)) : sMax;
-  while (true) {
-    ++res.trials;
-    const float fs = float(s);
-    bool ok = fs > 0.0f && pk.packOne(W, H, fs, cur, page);
-    if (!ok && lo > 0 && fs > 0.0f) {
-      ++res.trials;
-      ok = pk.packOne(W, H, fs, cur, page, true);
-    }
-    if (ok) {
-      if (fs > res.scale) {
-        res.scale = fs;
-        res.placements = cur;
+
+  // Trials run in rounds of up to two, on two threads when the machine has them. The scales of a
+  // round depend only on earlier rounds, so the result does not depend on the thread count.
+  struct Job {
+    double s = 0;
+    bool alt = false, ok = false;
+    double placed = 0;  // share of the chart area placed
+    int usedH = 0;
+    std::vector<Placement> pl;
+    Page page;
+  };
+  Packer pk2(pk);  // the second worker: same prepared charts, its own scratch
+  Job jobs[2];
+  const unsigned hw = options.threads ? options.threads : std::thread::hardware_concurrency();
+  const bool twoThreads = hw >= 2;
+  auto runJob = [&](Job& j, Packer& p) {
+    const float fs = float(j.s);
+    j.ok = fs > 0.0f && p.packOne(W, H, fs, j.pl, j.page, j.alt);
+    j.placed = totalArea > 0 ? p.placedArea / totalArea : 1.0;
+    j.usedH = j.page.usedH;
+  };
+  auto runRound = [&](int n) {
+    res.trials += uint32_t(n);
+    if (n == 2 && twoThreads) {
+      std::exception_ptr err;
+      std::thread t([&] {
+        try {
+          runJob(jobs[1], pk2);
+        } catch (...) {
+          err = std::current_exception();
+        }
+      });
+      try {
+        runJob(jobs[0], pk);
+      } catch (...) {
+        t.join();
+        throw;
       }
-      lo = std::max(lo, s);
-      predLo = s * std::sqrt(double(H) / std::max(1, page.usedH));
+      t.join();
+      if (err) std::rethrow_exception(err);
     } else {
-      hi = std::min(hi, s);
+      for (int k = 0; k < n; ++k) runJob(jobs[k], k ? pk2 : pk);
     }
-    if (lo > 0 && (hi <= lo * 1.005 || lo >= sMax * (1 - 1e-9))) break;
-    if (res.trials >= 40) break;  // non-monotone corner cases: keep the best found
-    if (lo == 0) {
+    if (std::getenv("RADATLAS_PACK_TRACE"))
+      for (int k = 0; k < n; ++k)
+        std::fprintf(stderr, "trial s %.5f alt %d ok %d placed %.3f usedH %d\n", jobs[k].s, int(jobs[k].alt), int(jobs[k].ok), jobs[k].placed, jobs[k].usedH);
+    for (int k = 0; k < n; ++k)
+      if (jobs[k].ok && float(jobs[k].s) > res.scale) {
+        res.scale = float(jobs[k].s);
+        res.placements = jobs[k].pl;
+      }
+  };
+
+  // Search on the scale. What a trial leaves tells where to go next: a success that used only the
+  // lower usedH rows can grow by about sqrt(H / usedH); a failure that placed a share f of the
+  // area must shrink by about sqrt(f). Each round tries two scales: before a bracket exists, the
+  // estimate and a step beyond it; inside a bracket [lo, hi), its thirds (log scale). Stops when
+  // hi / lo < 1.005. Success is not monotone in the scale (a slightly larger scale can pack where
+  // a smaller one did not): hi is the lowest failure above the best success.
+  double lo = 0, predLo = 0, loPlacedFail = 1.0;
+  std::vector<double> failures;
+  auto hiAbove = [&] {
+    double h = std::numeric_limits<double>::infinity();
+    for (double f : failures)
+      if (f > lo) h = std::min(h, f);
+    return h;
+  };
+  for (int round = 0;; ++round) {
+    const double hi = hiAbove();
+    double c0, c1;
+    if (lo == 0 && !std::isfinite(hi)) {
+      c0 = std::min(sMax, sFull * std::sqrt(0.72));
+      c1 = std::min(sMax, sFull * std::sqrt(0.80));
+    } else if (lo == 0) {
       // Below this every chart is a sub-texel speck: smaller scales pack the same footprints.
-      if (s * maxBox < 0.05 || !(fs > 0.0f))
+      if (hi * maxBox < 0.05 || !(float(hi) > 0.0f))
         throw Error("atlas packing: " + std::to_string(pk.order.size()) + " charts do not fit in one " +
                     std::to_string(W) + "x" + std::to_string(H) + " page with padding " + std::to_string(pk.pad) +
                     " at any scale");
-      s *= std::clamp(std::sqrt(pk.placedArea / totalArea) * 0.99, 0.85, 0.97);
+      c1 = hi * std::clamp(std::sqrt(loPlacedFail) * 0.99, 0.85, 0.97);
+      c0 = c1 * 0.92;
     } else if (!std::isfinite(hi)) {
-      s = std::min(sMax, lo * std::clamp(predLo / lo * 0.995, 1.004, 1.3));
+      c0 = std::min(sMax, lo * std::clamp(predLo / lo * 0.995, 1.004, 1.3));
+      c1 = std::min(sMax, c0 * 1.01);
     } else {
-      s = std::clamp(predLo, lo * 1.003, std::sqrt(lo * hi));
+      const double r = std::cbrt(hi / lo);
+      c0 = lo * r;
+      c1 = lo * r * r;
     }
+    jobs[0].s = c0;
+    jobs[1].s = c1;
+    jobs[0].alt = jobs[1].alt = false;
+    const int n = c1 > c0 * (1.0 + 1e-7) ? 2 : 1;
+    runRound(n);
+    for (int k = 0; k < n; ++k) {
+      const Job& j = jobs[k];
+      if (j.ok) {
+        if (j.s > lo) {
+          lo = j.s;
+          predLo = j.s * std::sqrt(double(H) / std::max(1, j.usedH));
+        }
+      } else {
+        failures.push_back(j.s);
+      }
+    }
+    if (lo == 0) {
+      // The lowest failure's placed share guides the next shrink.
+      double fmin = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < n; ++k)
+        if (!jobs[k].ok && jobs[k].s < fmin) fmin = jobs[k].s, loPlacedFail = jobs[k].placed;
+    }
+    const double h2 = hiAbove();
+    if (lo > 0 && (h2 <= lo * 1.005 || lo >= sMax * (1 - 1e-9))) break;
+    if (round >= 20) break;  // non-monotone corner cases: keep the best found
   }
   // Few charts: trials are cheap and success is least monotone (one big chart decides), so probe
   // a little above the bracket with both orders.
-  if (pk.order.size() <= kProbeCharts && lo > 0) {
+  const double hi = hiAbove();
+  if (pk.order.size() <= kProbeCharts && lo > 0 && std::isfinite(hi)) {
     for (int k = 1; k <= 4; ++k) {
       const double sp = std::min(sMax, hi * (1.0 + 0.006 * k));
-      const float fs = float(sp);
-      if (!(fs > res.scale)) continue;
-      for (int alt = 0; alt < 2; ++alt) {
-        ++res.trials;
-        if (pk.packOne(W, H, fs, cur, page, alt == 1)) {
-          res.scale = fs;
-          res.placements = cur;
-          break;
-        }
-      }
+      if (!(float(sp) > res.scale)) continue;
+      jobs[0].s = jobs[1].s = sp;
+      jobs[0].alt = false;
+      jobs[1].alt = true;
+      runRound(2);
     }
   }
   return res;

@@ -51,6 +51,9 @@ struct PackOptions {
   /// Testing aid: find each chart's first fit by trying every position in scanline order, without
   /// the accelerations. Gives the same placements, hundreds of times slower.
   bool exhaustiveSearch = false;
+  /// packFixed: threads for its trial packings (0: up to 2, as the machine has). The result is
+  /// the same for any value.
+  unsigned threads = 0;
 };
 
 /// Where a chart went: texel position
@@ -77,10 +80,12 @@ struct PackResult {
 /// and the placements at that scale. Throws radatlas::Error when even a vanishing scale cannot fit
 /// (e.g. more charts than texels with the padding), or on bad options (zero size, size over 32768,
 /// negative or non-finite padding) or non-finite UVs. Deterministic.
-/// Result: pages == 1, width/height == options'. The scale is found by a guided search (typically
-/// 5-9 trial packings; a failure inside the bracket is retried with the second chart order); it is
-/// maximal to within 0.5% for the packer's placement rule (success is not strictly monotone in the
-/// scale, so a slightly larger scale may exist).
+/// Result: pages == 1, width/height == options'. The scale is found by a guided search in rounds
+/// of two trial packings run on two threads (typically 3-4 rounds; the scales of a round depend
+/// only on earlier rounds, so the result is the same on one thread); it is maximal to within 0.5%
+/// for the packer's placement rule (success is not strictly monotone in the scale, so a slightly
+/// larger scale may exist). Charts sets of at most 64 charts also try a few scales above the
+/// bracket with a second chart order.
 /// Cost: each trial rasterises every chart (O(triangles + footprint texels)) and runs a first-fit
 /// search per chart and orientation; see the measured figures at the top of this file. Memory:
 /// about 5 page bitmaps (3 MB at 2048^2) plus the chart footprints.
