@@ -152,40 +152,49 @@ int longestRun(const uint64_t* r, int nbits, int* start = nullptr) {
   return best;
 }
 
-// Longest run of clear bits among the first nbits bits of a row. Word by word: full and empty
-// words are one step, and a word's inner runs are only looked at when the word has more clear
-// bits than the best run so far (page rows are mostly full or mostly empty words).
-int longestFreeRun(const uint64_t* r, int nbits) {
+// Longest run of clear bits among the first nbits bits of a row, and where one such run starts.
+// Word by word: full and empty words are one step, and a word's inner runs are only looked at
+// when the word has more clear bits than the best run so far (page rows are mostly full or
+// mostly empty words).
+int longestFreeRun(const uint64_t* r, int nbits, int* at) {
   const int words = (nbits + 63) / 64;
-  int best = 0, cur = 0;
+  int best = 0, bestAt = 0, cur = 0, curAt = 0;
+  auto offer = [&](int len, int start) {
+    if (len > best) best = len, bestAt = start;
+  };
   for (int q = 0; q < words; ++q) {
     uint64_t v = r[q];
     if (q == words - 1 && (nbits & 63)) v |= ~uint64_t(0) << (nbits & 63);  // past the row: occupied
     if (v == 0) {
+      if (cur == 0) curAt = q * 64;
       cur += 64;
       continue;
     }
     if (v == ~uint64_t(0)) {
-      best = std::max(best, cur);
+      offer(cur, curAt);
       cur = 0;
       continue;
     }
     const int low = std::countr_zero(v), high = std::countl_zero(v);
-    best = std::max(best, cur + low);
+    if (cur == 0) curAt = q * 64;
+    offer(cur + low, curAt);
     if (64 - popcount64(v) - low - high > best) {
       // Inner runs: between the lowest and the highest set bit.
       uint64_t inner = ~v & ~(~uint64_t(0) << (63 - high)) & (~uint64_t(0) << low);
       while (inner) {
         int s0 = std::countr_zero(inner);
         int n = std::countr_one(inner >> s0);
-        best = std::max(best, n);
+        offer(n, q * 64 + s0);
         inner &= ~uint64_t(0) << std::min(63, s0 + n);
         if (s0 + n >= 64) break;
       }
     }
     cur = high;
+    curAt = q * 64 + 64 - high;
   }
-  return std::max(best, cur);
+  offer(cur, curAt);
+  *at = bestAt;
+  return best;
 }
 
 // ------------------------------------------------------------------ footprints
@@ -490,6 +499,7 @@ struct Page {
   // row R of blk[k] is the OR of occupancy rows R .. R + 2^k - 1.
   Bitmap blk[kLevels];
   std::vector<int> maxFree[kLevels];  // longest free run per row of each level
+  std::vector<int> maxFreeAt[kLevels];  // where it starts
   int usedW = 0, usedH = 0;           // box of placed footprints, page coordinates
   bool exhaustive = false;            // PackOptions::exhaustiveSearch
   // Occupancy only grows, so a shape's first fit in scanline order only moves forward: for small
@@ -515,6 +525,7 @@ struct Page {
     for (int k = 0; k < levels; ++k) {
       blk[k].reset(PW, PH - (1 << k) + 1, 1);
       maxFree[k].assign(PH - (1 << k) + 1, PW);
+      maxFreeAt[k].assign(PH - (1 << k) + 1, 0);
     }
     usedW = usedH = 0;
     resume.clear();
@@ -699,9 +710,18 @@ struct Page {
 
   // Marks the footprint placed with its dilated box at padded (X, Y); the undilated box then sits
   // at page texel (X, Y).
+  // Recomputes a row's longest free run only when the new texels, all in columns cx0..cx1, may
+  // have cut it: runs only shrink, so an untouched longest run stays the longest.
+  void updateFree(int k, int R, const uint64_t* row, int cx0, int cx1) {
+    const int at = maxFreeAt[k][R], len = maxFree[k][R];
+    if (len == 0 || at > cx1 || at + len - 1 < cx0) return;
+    maxFree[k][R] = longestFreeRun(row, PW, &maxFreeAt[k][R]);
+  }
+
   void place(const Shape& s, int X, int Y) {
     const int px = X + pad, sh = px & 63, q0 = px >> 6;
     const int y0 = Y + pad, y1 = Y + pad + s.h - 1;
+    const int cx0 = px, cx1 = px + s.w - 1;
     for (int j = 0; j < s.h; ++j) {
       uint64_t* a = blk[0].row(y0 + j);
       const uint64_t* f = s.fp.row(j);
@@ -711,7 +731,7 @@ struct Page {
         a[q0 + k] |= v << sh;
         if (sh) a[q0 + k + 1] |= v >> (64 - sh);
       }
-      maxFree[0][y0 + j] = longestFreeRun(a, PW);
+      updateFree(0, y0 + j, a, cx0, cx1);
     }
     const int qa = q0, qb = std::min(blk[0].wpr - 1, q0 + s.fp.wpr);
     for (int k = 1; k < levels; ++k) {
@@ -720,7 +740,7 @@ struct Page {
         uint64_t* o = blk[k].row(R);
         const uint64_t *l0 = blk[k - 1].row(R), *l1 = blk[k - 1].row(R + half);
         for (int q = qa; q <= qb; ++q) o[q] = l0[q] | l1[q];
-        maxFree[k][R] = longestFreeRun(o, PW);
+        updateFree(k, R, o, cx0, cx1);
       }
     }
     usedW = std::max(usedW, X + s.w);
