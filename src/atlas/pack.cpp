@@ -1088,6 +1088,11 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
       const double r = std::cbrt(hi / lo);
       c0 = lo * r;
       c1 = lo * r * r;
+      // A wide bracket with an estimate inside: try just under and just over the estimate.
+      if (hi > lo * 1.012 && predLo > lo * 1.002 && predLo < hi) {
+        const double a = std::max(lo * 1.002, predLo * 0.997), b = std::min(hi / 1.002, a * 1.007);
+        if (b > a) c0 = a, c1 = b;
+      }
     }
     jobs[0].s = c0;
     jobs[1].s = c1;
