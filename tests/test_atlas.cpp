@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -376,5 +377,32 @@ TEST(Atlas, EmptyAndOneTriangleMeshes) {
   EXPECT_EQ(b.report.charts, 1u);
   expectValidAtlas(one, b);
   EXPECT_NEAR(b.report.l2Stretch, 1.0, 1e-6);
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, GpuSourceOverloadMatchesAndRethrows) {
+  // The context handed over lazily (what the CLI does while the driver starts) gives the same
+  // atlas; a source that fails makes buildAtlas throw its error, not hang or crash.
+  Scene s;
+  Object o;
+  std::vector<glm::uvec3> tris;
+  test::sphere(16, 32, 1.0f, o.positions, tris);
+  o.triangles = tris;
+  o.triangleMaterial.assign(o.triangles.size(), 0);
+  o.triangleFace.resize(o.triangles.size());
+  std::iota(o.triangleFace.begin(), o.triangleFace.end(), 0u);
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  AtlasOptions ao;
+  ao.width = ao.height = 256;
+  const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+  int calls = 0;
+  const Atlas b = buildAtlas([&]() -> gpu::Context& { ++calls; return test::gpu(); }, s, m, ao);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(atlasReportJson(a).substr(0, 300), atlasReportJson(b).substr(0, 300));
+  ASSERT_EQ(a.cornerUV.size(), b.cornerUV.size());
+  EXPECT_EQ(0, std::memcmp(a.cornerUV.data(), b.cornerUV.data(), a.cornerUV.size() * sizeof(glm::vec2)));
+  EXPECT_THROW(buildAtlas([]() -> gpu::Context& { throw Error("no device"); }, s, m, ao), Error);
   test::expectNoValidationMessages();
 }

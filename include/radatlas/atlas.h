@@ -2,6 +2,7 @@
 // GPU-rasterised validation, two-seed segmentation, packing with gutters.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,17 @@ Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions
 /// 1e-13 D^2 (D = PreparedMesh::boundsDiagonal), one chart each. This is what `radatlas atlas`
 /// uses: an evaluator then sees no flipped, overlapping or UV-degenerate triangle.
 Atlas buildAtlas(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options = {},
+                 const Progress& progress = {});
+
+/// Where buildAtlas gets its GPU context: called once, on a thread of buildAtlas's own, and must
+/// return a context that outlives the call. buildAtlas starts it at once and meanwhile makes and
+/// parameterises the first charts on the CPU, so a caller that creates the context inside it (or
+/// waits there for a context being created on another thread) overlaps the driver start-up
+/// with that work. An exception it throws is rethrown by buildAtlas.
+using GpuSource = std::function<gpu::Context&()>;
+
+/// Same as the Scene overload above, with the context from `gpu` (see GpuSource).
+Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options = {},
                  const Progress& progress = {});
 
 /// Lightmap UVs for every *input* triangle of the scene (object by object, 3 per triangle), so

@@ -9,6 +9,9 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <optional>
+#include <exception>
+#include <functional>
 #include <thread>
 
 #include <stb/stb_image_write.h>
@@ -208,10 +211,40 @@ bool augment(const Scene& scene, const PreparedMesh& pm, Augmented& out) {
   return true;
 }
 
-Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& prepared, const AtlasOptions& options,
-                     const Progress& progress) {
+Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const PreparedMesh& prepared,
+                     const AtlasOptions& options, const Progress& progress) {
   checkOptions(options);
   const auto tStart = Clock::now();
+  // GPU set-up (the context, when the caller creates it lazily, and the validation pipelines:
+  // tens of milliseconds of driver loading and shader compiling on lavapipe) runs on a thread
+  // while the first round of charts is parameterised on the CPU.
+  gpu::Context* gpuPtr = nullptr;
+  std::optional<gpu::CounterRaster> raster;
+  std::exception_ptr gpuError;
+  std::thread gpuSetup([&] {
+    try {
+      gpuPtr = &gpuSource();
+      raster.emplace(*gpuPtr);
+      raster->prepare(gpu::Coverage::Centre);
+    } catch (...) {
+      gpuError = std::current_exception();
+    }
+  });
+  struct Joiner {
+    std::thread& t;
+    ~Joiner() {
+      if (t.joinable()) t.join();
+    }
+  } joiner{gpuSetup};
+  double secondsGpuWait = 0;
+  auto gpuReady = [&] {
+    if (gpuSetup.joinable()) {
+      const auto t = Clock::now();
+      gpuSetup.join();
+      secondsGpuWait = since(t);
+    }
+    if (gpuError) std::rethrow_exception(gpuError);
+  };
   Augmented aug;
   const bool augmented = scene && augment(*scene, prepared, aug);
   const PreparedMesh& mesh = augmented ? aug.mesh : prepared;
@@ -254,14 +287,10 @@ Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& 
   double density = fixed ? std::sqrt(0.7 * double(options.width) * double(options.height) / std::max(totalArea, 1e-300))
                          : double(options.texelsPerUnit);
   if (!std::isfinite(density) || density <= 0) density = 1.0;
-  const uint32_t counterSize =
-      std::min<uint32_t>(4096, std::max<uint32_t>(256, gpu.properties().limits.maxImageDimension2D));
   // In fixed-density mode a chart must fit one page: bigger ones are split ("size").
   const double maxChartTexels = fixed ? 1e300 : double(options.maxResolution) - 2.0 * std::ceil(options.padding) - 2.0;
 
-  const auto tRaster = Clock::now();
-  gpu::CounterRaster raster(gpu);
-  const double secondsRasterSetup = since(tRaster);
+  uint32_t counterSize = 0;
   std::vector<Accepted> accepted;
   size_t acceptedTriangles = 0;
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
@@ -314,13 +343,17 @@ Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& 
 
     // ---- GPU: overlap and fill of every surviving multi-triangle chart, few submissions
     const auto tVal = Clock::now();
+    if (!counterSize) {
+      gpuReady();
+      counterSize = std::min<uint32_t>(4096, std::max<uint32_t>(256, gpuPtr->properties().limits.maxImageDimension2D));
+    }
     std::vector<const atlas::RasterChart*> toRaster;
     std::vector<size_t> rasterOf;
     for (size_t i = 0; i < work.size(); ++i)
       if (work[i].verdict == Verdict::Accept && work[i].mesh.tri.size() > 1)
         toRaster.push_back(&work[i].raster), rasterOf.push_back(i);
     const std::vector<atlas::RasterResult> rr =
-        atlas::rasterizeCharts(raster, counterSize, toRaster, density, rep.validationSubmits);
+        atlas::rasterizeCharts(*raster, counterSize, toRaster, density, rep.validationSubmits);
     for (size_t k = 0; k < rr.size(); ++k) {
       Work& w = work[rasterOf[k]];
       if (rr[k].overlap > 0) w.verdict = Verdict::Overlap;
@@ -376,6 +409,7 @@ Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& 
     pending = std::move(next);
     report(progress, "atlas: charts", nt ? 0.9 * double(acceptedTriangles) / double(nt) : 0.9);
   }
+  gpuReady();  // a failed GPU set-up is an error even when no chart needed validation
   // Deterministic chart order: by smallest triangle.
   std::sort(accepted.begin(), accepted.end(),
             [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
@@ -481,7 +515,7 @@ Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& 
     for (uint32_t c : counts) usedTexels += c != 0;
   }
   if (std::getenv("RADATLAS_ATLAS_TRACE"))
-    std::fprintf(stderr, "raster setup %.3f s, utilization count %.3f s\n", secondsRasterSetup, since(tUtil));
+    std::fprintf(stderr, "waited %.3f s for the GPU set-up, utilization count %.3f s\n", secondsGpuWait, since(tUtil));
   rep.utilization = double(usedTexels) / (double(atlas.width) * double(atlas.height) * double(atlas.pages));
   {
     double a3Sum = 0, auvSum = 0, l2 = 0;
@@ -516,10 +550,15 @@ Atlas buildAtlasCore(gpu::Context& gpu, const Scene* scene, const PreparedMesh& 
 }
 
 Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions& options, const Progress& progress) {
-  return buildAtlasCore(gpu, nullptr, mesh, options, progress);
+  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, nullptr, mesh, options, progress);
 }
 
 Atlas buildAtlas(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options,
+                 const Progress& progress) {
+  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, &scene, mesh, options, progress);
+}
+
+Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options,
                  const Progress& progress) {
   return buildAtlasCore(gpu, &scene, mesh, options, progress);
 }

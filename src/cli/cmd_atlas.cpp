@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <future>
 
 #include "cli/cli.h"
 
@@ -90,14 +91,16 @@ void registerAtlas(CLI::App& app, Globals& g) {
 
     ProgressPrinter progress(g);
     auto cb = progress.callback();
+    // The Vulkan driver starts (tens of milliseconds on lavapipe) while the mesh is read and the
+    // first charts are parameterised. A file error still comes first: import runs on this thread.
+    std::shared_future<std::shared_ptr<gpu::Context>> gpu = std::async(std::launch::async, [&g] { return makeGpu(g); });
     report(cb, "import", 0.0);
     Scene scene = loadScene(a->mesh);
     report(cb, "import", 1.0);
     report(cb, "prepare", 0.0);
     PreparedMesh mesh = prepareMesh(scene);
     report(cb, "prepare", 1.0);
-    std::shared_ptr<gpu::Context> gpu = makeGpu(g);
-    Atlas atlas = buildAtlas(*gpu, scene, mesh, o, cb);
+    Atlas atlas = buildAtlas([&gpu]() -> gpu::Context& { return *gpu.get(); }, scene, mesh, o, cb);
     report(cb, "export", 0.0);
     const std::vector<std::vector<glm::vec2>> uvs = inputLightmapUVs(scene, mesh, atlas);
     ExportOptions eo;

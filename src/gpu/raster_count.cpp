@@ -147,6 +147,15 @@ CounterRaster::CounterRaster(Context& ctx) : impl_(new Impl(ctx)) {}
 
 CounterRaster::~CounterRaster() { delete impl_; }
 
+void CounterRaster::prepare(Coverage coverage) {
+  impl_->pipeline(coverage);
+  if (!impl_->stats)
+    impl_->stats.emplace(impl_->ctx, "tile_stats.comp",
+                         std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                                       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                         4);
+}
+
 uint32_t CounterRaster::subPixelBits() const { return impl_->bits; }
 
 void CounterRaster::setChunkTriangles(uint64_t triangles) {
@@ -194,11 +203,7 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
   blockBuf.write(blocks.data(), blocks.size() * 4);
   Buffer stats(impl_->ctx, tiles.size() * sizeof(TileStats), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   stats.zero();
-  if (!impl_->stats)
-    impl_->stats.emplace(impl_->ctx, "tile_stats.comp",
-                         std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                         4);
+  prepare(coverage);
   const uint32_t maxGroups = impl_->ctx.properties().limits.maxComputeWorkGroupCount[0];
   impl_->ctx.submit([&](VkCommandBuffer cmd) {
     impl_->record(cmd, chunks, img, coverage);
