@@ -42,8 +42,8 @@ constexpr double kMargin = 1.0 / 256.0;
 constexpr uint32_t kMaxSide = 32768;
 // Footprints differing from their half turn in more than this share of texels also try half turns.
 constexpr double kHalfTurnShare = 0.1;
-// Up to this many charts, packFixed probes a few scales above its bracket.
-constexpr size_t kProbeCharts = 64;
+// Up to this many charts, packFixed probes a few scales inside and above its bracket.
+constexpr size_t kProbeCharts = 128;
 
 // ------------------------------------------------------------------ transform shared with placeChart
 struct Frame {
@@ -1060,19 +1060,29 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
   // hi / lo < 1.005. Success is not monotone in the scale (a slightly larger scale can pack where
   // a smaller one did not): hi is the lowest failure above the best success.
   double lo = 0, predLo = 0, loPlacedFail = 1.0;
-  std::vector<double> failures;
-  auto hiAbove = [&] {
-    double h = std::numeric_limits<double>::infinity();
-    for (double f : failures)
-      if (f > lo) h = std::min(h, f);
+  struct Failure {
+    double s;
+    bool altTried;  // failed with both chart orders
+  };
+  std::vector<Failure> failures;
+  auto lowestFailureAbove = [&]() -> const Failure* {
+    const Failure* h = nullptr;
+    for (const Failure& f : failures)
+      if (f.s > lo && (!h || f.s < h->s)) h = &f;
     return h;
   };
+  auto hiAbove = [&] {
+    const Failure* f = lowestFailureAbove();
+    return f ? f->s : std::numeric_limits<double>::infinity();
+  };
   for (int round = 0;; ++round) {
-    const double hi = hiAbove();
+    const Failure* hf = lowestFailureAbove();
+    const double hi = hf ? hf->s : std::numeric_limits<double>::infinity();
     double c0, c1;
+    bool alt0 = false;
     if (lo == 0 && !std::isfinite(hi)) {
-      c0 = std::min(sMax, sFull * std::sqrt(0.72));
-      c1 = std::min(sMax, sFull * std::sqrt(0.80));
+      c0 = std::min(sMax, sFull * std::sqrt(0.70));
+      c1 = std::min(sMax, sFull * std::sqrt(0.78));
     } else if (lo == 0) {
       // Below this every chart is a sub-texel speck: smaller scales pack the same footprints.
       if (hi * maxBox < 0.05 || !(float(hi) > 0.0f))
@@ -1084,6 +1094,13 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     } else if (!std::isfinite(hi)) {
       c0 = std::min(sMax, lo * std::clamp(predLo / lo * 0.995, 1.004, 1.3));
       c1 = std::min(sMax, c0 * 1.01);
+    } else if (!hf->altTried) {
+      // The lowest failure gets a second opinion from the other chart order (one big chart that
+      // did not fit often fits when placed earlier), beside a point under it.
+      c0 = hi;
+      alt0 = true;
+      c1 = std::sqrt(lo * hi);
+      if (predLo > lo * 1.002 && predLo < hi) c1 = std::max(lo * 1.002, std::min(predLo * 0.997, hi / 1.002));
     } else {
       const double r = std::cbrt(hi / lo);
       c0 = lo * r;
@@ -1096,8 +1113,9 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     }
     jobs[0].s = c0;
     jobs[1].s = c1;
-    jobs[0].alt = jobs[1].alt = false;
-    const int n = c1 > c0 * (1.0 + 1e-7) ? 2 : 1;
+    jobs[0].alt = alt0;
+    jobs[1].alt = false;
+    const int n = alt0 || c1 > c0 * (1.0 + 1e-7) ? 2 : 1;
     runRound(n);
     for (int k = 0; k < n; ++k) {
       const Job& j = jobs[k];
@@ -1106,8 +1124,11 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
           lo = j.s;
           predLo = j.s * std::sqrt(double(H) / std::max(1, j.usedH));
         }
+      } else if (j.alt) {
+        for (Failure& f : failures)
+          if (f.s == j.s) f.altTried = true;
       } else {
-        failures.push_back(j.s);
+        failures.push_back({j.s, false});
       }
     }
     if (lo == 0) {
@@ -1121,11 +1142,12 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     if (round >= 20) break;  // non-monotone corner cases: keep the best found
   }
   // Few charts: trials are cheap and success is least monotone (one big chart decides), so probe
-  // a little above the bracket with both orders.
+  // inside the bracket and a little above it with both orders.
   const double hi = hiAbove();
   if (pk.order.size() <= kProbeCharts && lo > 0 && std::isfinite(hi)) {
-    for (int k = 1; k <= 4; ++k) {
-      const double sp = std::min(sMax, hi * (1.0 + 0.006 * k));
+    const double lo0 = lo;
+    for (int k = 1; k <= 5; ++k) {
+      const double sp = std::min(sMax, k <= 3 ? lo0 * std::pow(hi / lo0, 0.25 * k) : hi * (1.0 + 0.006 * (k - 3)));
       if (!(float(sp) > res.scale)) continue;
       jobs[0].s = jobs[1].s = sp;
       jobs[0].alt = false;
