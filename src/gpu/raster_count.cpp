@@ -156,6 +156,15 @@ void CounterRaster::prepare(Coverage coverage) {
                          4);
 }
 
+void CounterRaster::warmUp(Coverage coverage) {
+  prepare(coverage);
+  // A CPU driver (llvmpipe) compiles its rasteriser and fragment code at the first draw, not at
+  // pipeline creation: one tiny submission does it here.
+  const glm::vec2 tri[3] = {{0.25f, 0.25f}, {1.75f, 0.25f}, {0.25f, 1.75f}};
+  const Tile tile{0, 0, 2, 2};
+  countTiles(std::span<const glm::vec2>(tri, 3), 2, 2, coverage, std::span<const Tile>(&tile, 1));
+}
+
 uint32_t CounterRaster::subPixelBits() const { return impl_->bits; }
 
 void CounterRaster::setChunkTriangles(uint64_t triangles) {

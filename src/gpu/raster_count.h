@@ -62,6 +62,8 @@ class CounterRaster {
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another
   /// thread while it has CPU work of its own. Not thread-safe with the other calls.
   void prepare(Coverage coverage);
+  /// prepare(), then one tiny countTiles: a CPU driver compiles its raster code at the first draw.
+  void warmUp(Coverage coverage);
 
   /// Rasterises triangles (3 corners each, in texel units of a width x height image; texel (i,j)
   /// is the square [i,i+1]x[j,j+1]) into a zeroed counter image, adding 1 per covered texel per
