@@ -2,8 +2,9 @@
 // utilization (texels whose centre is covered / page texels), time and trial count.
 //
 //   bench-pack [--n N] [--res R[xH]] [--pad P] [--seed S] [--tiny F] [--scaled T] [--obj OUT.obj]
-//              [--from-obj ATLAS.obj] [--from-mesh MESH.off|obj] [--repeat K]
+//              [--from-obj ATLAS.obj] [--from-mesh MESH.off|obj] [--repeat K] [--threads T]
 //
+// --threads sets PackOptions::threads (0, the default: as the machine has; 1: one thread).
 // --from-obj takes the charts of an existing atlas instead (an OBJ whose vt are lightmap UVs, e.g.
 // what `radatlas atlas` or xatlas wrote): triangles that share a vt index or a vt value form one
 // chart, so real chart shapes can be repacked and timed alone. --repeat runs the packing K times
@@ -324,6 +325,7 @@ int main(int argc, char** argv) {
   double tiny = 0.15;
   std::string obj, fromObj, fromMesh;
   int repeat = 1;
+  unsigned threads = 0;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -342,6 +344,7 @@ int main(int argc, char** argv) {
     else if (a == "--from-obj") fromObj = next();
     else if (a == "--from-mesh") fromMesh = next();
     else if (a == "--repeat") repeat = std::max(1, std::atoi(next()));
+    else if (a == "--threads") threads = unsigned(std::max(0, std::atoi(next())));
     else if (a == "--res") {
       const char* v = next();
       W = H = uint32_t(std::atoi(v));
@@ -363,6 +366,7 @@ int main(int argc, char** argv) {
   }
   n = int(charts.size());
   radatlas::atlas::PackOptions o;
+  o.threads = threads;
   o.width = W;
   o.height = H;
   o.padding = pad;
