@@ -42,7 +42,8 @@ constexpr double kMargin = 1.0 / 256.0;
 constexpr uint32_t kMaxSide = 32768;
 // Footprints differing from their half turn in more than this share of texels also try half turns.
 constexpr double kHalfTurnShare = 0.1;
-// Up to this many charts, packFixed probes a few scales inside and above its bracket.
+// Up to this many charts, packFixed gives failures a second opinion (the other chart order) and
+// probes a few scales inside and above its bracket.
 constexpr size_t kProbeCharts = 128;
 
 // ------------------------------------------------------------------ transform shared with placeChart
@@ -1056,8 +1057,8 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
   // Search on the scale. What a trial leaves tells where to go next: a success that used only the
   // lower usedH rows can grow by about sqrt(H / usedH); a failure that placed a share f of the
   // area must shrink by about sqrt(f). Each round tries two scales: before a bracket exists, the
-  // estimate and a step beyond it; inside a bracket [lo, hi), its thirds (log scale). Stops when
-  // hi / lo < 1.005. Success is not monotone in the scale (a slightly larger scale can pack where
+  // estimate and a step beyond it; inside a bracket [lo, hi), points near the estimate or the
+  // thirds (log scale), or for few charts a second opinion on hi. Stops when hi / lo < 1.005. Success is not monotone in the scale (a slightly larger scale can pack where
   // a smaller one did not): hi is the lowest failure above the best success.
   double lo = 0, predLo = 0, loPlacedFail = 1.0;
   struct Failure {
@@ -1075,6 +1076,9 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     const Failure* f = lowestFailureAbove();
     return f ? f->s : std::numeric_limits<double>::infinity();
   };
+  // Few charts: success is least monotone (one big chart decides) and trials are cheap, so a
+  // failure in the bracket gets a second opinion from the other chart order.
+  const bool secondOpinions = pk.order.size() <= kProbeCharts;
   for (int round = 0;; ++round) {
     const Failure* hf = lowestFailureAbove();
     const double hi = hf ? hf->s : std::numeric_limits<double>::infinity();
@@ -1094,7 +1098,7 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     } else if (!std::isfinite(hi)) {
       c0 = std::min(sMax, lo * std::clamp(predLo / lo * 0.995, 1.004, 1.3));
       c1 = std::min(sMax, c0 * 1.01);
-    } else if (!hf->altTried) {
+    } else if (!hf->altTried && secondOpinions) {
       // The lowest failure gets a second opinion from the other chart order (one big chart that
       // did not fit often fits when placed earlier), beside a point under it.
       c0 = hi;

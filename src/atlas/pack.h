@@ -84,8 +84,9 @@ struct PackResult {
 /// of two trial packings run on two threads (typically 3-4 rounds; the scales of a round depend
 /// only on earlier rounds, so the result is the same on one thread); it is maximal to within 0.5%
 /// for the packer's placement rule (success is not strictly monotone in the scale, so a slightly
-/// larger scale may exist). Charts sets of at most 64 charts also try a few scales above the
-/// bracket with a second chart order.
+/// larger scale may exist). Sets of at most 128 charts, where one big chart decides and success
+/// is least monotone, also give failures a second opinion (a second chart order) and probe a few
+/// scales inside and above the bracket with both orders.
 /// Cost: each trial rasterises every chart (O(triangles + footprint texels)) and runs a first-fit
 /// search per chart and orientation; see the measured figures at the top of this file. Memory:
 /// about 5 page bitmaps (3 MB at 2048^2) plus the chart footprints.
