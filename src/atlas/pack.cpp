@@ -435,22 +435,33 @@ void dilate(Shape& s, int pad, DilateScratch& sc) {
   std::vector<uint64_t>&lev = sc.lev, &next = sc.next;
   lev = s.dil.bits;
   s.levels = 0;
+  int levelsOf = 0;
+  while (levelsOf < kLevels && (1 << levelsOf) <= hd) ++levelsOf;
   for (int k = 0; k < kLevels; ++k) {
     const int band = 1 << k;
     if (band > hd) break;
     s.levels = k + 1;
     const int nb = hd - band + 1;
-    s.core[k].resize(nb);
-    s.coreAt[k].resize(nb);
-    for (int r = 0; r < nb; ++r) s.core[k][r] = longestRun(lev.data() + size_t(r) * dw, wd, &s.coreAt[k][r]);
+    // The row filter reads the three top levels; lower ones only offer X-candidate cores, at
+    // their ticks: there, every 4th row is enough (a core of 0 means "unknown" and filters
+    // nothing, so this only costs selectivity).
+    const bool sparse = k + 3 < levelsOf;
+    const int step = sparse ? std::max(band, 4) : band;
     auto& t = s.ticks[k];
     t.clear();
-    if (k == 0) {
+    if (step == 1) {
       t.resize(nb);
       std::iota(t.begin(), t.end(), 0);
     } else {
-      for (int r = 0; r < nb; r += band) t.push_back(r);
+      for (int r = 0; r < nb; r += step) t.push_back(r);
       if (t.back() != nb - 1) t.push_back(nb - 1);
+    }
+    s.core[k].assign(nb, 0);
+    s.coreAt[k].assign(nb, 0);
+    if (sparse) {
+      for (int r : t) s.core[k][r] = longestRun(lev.data() + size_t(r) * dw, wd, &s.coreAt[k][r]);
+    } else {
+      for (int r = 0; r < nb; ++r) s.core[k][r] = longestRun(lev.data() + size_t(r) * dw, wd, &s.coreAt[k][r]);
     }
     // Top bands first: a failing band at start r rules out up to r + 1 values of Y at once.
     std::reverse(t.begin(), t.end());
