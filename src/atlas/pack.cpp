@@ -550,11 +550,15 @@ struct Page {
   mutable std::vector<uint64_t> eroded, erodeTmp;
   const uint64_t* freeStarts(const uint64_t* occRow, int len) const {
     const int words = blk[0].wpr;
-    // Twice the words: the words past the row stay zero, so shifted reads need no bounds tests.
-    eroded.assign(2 * words, 0);
-    erodeTmp.assign(2 * words, 0);
+    // Twice the words: the words past the row stay zero, so shifted reads need no bounds tests
+    // (only the first `words` are ever written, so the zeros are set once).
+    if (eroded.size() != size_t(2 * words)) {
+      eroded.assign(2 * words, 0);
+      erodeTmp.assign(2 * words, 0);
+    }
     const int full = PW >> 6;
     for (int q = 0; q < full; ++q) eroded[q] = ~occRow[q];
+    for (int q = full; q < words; ++q) eroded[q] = 0;
     if (PW & 63) eroded[full] = ~occRow[full] & ~(~uint64_t(0) << (PW & 63));  // past PW: not free
     if (len <= 0) {
       // No core to place (only empty dilated rows): every X is a candidate.
