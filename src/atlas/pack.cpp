@@ -45,6 +45,9 @@ constexpr double kHalfTurnShare = 0.1;
 // Up to this many charts, packFixed gives failures a second opinion (the other chart order) and
 // probes a few scales inside and above its bracket.
 constexpr size_t kProbeCharts = 128;
+// packFixed's scale search stops when its bracket [lo, hi) is this narrow: up to kProbeCharts
+// charts, and more.
+constexpr double kBracketFew = 1.005, kBracketMany = 1.012;
 
 // ------------------------------------------------------------------ transform shared with placeChart
 struct Frame {
@@ -1073,8 +1076,11 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
   // lower usedH rows can grow by about sqrt(H / usedH); a failure that placed a share f of the
   // area must shrink by about sqrt(f). Each round tries two scales: before a bracket exists, the
   // estimate and a step beyond it; inside a bracket [lo, hi), points near the estimate or the
-  // thirds (log scale), or for few charts a second opinion on hi. Stops when hi / lo < 1.005. Success is not monotone in the scale (a slightly larger scale can pack where
-  // a smaller one did not): hi is the lowest failure above the best success.
+  // thirds (log scale), or for few charts a second opinion on hi. Stops when hi / lo is under
+  // kBracketFew (few charts: cheap trials) or kBracketMany (each trial is a full packing of many
+  // charts, and the last 1% of scale is worth at most 2% of utilization). Success is not monotone
+  // in the scale (a slightly larger scale can pack where a smaller one did not): hi is the
+  // lowest failure above the best success.
   double lo = 0, predLo = 0, loPlacedFail = 1.0;
   struct Failure {
     double s;
@@ -1157,7 +1163,7 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
         if (!jobs[k].ok && jobs[k].s < fmin) fmin = jobs[k].s, loPlacedFail = jobs[k].placed;
     }
     const double h2 = hiAbove();
-    if (lo > 0 && (h2 <= lo * 1.005 || lo >= sMax * (1 - 1e-9))) break;
+    if (lo > 0 && (h2 <= lo * (secondOpinions ? kBracketFew : kBracketMany) || lo >= sMax * (1 - 1e-9))) break;
     if (round >= 20) break;  // non-monotone corner cases: keep the best found
   }
   // Few charts: trials are cheap and success is least monotone (one big chart decides), so probe
