@@ -295,51 +295,110 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   size_t acceptedTriangles = 0;
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
 
+  // A chart that passed validation (or is one triangle) joins `accepted`.
+  auto acceptChart = [&](Work& w, const Pending& p) {
+    if (w.uv.empty()) {
+      // A one-triangle chart whose parameterisation was refused (cannot happen for a
+      // projection, kept for safety): lay it out isometrically.
+      atlas::ChartParam cp = atlas::parameterizeChart(w.mesh);
+      w.uv = std::move(cp.uv);
+      const atlas::MinRect r = atlas::minimalRectangle(w.uv);
+      atlas::alignToRectangle(w.uv, r.angle);
+    }
+    acceptedTriangles += w.mesh.tri.size();
+    accepted.push_back({std::move(w.mesh.triangles), std::move(w.mesh.tri), std::move(w.uv), p.depth});
+  };
+  // An invalid chart is split in two; the halves go into `out`.
+  auto splitInto = [&](Work& w, const Pending& p, std::vector<Pending>& out) {
+    switch (w.verdict) {
+      case Verdict::Closed: ++rep.splitsClosed; break;
+      case Verdict::Overlap: ++rep.splitsOverlap; break;
+      case Verdict::Distortion: ++rep.splitsDistortion; break;
+      case Verdict::Fill: ++rep.splitsFill; break;
+      case Verdict::Size: ++rep.splitsSize; break;
+      default: break;
+    }
+    // The seed depends on the chart (its smallest triangle) and the option, not on the order
+    // of processing.
+    const uint64_t seed = atlas::mix64(options.seed ^ atlas::mix64(uint64_t(w.mesh.triangles.front()) + 1));
+    auto halves = atlas::splitChart(w.mesh, seed);
+    if (halves.first.empty() || halves.second.empty()) {
+      // Never expected; guarantees progress: halves of the triangle list.
+      std::vector<uint32_t> all = w.mesh.triangles;
+      halves.first.assign(all.begin(), all.begin() + all.size() / 2);
+      halves.second.assign(all.begin() + all.size() / 2, all.end());
+    }
+    if (!halves.first.empty()) out.push_back({std::move(halves.first), p.depth + 1});
+    if (!halves.second.empty()) out.push_back({std::move(halves.second), p.depth + 1});
+  };
+
+  // Rounds: each ends with one GPU validation of every chart that passed the CPU checks. A chart
+  // that fails a CPU check (closed, flipped, distorted, too big) is split at once and its halves
+  // are parameterised in the same round, so the GPU sees fewer, larger batches, and the CPU has
+  // work while the GPU set-up finishes. A chart's fate depends on the chart alone, so the charts
+  // made are the same in any processing order.
   while (!pending.empty()) {
-    std::vector<Work> work(pending.size());
-    // ---- CPU: chart meshes, parameterisation, flips and distortion (parallel, per index)
-    const auto tParam = Clock::now();
-    parallelFor(pending.size(), threads, [&](size_t i) {
-      Work& w = work[i];
-      w.mesh = atlas::extractChart(mesh, pending[i].triangles);
-      if (w.mesh.tri.size() > 1 && w.mesh.boundaryEdges == 0) {
-        w.verdict = Verdict::Closed;
-        return;
-      }
-      atlas::ChartParam p = atlas::parameterizeChart(w.mesh);
-      if (!p.solved) {
-        w.verdict = Verdict::Distortion;
-        return;
-      }
-      w.uv = std::move(p.uv);
-      if (w.mesh.tri.size() > 1) {
-        const atlas::ChartMeasure m = atlas::measureChart(w.mesh, w.uv);
-        if (m.flipped > 0 || m.uvDegenerate > 0) {
-          w.verdict = Verdict::Overlap;
+    std::vector<Work> work;
+    std::vector<Pending> workOf;
+    std::vector<Pending> cpu = std::move(pending);
+    size_t cpuSplits = 0;
+    while (!cpu.empty()) {
+      std::vector<Work> cw(cpu.size());
+      // ---- CPU: chart meshes, parameterisation, flips and distortion (parallel, per index)
+      const auto tParam = Clock::now();
+      parallelFor(cpu.size(), threads, [&](size_t i) {
+        Work& w = cw[i];
+        w.mesh = atlas::extractChart(mesh, cpu[i].triangles);
+        if (w.mesh.tri.size() > 1 && w.mesh.boundaryEdges == 0) {
+          w.verdict = Verdict::Closed;
           return;
         }
-        // Angle distortion: a per-chart bound, and a share of the whole mesh's L2 excess
-        // (L2^2 - 1 = sum over charts of A_c e_c / A_total with e_c = the chart's own L2^2 - 1),
-        // so that big charts are split until each adds little. Charts of few triangles are
-        // exempt: their excess comes from coarse faceting, which splitting hardly reduces.
-        const double excess = std::max(0.0, m.l2Sum / std::max(m.area3, 1e-300) - 1.0);
-        if (m.areaDistortion > maxDistortion || excess > maxStretch * maxStretch - 1.0 ||
-            (w.mesh.tri.size() >= atlas::kStretchShareMinTriangles && excess * m.area3 > stretchShare * totalArea)) {
+        atlas::ChartParam p = atlas::parameterizeChart(w.mesh);
+        if (!p.solved) {
           w.verdict = Verdict::Distortion;
           return;
         }
+        w.uv = std::move(p.uv);
+        if (w.mesh.tri.size() > 1) {
+          const atlas::ChartMeasure m = atlas::measureChart(w.mesh, w.uv);
+          if (m.flipped > 0 || m.uvDegenerate > 0) {
+            w.verdict = Verdict::Overlap;
+            return;
+          }
+          // Angle distortion: a per-chart bound, and a share of the whole mesh's L2 excess
+          // (L2^2 - 1 = sum over charts of A_c e_c / A_total with e_c = the chart's own L2^2 - 1),
+          // so that big charts are split until each adds little. Charts of few triangles are
+          // exempt: their excess comes from coarse faceting, which splitting hardly reduces.
+          const double excess = std::max(0.0, m.l2Sum / std::max(m.area3, 1e-300) - 1.0);
+          if (m.areaDistortion > maxDistortion || excess > maxStretch * maxStretch - 1.0 ||
+              (w.mesh.tri.size() >= atlas::kStretchShareMinTriangles && excess * m.area3 > stretchShare * totalArea)) {
+            w.verdict = Verdict::Distortion;
+            return;
+          }
+        }
+        const atlas::MinRect r = atlas::minimalRectangle(w.uv);
+        w.raster.size = atlas::alignToRectangle(w.uv, r.angle);
+        if (w.mesh.tri.size() > 1 && std::max(w.raster.size.x, w.raster.size.y) * density > maxChartTexels) {
+          w.verdict = Verdict::Size;
+          return;
+        }
+        w.raster.corners.reserve(w.mesh.tri.size() * 3);
+        for (const glm::uvec3& f : w.mesh.tri)
+          for (int k = 0; k < 3; ++k) w.raster.corners.push_back(glm::vec2(w.uv[f[k]]));
+      });
+      rep.secondsParam += since(tParam);
+      std::vector<Pending> again;
+      for (size_t i = 0; i < cw.size(); ++i) {
+        if (cw[i].verdict == Verdict::Accept || cw[i].mesh.tri.size() <= 1) {
+          work.push_back(std::move(cw[i]));
+          workOf.push_back(std::move(cpu[i]));
+        } else {
+          splitInto(cw[i], cpu[i], again);
+          ++cpuSplits;
+        }
       }
-      const atlas::MinRect r = atlas::minimalRectangle(w.uv);
-      w.raster.size = atlas::alignToRectangle(w.uv, r.angle);
-      if (w.mesh.tri.size() > 1 && std::max(w.raster.size.x, w.raster.size.y) * density > maxChartTexels) {
-        w.verdict = Verdict::Size;
-        return;
-      }
-      w.raster.corners.reserve(w.mesh.tri.size() * 3);
-      for (const glm::uvec3& f : w.mesh.tri)
-        for (int k = 0; k < 3; ++k) w.raster.corners.push_back(glm::vec2(w.uv[f[k]]));
-    });
-    rep.secondsParam += since(tParam);
+      cpu = std::move(again);
+    }
 
     // ---- GPU: overlap and fill of every surviving multi-triangle chart, few submissions
     const auto tVal = Clock::now();
@@ -364,48 +423,19 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
 
     // ---- accept or split
     std::vector<Pending> next;
+    size_t gpuSplits = 0;
     for (size_t i = 0; i < work.size(); ++i) {
       Work& w = work[i];
       if (w.verdict == Verdict::Accept || w.mesh.tri.size() <= 1) {
-        if (w.uv.empty()) {
-          // A one-triangle chart whose parameterisation was refused (cannot happen for a
-          // projection, kept for safety): lay it out isometrically.
-          atlas::ChartParam p = atlas::parameterizeChart(w.mesh);
-          w.uv = std::move(p.uv);
-          const atlas::MinRect r = atlas::minimalRectangle(w.uv);
-          atlas::alignToRectangle(w.uv, r.angle);
-        }
-        acceptedTriangles += w.mesh.tri.size();
-        accepted.push_back({std::move(w.mesh.triangles), std::move(w.mesh.tri), std::move(w.uv), pending[i].depth});
-        continue;
+        acceptChart(w, workOf[i]);
+      } else {
+        splitInto(w, workOf[i], next);
+        ++gpuSplits;
       }
-      switch (w.verdict) {
-        case Verdict::Closed: ++rep.splitsClosed; break;
-        case Verdict::Overlap: ++rep.splitsOverlap; break;
-        case Verdict::Distortion: ++rep.splitsDistortion; break;
-        case Verdict::Fill: ++rep.splitsFill; break;
-        case Verdict::Size: ++rep.splitsSize; break;
-        default: break;
-      }
-      // The seed depends on the chart (its smallest triangle) and the option, not on the order
-      // of processing.
-      const uint64_t seed = atlas::mix64(options.seed ^ atlas::mix64(uint64_t(w.mesh.triangles.front()) + 1));
-      auto halves = atlas::splitChart(w.mesh, seed);
-      if (halves.first.empty() || halves.second.empty()) {
-        // Never expected; guarantees progress: halves of the triangle list.
-        std::vector<uint32_t> all = w.mesh.triangles;
-        halves.first.assign(all.begin(), all.begin() + all.size() / 2);
-        halves.second.assign(all.begin() + all.size() / 2, all.end());
-      }
-      if (!halves.first.empty()) next.push_back({std::move(halves.first), pending[i].depth + 1});
-      if (!halves.second.empty()) next.push_back({std::move(halves.second), pending[i].depth + 1});
     }
-    if (std::getenv("RADATLAS_ATLAS_TRACE")) {
-      size_t v[6] = {0, 0, 0, 0, 0, 0};
-      for (const Work& w : work) ++v[int(w.verdict)];
-      std::fprintf(stderr, "round: %zu charts, accept %zu closed %zu overlap %zu distortion %zu fill %zu size %zu\n",
-                   work.size(), v[0], v[1], v[2], v[3], v[4], v[5]);
-    }
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "round: %zu charts to the GPU, %zu split on the CPU first, %zu split after the GPU\n",
+                   work.size(), cpuSplits, gpuSplits);
     pending = std::move(next);
     report(progress, "atlas: charts", nt ? 0.9 * double(acceptedTriangles) / double(nt) : 0.9);
   }
