@@ -58,11 +58,12 @@ class CounterRaster {
   /// Triangles per storage-buffer chunk (default: as many as fit in min(maxStorageBufferRange,
   /// 64 MiB)). Smaller values only exist so tests can exercise chunking cheaply.
   void setChunkTriangles(uint64_t triangles);
-  /// Creates the pipelines countTiles needs for `coverage` now rather than at its first call (on a
+  /// Creates the pipelines countTiles (and, for centre coverage, countOwnTiles) needs for `coverage` now rather than at its first call (on a
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another
   /// thread while it has CPU work of its own. Not thread-safe with the other calls.
   void prepare(Coverage coverage);
-  /// prepare(), then one tiny countTiles: a CPU driver compiles its raster code at the first draw.
+  /// prepare(), then one tiny countTiles (and countOwnTiles for centre coverage): a CPU driver
+  /// compiles its raster code at the first draw.
   void warmUp(Coverage coverage);
 
   /// Rasterises triangles (3 corners each, in texel units of a width x height image; texel (i,j)
@@ -75,6 +76,15 @@ class CounterRaster {
   /// image is not read back. Used by atlas validation (each chart drawn in its own tile).
   std::vector<TileStats> countTiles(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                     Coverage coverage, std::span<const Tile> tiles);
+
+  /// Centre-mode raster where triangle t belongs to tile triangleTile[t] (< tileCount): returns
+  /// per tile the texels its triangles cover (used) and cover more than once (overlap), counted
+  /// in the fragment shader as counts reach 1 and 2, with no reduction pass. Precondition: no
+  /// texel is covered by triangles of two tiles (atlas validation keeps tiles apart); then the
+  /// result equals countTiles with the tiles' rectangles. One submission. Error when
+  /// triangleTile.size() * 3 != corners.size() or an entry is out of range.
+  std::vector<TileStats> countOwnTiles(std::span<const glm::vec2> corners, std::span<const uint32_t> triangleTile,
+                                       uint32_t width, uint32_t height, uint32_t tileCount);
 
  private:
   struct Impl;
