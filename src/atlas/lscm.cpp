@@ -6,6 +6,7 @@
 // when the UV area equals the 3D area). Minimising it minimises the evaluator's L2 stretch.
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -147,10 +148,14 @@ ChartParam parameterizeChart(const ChartMesh& c) {
     return v == pinA ? &pinUV[0] : v == pinB ? &pinUV[1] : nullptr;
   };
 
-  // Normal equations assembled per triangle: two rows (real, imaginary) over (u_j, v_j).
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(nt * 36);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * nf);
+  // The conformal energy sum_t |sum_j W_tj z_j|^2 (z_j = u_j + i v_j, W_tj the triangle's complex
+  // coefficients) has the Hermitian normal matrix H = W^H W: solving it in complex numbers gives
+  // the same minimiser as the real 2n x 2n form with half the unknowns (a factorisation about
+  // twice as fast, and an ordering of a graph half the size).
+  using Cx = std::complex<double>;
+  std::vector<Eigen::Triplet<Cx>> trip;
+  trip.reserve(nt * 9);
+  Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nf);
   for (size_t t = 0; t < nt; ++t) {
     const glm::uvec3 f = c.tri[t];
     glm::dvec2 x[3];
@@ -162,41 +167,38 @@ ChartParam parameterizeChart(const ChartMesh& c) {
     // weight / (2A); for slivers weight = q / kSliverQuality, which cancels A and stays finite.
     const double w2 = q >= kSliverQuality ? 1.0 / (2.0 * area) : 2.0 * std::sqrt(3.0) / (l2 * kSliverQuality);
     const double fs = std::sqrt(w2);
-    double row[2][6];
+    Cx W[3];
     for (int j = 0; j < 3; ++j) {
       const glm::dvec2 w = x[(j + 2) % 3] - x[(j + 1) % 3];
-      row[0][2 * j] = w.x * fs, row[0][2 * j + 1] = -w.y * fs;
-      row[1][2 * j] = w.y * fs, row[1][2 * j + 1] = w.x * fs;
+      W[j] = Cx(w.x * fs, w.y * fs);
     }
-    for (int a = 0; a < 6; ++a) {
-      const uint32_t va = f[a / 2];
-      const int ia = freeIndex[va];
+    for (int a = 0; a < 3; ++a) {
+      const int ia = freeIndex[f[a]];
       if (ia < 0) continue;
-      const int ra = 2 * ia + (a & 1);
-      for (int b = 0; b < 6; ++b) {
-        const double m = row[0][a] * row[0][b] + row[1][a] * row[1][b];
-        const uint32_t vb = f[b / 2];
+      for (int b = 0; b < 3; ++b) {
+        const Cx h = std::conj(W[a]) * W[b];
+        const uint32_t vb = f[b];
         if (const glm::dvec2* p = pinned(vb)) {
-          rhs[ra] -= m * (*p)[b & 1];
-        } else if (m != 0) {
-          trip.emplace_back(ra, 2 * freeIndex[vb] + (b & 1), m);
+          rhs[ia] -= h * Cx((*p).x, (*p).y);
+        } else if (h != Cx(0.0)) {
+          trip.emplace_back(ia, freeIndex[vb], h);
         }
       }
     }
   }
-  Eigen::SparseMatrix<double> M(2 * nf, 2 * nf);
+  Eigen::SparseMatrix<Cx> M(nf, nf);
   M.setFromTriplets(trip.begin(), trip.end());
   trip.clear();
   trip.shrink_to_fit();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<Cx>> solver;
   solver.compute(M);
-  Eigen::VectorXd sol;
+  Eigen::VectorXcd sol;
   if (solver.info() == Eigen::Success) sol = solver.solve(rhs);
   out.uv.assign(nv, glm::dvec2(0.0));
-  bool ok = solver.info() == Eigen::Success && sol.size() == 2 * nf;
+  bool ok = solver.info() == Eigen::Success && sol.size() == nf;
   for (size_t v = 0; v < nv && ok; ++v) {
     if (const glm::dvec2* p = pinned(uint32_t(v))) out.uv[v] = *p;
-    else out.uv[v] = glm::dvec2(sol[2 * freeIndex[v]], sol[2 * freeIndex[v] + 1]);
+    else out.uv[v] = glm::dvec2(sol[freeIndex[v]].real(), sol[freeIndex[v]].imag());
     ok = std::isfinite(out.uv[v].x) && std::isfinite(out.uv[v].y);
   }
   if (!ok) {
