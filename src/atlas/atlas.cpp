@@ -225,7 +225,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     try {
       gpuPtr = &gpuSource();
       raster.emplace(*gpuPtr);
-      raster->warmUp(gpu::Coverage::Centre);
+      raster->warmUpOwnTiles();
     } catch (...) {
       gpuError = std::current_exception();
     }

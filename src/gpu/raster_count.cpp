@@ -173,7 +173,6 @@ CounterRaster::~CounterRaster() { delete impl_; }
 
 void CounterRaster::prepare(Coverage coverage) {
   impl_->pipeline(coverage);
-  if (coverage == Coverage::Centre) impl_->ownedPipeline();
   if (!impl_->stats)
     impl_->stats.emplace(impl_->ctx, "tile_stats.comp",
                          std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
@@ -215,10 +214,13 @@ void CounterRaster::warmUp(Coverage coverage) {
   const glm::vec2 tri[3] = {{0.25f, 0.25f}, {1.75f, 0.25f}, {0.25f, 1.75f}};
   const Tile tile{0, 0, 2, 2};
   countTiles(std::span<const glm::vec2>(tri, 3), 2, 2, coverage, std::span<const Tile>(&tile, 1));
-  if (coverage == Coverage::Centre) {
-    const uint32_t owner = 0;
-    countOwnTiles(std::span<const glm::vec2>(tri, 3), std::span<const uint32_t>(&owner, 1), 2, 2, 1);
-  }
+}
+
+void CounterRaster::warmUpOwnTiles() {
+  impl_->ownedPipeline();
+  const glm::vec2 tri[3] = {{0.25f, 0.25f}, {1.75f, 0.25f}, {0.25f, 1.75f}};
+  const uint32_t owner = 0;
+  countOwnTiles(std::span<const glm::vec2>(tri, 3), std::span<const uint32_t>(&owner, 1), 2, 2, 1);
 }
 
 uint32_t CounterRaster::subPixelBits() const { return impl_->bits; }

@@ -58,13 +58,14 @@ class CounterRaster {
   /// Triangles per storage-buffer chunk (default: as many as fit in min(maxStorageBufferRange,
   /// 64 MiB)). Smaller values only exist so tests can exercise chunking cheaply.
   void setChunkTriangles(uint64_t triangles);
-  /// Creates the pipelines countTiles (and, for centre coverage, countOwnTiles) needs for `coverage` now rather than at its first call (on a
+  /// Creates the pipelines countTiles needs for `coverage` now rather than at its first call (on a
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another
   /// thread while it has CPU work of its own. Not thread-safe with the other calls.
   void prepare(Coverage coverage);
-  /// prepare(), then one tiny countTiles (and countOwnTiles for centre coverage): a CPU driver
-  /// compiles its raster code at the first draw.
+  /// prepare(), then one tiny countTiles: a CPU driver compiles its raster code at the first draw.
   void warmUp(Coverage coverage);
+  /// The same for countOwnTiles (its own pipeline; what atlas validation uses).
+  void warmUpOwnTiles();
 
   /// Rasterises triangles (3 corners each, in texel units of a width x height image; texel (i,j)
   /// is the square [i,i+1]x[j,j+1]) into a zeroed counter image, adding 1 per covered texel per
