@@ -264,7 +264,11 @@ TEST(GpuRaster, SharedEdgeMeshCoversEachCentreOnce) {
 }
 
 TEST(GpuRaster, CountTilesMatchesCpuStats) {
+  // Both reductions: the compute pass and the host's (the default on a CPU device).
+  for (bool host : {false, true}) {
+  SCOPED_TRACE(host ? "host reduction" : "compute reduction");
   gpu::CounterRaster raster(ctx());
+  raster.setHostReduction(host);
   const uint32_t w = 300, h = 200;
   const std::vector<glm::vec2> tris = mixedTriangles(3000, w, h, 7);
   const std::vector<gpu::Tile> tiles{{0, 0, 300, 200},  {0, 0, 100, 100},  {100, 0, 200, 100}, {0, 100, 300, 100},
@@ -285,44 +289,7 @@ TEST(GpuRaster, CountTilesMatchesCpuStats) {
     EXPECT_EQ(g[6].used, 0u);
   }
   EXPECT_TRUE(raster.countTiles(tris, w, h, Coverage::Centre, {}).empty());
-  test::expectNoValidationMessages();
-}
-
-TEST(GpuRaster, CountOwnTilesMatchesCpuStats) {
-  // Tiles on a grid with a one-texel gap; each gets its own random triangles (overlapping each
-  // other, slivers, shared edges) inside its rectangle, so every texel has one owner.
-  gpu::CounterRaster raster(ctx());
-  raster.setChunkTriangles(700);  // several chunks, so per-chunk tile buffers are exercised
-  const uint32_t w = 320, h = 200, tw = 38, th = 48;
-  std::vector<glm::vec2> tris;
-  std::vector<uint32_t> owner;
-  std::vector<gpu::Tile> tiles;
-  for (uint32_t ty = 0; ty + th + 1 <= h; ty += th + 1)
-    for (uint32_t tx = 0; tx + tw + 1 <= w; tx += tw + 1) {
-      const uint32_t t = uint32_t(tiles.size());
-      tiles.push_back({tx, ty, tw, th});
-      const std::vector<glm::vec2> local = mixedTriangles(60 + 7 * t, tw, th, 100 + t);
-      for (const glm::vec2& c : local) tris.push_back(glm::clamp(c, glm::vec2(0.0f), glm::vec2(float(tw), float(th))) +
-                                                      glm::vec2(float(tx), float(ty)));
-      owner.insert(owner.end(), local.size() / 3, t);
-    }
-  ASSERT_GT(tiles.size(), 20u);
-  const auto g = raster.countOwnTiles(tris, owner, w, h, uint32_t(tiles.size()));
-  const auto c = gpu::tileStatsCpu(gpu::countTrianglesCpu(tris, w, h, Coverage::Centre, raster.subPixelBits()), w, h, tiles);
-  ASSERT_EQ(g.size(), tiles.size());
-  uint64_t used = 0, overlap = 0;
-  for (size_t t = 0; t < tiles.size(); ++t) {
-    EXPECT_EQ(g[t].used, c[t].used) << "tile " << t;
-    EXPECT_EQ(g[t].overlap, c[t].overlap) << "tile " << t;
-    used += c[t].used, overlap += c[t].overlap;
   }
-  EXPECT_GT(used, 10000u);
-  EXPECT_GT(overlap, 1000u);
-  EXPECT_TRUE(raster.countOwnTiles({}, {}, w, h, 0).empty());
-  EXPECT_THROW(raster.countOwnTiles(tris, std::span<const uint32_t>(owner.data(), owner.size() - 1), w, h, 5), Error);
-  std::vector<uint32_t> bad = owner;
-  bad[3] = uint32_t(tiles.size());
-  EXPECT_THROW(raster.countOwnTiles(tris, bad, w, h, uint32_t(tiles.size())), Error);
   test::expectNoValidationMessages();
 }
 

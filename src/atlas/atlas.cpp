@@ -225,7 +225,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     try {
       gpuPtr = &gpuSource();
       raster.emplace(*gpuPtr);
-      raster->warmUpOwnTiles();
+      raster->warmUp(gpu::Coverage::Centre);
     } catch (...) {
       gpuError = std::current_exception();
     }

@@ -32,19 +32,17 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return dims[a].h > dims[b].h; });
 
   std::vector<glm::vec2> corners;
+  std::vector<gpu::Tile> tiles;
   std::vector<uint32_t> members;
-  std::vector<uint32_t> owner;  // per triangle: its chart's index in `members`
   uint32_t x = 0, y = 0, shelf = 0, usedW = 0, usedH = 0;
   auto flush = [&] {
     if (members.empty()) return;
     // The counter image only needs to cover what this batch used.
-    // Tiles keep a one-texel margin, so every texel belongs to one chart: the raster counts per
-    // chart as it goes (no reduction pass over the tiles).
     const std::vector<gpu::TileStats> st =
-        raster.countOwnTiles(corners, owner, std::max(usedW, 1u), std::max(usedH, 1u), uint32_t(members.size()));
+        raster.countTiles(corners, std::max(usedW, 1u), std::max(usedH, 1u), gpu::Coverage::Centre, tiles);
     ++submits;
     for (size_t k = 0; k < members.size(); ++k) out[members[k]].used = st[k].used, out[members[k]].overlap = st[k].overlap;
-    corners.clear(), members.clear(), owner.clear();
+    corners.clear(), tiles.clear(), members.clear();
     x = y = shelf = usedW = usedH = 0;
   };
   for (uint32_t i : order) {
@@ -53,10 +51,11 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
     if (y + t.h > imageSize) {
       flush();
     }
+    const gpu::Tile tile{x, y, t.w, t.h};
     const float d = float(out[i].density);
     const glm::vec2 o(float(x + 1), float(y + 1));
     for (const glm::vec2& c : charts[i]->corners) corners.push_back(c * d + o);
-    owner.insert(owner.end(), charts[i]->corners.size() / 3, uint32_t(members.size()));
+    tiles.push_back(tile);
     members.push_back(i);
     x += t.w;
     shelf = std::max(shelf, t.h);

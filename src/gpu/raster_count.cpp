@@ -36,10 +36,11 @@ bool usable(const glm::vec2* c) {
 
 struct CounterRaster::Impl {
   Context& ctx;
-  std::optional<GraphicsPipeline> centre, conservative, owned;
+  std::optional<GraphicsPipeline> centre, conservative;
   std::optional<ComputePipeline> stats;
   std::optional<Image> counter;
   uint32_t bits = 8;
+  bool hostReduce = false;  // a CPU device: countTiles reduces the read-back counts on the host
   float halfRange = 0;      // S
   uint32_t maxSize = 0;
   uint64_t chunkTriangles = 0;
@@ -56,6 +57,7 @@ struct CounterRaster::Impl {
     // lavapipe) and keep single allocations moderate.
     const uint64_t bytes = std::min<uint64_t>(l.maxStorageBufferRange, 64ull << 20);
     chunkTriangles = bytes / (3 * sizeof(glm::vec2));
+    hostReduce = c.info().type == "cpu";
   }
 
   GraphicsPipeline& pipeline(Coverage cov) {
@@ -111,26 +113,9 @@ struct CounterRaster::Impl {
     return *counter;
   }
 
-  GraphicsPipeline& ownedPipeline() {
-    if (!owned) {
-      GraphicsDesc d;
-      d.vertex = "raster_owned.vert";
-      d.fragment = "raster_owned.frag";
-      d.bindings = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
-      d.bindingStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-      d.depthTest = d.depthWrite = false;
-      d.pushBytes = sizeof(RasterPush);
-      owned.emplace(ctx, d);
-    }
-    return *owned;
-  }
-
-  // Records: clear, raster every chunk, barrier. The image ends in GENERAL. With `owned`, the
-  // owned-tile pipeline, whose chunk k also binds triangleTiles[k] and `stats`.
-  void record(VkCommandBuffer cmd, const std::vector<Buffer>& chunks, Image& img, Coverage cov,
-              const std::vector<Buffer>* triangleTiles = nullptr, const Buffer* stats = nullptr) {
-    GraphicsPipeline& pipe = triangleTiles ? ownedPipeline() : pipeline(cov);
+  // Records: clear, raster every chunk, barrier. The image ends in GENERAL.
+  void record(VkCommandBuffer cmd, const std::vector<Buffer>& chunks, Image& img, Coverage cov) {
+    GraphicsPipeline& pipe = pipeline(cov);
     const uint32_t w = img.width(), h = img.height();
     imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     VkClearColorValue zero{};
@@ -147,15 +132,8 @@ struct CounterRaster::Impl {
     const float S = halfRange;
     const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
     const VkRect2D scissor{{0, 0}, {w, h}};
-    for (size_t k = 0; k < chunks.size(); ++k) {
-      const Buffer& chunk = chunks[k];
-      if (triangleTiles)
-        pipe.bind(cmd,
-                  {Binding::storage(chunk), Binding::storageImage(img.view()), Binding::storage((*triangleTiles)[k]),
-                   Binding::storage(*stats)},
-                  w, h);
-      else
-        pipe.bind(cmd, {Binding::storage(chunk), Binding::storageImage(img.view())}, w, h);
+    for (const Buffer& chunk : chunks) {
+      pipe.bind(cmd, {Binding::storage(chunk), Binding::storageImage(img.view())}, w, h);
       vkCmdSetViewport(cmd, 0, 1, &vp);
       vkCmdSetScissor(cmd, 0, 1, &scissor);
       pipe.pushConstants(cmd, &push, sizeof push);
@@ -173,38 +151,11 @@ CounterRaster::~CounterRaster() { delete impl_; }
 
 void CounterRaster::prepare(Coverage coverage) {
   impl_->pipeline(coverage);
-  if (!impl_->stats)
+  if (!impl_->stats && !impl_->hostReduce)
     impl_->stats.emplace(impl_->ctx, "tile_stats.comp",
                          std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                                                        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                          4);
-}
-
-std::vector<TileStats> CounterRaster::countOwnTiles(std::span<const glm::vec2> corners,
-                                                    std::span<const uint32_t> triangleTile, uint32_t width,
-                                                    uint32_t height, uint32_t tileCount) {
-  impl_->checkSize(width, height);
-  if (triangleTile.size() * 3 != corners.size())
-    throw Error("CounterRaster: " + std::to_string(triangleTile.size()) + " triangle tiles for " +
-                std::to_string(corners.size() / 3) + " triangles");
-  for (uint32_t t : triangleTile)
-    if (t >= tileCount)
-      throw Error("CounterRaster: triangle tile " + std::to_string(t) + " of " + std::to_string(tileCount));
-  std::vector<TileStats> out(tileCount);
-  if (tileCount == 0) return out;
-  std::vector<Buffer> chunks = impl_->upload(corners);
-  std::vector<Buffer> tileChunks;
-  for (uint64_t first = 0; first < triangleTile.size(); first += impl_->chunkTriangles) {
-    const uint64_t count = std::min<uint64_t>(impl_->chunkTriangles, triangleTile.size() - first);
-    Buffer b(impl_->ctx, count * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    b.write(triangleTile.data() + first, count * sizeof(uint32_t));
-    tileChunks.push_back(std::move(b));
-  }
-  Image& img = impl_->image(width, height);
-  Buffer stats(impl_->ctx, uint64_t(tileCount) * sizeof(TileStats), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-  stats.zero();
-  impl_->ctx.submit([&](VkCommandBuffer cmd) { impl_->record(cmd, chunks, img, Coverage::Centre, &tileChunks, &stats); });
-  return stats.read<TileStats>(tileCount);
 }
 
 void CounterRaster::warmUp(Coverage coverage) {
@@ -216,14 +167,9 @@ void CounterRaster::warmUp(Coverage coverage) {
   countTiles(std::span<const glm::vec2>(tri, 3), 2, 2, coverage, std::span<const Tile>(&tile, 1));
 }
 
-void CounterRaster::warmUpOwnTiles() {
-  impl_->ownedPipeline();
-  const glm::vec2 tri[3] = {{0.25f, 0.25f}, {1.75f, 0.25f}, {0.25f, 1.75f}};
-  const uint32_t owner = 0;
-  countOwnTiles(std::span<const glm::vec2>(tri, 3), std::span<const uint32_t>(&owner, 1), 2, 2, 1);
-}
-
 uint32_t CounterRaster::subPixelBits() const { return impl_->bits; }
+
+void CounterRaster::setHostReduction(bool host) { impl_->hostReduce = host; }
 
 void CounterRaster::setChunkTriangles(uint64_t triangles) {
   const VkPhysicalDeviceLimits& l = impl_->ctx.properties().limits;
@@ -251,6 +197,12 @@ std::vector<uint32_t> CounterRaster::count(std::span<const glm::vec2> corners, u
 std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                                  Coverage coverage, std::span<const Tile> tiles) {
   impl_->checkSize(width, height);
+  if (impl_->hostReduce) {
+    // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
+    // them beats the compute pass (whose image loads go through the driver's generic texel
+    // path), by about 40% of the whole call on lavapipe.
+    return tileStatsCpu(count(corners, width, height, coverage), width, height, tiles);
+  }
   std::vector<Buffer> chunks = impl_->upload(corners);
   Image& img = impl_->image(width, height);
   // The work list: every tile (clipped to the image) cut into blocks of at most 64x64 texels.

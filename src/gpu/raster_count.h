@@ -58,14 +58,16 @@ class CounterRaster {
   /// Triangles per storage-buffer chunk (default: as many as fit in min(maxStorageBufferRange,
   /// 64 MiB)). Smaller values only exist so tests can exercise chunking cheaply.
   void setChunkTriangles(uint64_t triangles);
+  /// Whether countTiles reduces on the host (read back, then tileStatsCpu) or in its compute pass.
+  /// The default is the host on a CPU device and the compute pass elsewhere; both give the same
+  /// result, so this exists for tests (and for measuring either).
+  void setHostReduction(bool host);
   /// Creates the pipelines countTiles needs for `coverage` now rather than at its first call (on a
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another
   /// thread while it has CPU work of its own. Not thread-safe with the other calls.
   void prepare(Coverage coverage);
   /// prepare(), then one tiny countTiles: a CPU driver compiles its raster code at the first draw.
   void warmUp(Coverage coverage);
-  /// The same for countOwnTiles (its own pipeline; what atlas validation uses).
-  void warmUpOwnTiles();
 
   /// Rasterises triangles (3 corners each, in texel units of a width x height image; texel (i,j)
   /// is the square [i,i+1]x[j,j+1]) into a zeroed counter image, adding 1 per covered texel per
@@ -74,18 +76,11 @@ class CounterRaster {
                               Coverage coverage);
 
   /// Same raster, then the compute pass reduces the image per tile, all in one submission; the
-  /// image is not read back. Used by atlas validation (each chart drawn in its own tile).
+  /// image is not read back. On a CPU device (lavapipe) the counts are read back and reduced on
+  /// the host instead (a copy there, and cheaper than the driver's image loads); the result is the
+  /// same. Used by atlas validation (each chart drawn in its own tile).
   std::vector<TileStats> countTiles(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                     Coverage coverage, std::span<const Tile> tiles);
-
-  /// Centre-mode raster where triangle t belongs to tile triangleTile[t] (< tileCount): returns
-  /// per tile the texels its triangles cover (used) and cover more than once (overlap), counted
-  /// in the fragment shader as counts reach 1 and 2, with no reduction pass. Precondition: no
-  /// texel is covered by triangles of two tiles (atlas validation keeps tiles apart); then the
-  /// result equals countTiles with the tiles' rectangles. One submission. Error when
-  /// triangleTile.size() * 3 != corners.size() or an entry is out of range.
-  std::vector<TileStats> countOwnTiles(std::span<const glm::vec2> corners, std::span<const uint32_t> triangleTile,
-                                       uint32_t width, uint32_t height, uint32_t tileCount);
 
  private:
   struct Impl;
