@@ -143,6 +143,23 @@ struct CounterRaster::Impl {
     endRendering(ctx, cmd);
     memoryBarrier(cmd);
   }
+
+  // The raster of count(), read back into a host-visible buffer (mapped: its as<uint32_t>()).
+  Buffer countToBuffer(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage) {
+    checkSize(width, height);
+    std::vector<Buffer> chunks = upload(corners);
+    Image& img = image(width, height);
+    Buffer readback(ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    ctx.submit([&](VkCommandBuffer cmd) {
+      record(cmd, chunks, img, coverage);
+      VkBufferImageCopy c{};
+      c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      c.imageExtent = {width, height, 1};
+      imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+      vkCmdCopyImageToBuffer(cmd, img.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &c);
+    });
+    return readback;
+  }
 };
 
 CounterRaster::CounterRaster(Context& ctx) : impl_(new Impl(ctx)) {}
@@ -179,19 +196,7 @@ void CounterRaster::setChunkTriangles(uint64_t triangles) {
 
 std::vector<uint32_t> CounterRaster::count(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                            Coverage coverage) {
-  impl_->checkSize(width, height);
-  std::vector<Buffer> chunks = impl_->upload(corners);
-  Image& img = impl_->image(width, height);
-  Buffer readback(impl_->ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-  impl_->ctx.submit([&](VkCommandBuffer cmd) {
-    impl_->record(cmd, chunks, img, coverage);
-    VkBufferImageCopy c{};
-    c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    c.imageExtent = {width, height, 1};
-    imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-    vkCmdCopyImageToBuffer(cmd, img.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &c);
-  });
-  return readback.read<uint32_t>(size_t(width) * height);
+  return impl_->countToBuffer(corners, width, height, coverage).read<uint32_t>(size_t(width) * height);
 }
 
 std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
@@ -201,7 +206,8 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
     // them beats the compute pass (whose image loads go through the driver's generic texel
     // path), by about 40% of the whole call on lavapipe.
-    return tileStatsCpu(count(corners, width, height, coverage), width, height, tiles);
+    const Buffer counts = impl_->countToBuffer(corners, width, height, coverage);
+    return tileStatsCpu(std::span<const uint32_t>(counts.as<uint32_t>(), size_t(width) * height), width, height, tiles);
   }
   std::vector<Buffer> chunks = impl_->upload(corners);
   Image& img = impl_->image(width, height);
