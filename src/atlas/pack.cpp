@@ -387,6 +387,12 @@ struct DilateScratch {
   std::vector<std::pair<int, int>> spans;
 };
 
+uint64_t dilHash(const Bitmap& dil) {
+  uint64_t h = 1469598103934665603ull ^ (uint64_t(dil.w) << 32 | uint64_t(dil.h));
+  for (uint64_t v : dil.bits) h = (h ^ v) * 1099511628211ull ^ (h >> 29);
+  return h;
+}
+
 void dilate(Shape& s, int pad, DilateScratch& sc) {
   std::vector<uint64_t>& tmp = sc.tmp;
   if (s.empty) return;
@@ -500,9 +506,35 @@ void dilate(Shape& s, int pad, DilateScratch& sc) {
     spans.push_back({mid, hi});
   }
   for (int r = 0; r < hd; ++r) take(r);
-  uint64_t h = 1469598103934665603ull ^ (uint64_t(wd) << 32 | uint64_t(hd));
-  for (uint64_t v : s.dil.bits) h = (h ^ v) * 1099511628211ull ^ (h >> 29);
-  s.hash = h;
+  s.hash = dilHash(s.dil);
+}
+
+// b (whose fp and origin turnShape(a, 2, b) already set) gets the rest from a: a half turn maps
+// the dilated bitmap, its band cores and its probe rows onto themselves exactly (reversed rows,
+// mirrored runs), so nothing needs dilating or scanning again. Ticks and probes only steer the
+// search (any band or row order finds the same first fit), so mirrored ones serve.
+void halfTurnDerived(const Shape& a, Shape& b) {
+  if (b.empty) return;
+  const int wd = a.dil.w, hd = a.dil.h;
+  b.dil.reset(wd, hd);
+  for (int j = 0; j < hd; ++j) mirrorRow(a.dil.row(j), b.dil.row(hd - 1 - j), a.dil.wpr, wd);
+  b.levels = a.levels;
+  for (int k = 0; k < a.levels; ++k) {
+    const int nb = int(a.core[k].size());
+    b.core[k].resize(nb);
+    b.coreAt[k].resize(nb);
+    for (int r = 0; r < nb; ++r) {
+      const int len = a.core[k][nb - 1 - r];
+      b.core[k][r] = len;
+      b.coreAt[k][r] = len ? wd - a.coreAt[k][nb - 1 - r] - len : 0;
+    }
+    b.ticks[k].resize(a.ticks[k].size());
+    // a's ticks run top first (descending): mirrored and reversed they do too.
+    for (size_t i = 0; i < a.ticks[k].size(); ++i) b.ticks[k][a.ticks[k].size() - 1 - i] = nb - 1 - a.ticks[k][i];
+  }
+  b.probe.resize(a.probe.size());
+  for (size_t i = 0; i < a.probe.size(); ++i) b.probe[i] = hd - 1 - a.probe[i];
+  b.hash = dilHash(b.dil);
 }
 
 // ------------------------------------------------------------------ page
@@ -864,12 +896,13 @@ struct Packer {
       cells += popcount64(shapes[0].fp.bits[q]);
     }
     const bool halfTurns = double(differ) > kHalfTurnShare * double(cells);
-    for (int r = 1; r < 4; ++r) {
-      if (r == 2 && !halfTurns) break;
-      if (r != 2) turnShape(shapes[0], r, shapes[r], turnTmp);
-      dilate(shapes[r], pad, scratch);
-    }
-    return halfTurns ? 4 : 2;
+    turnShape(shapes[0], 1, shapes[1], turnTmp);
+    dilate(shapes[1], pad, scratch);
+    if (!halfTurns) return 2;
+    halfTurnDerived(shapes[0], shapes[2]);
+    turnShape(shapes[1], 2, shapes[3], turnTmp);  // three quarter turns = one, then a half
+    halfTurnDerived(shapes[1], shapes[3]);
+    return 4;
   }
 
   // Places chart i on `page` if it fits; fills the placement.
