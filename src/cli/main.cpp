@@ -1,5 +1,6 @@
 // radatlas command line: subcommands info, devices, atlas, bake, render.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "cli/cli.h"
@@ -22,6 +23,14 @@ int main(int argc, char** argv) {
   cli::registerRender(app, g);
   try {
     app.parse(argc, argv);
+    if (!g.validation) {
+      // Done: every output file is closed and renamed, the GPU context is destroyed. Skipping the
+      // static destructors and library unloading that remain (the Vulkan driver's LLVM on
+      // lavapipe) saves several milliseconds of a short command. With --validation the normal
+      // exit stays, so that the layers see the whole teardown.
+      std::fflush(nullptr);
+      std::_Exit(0);
+    }
   } catch (const CLI::ParseError& e) {
     // --help and --version are "errors" that exit 0; bad options exit 2 with one line.
     if (e.get_exit_code() == 0) return app.exit(e);
