@@ -31,6 +31,14 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return dims[a].h > dims[b].h; });
 
+  // Shelves of a strip about as wide as the square root of the tiles' area: a strip as wide as
+  // the image lets each shelf's first (tallest) tile set its height over thousands of texels of
+  // shorter ones, and the image to clear, read back and reduce was about twice the tiles' area.
+  double tilesArea = 0;
+  uint32_t widest = 1;
+  for (size_t i = 0; i < n; ++i) tilesArea += double(dims[i].w) * dims[i].h, widest = std::max(widest, dims[i].w);
+  const uint32_t strip = uint32_t(std::clamp(std::ceil(std::sqrt(tilesArea * 1.15)), double(widest), double(imageSize)));
+
   std::vector<glm::vec2> corners;
   std::vector<gpu::Tile> tiles;
   std::vector<uint32_t> members;
@@ -47,7 +55,7 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
   };
   for (uint32_t i : order) {
     const TileOf t = dims[i];
-    if (x + t.w > imageSize) x = 0, y += shelf, shelf = 0;
+    if (x + t.w > strip) x = 0, y += shelf, shelf = 0;
     if (y + t.h > imageSize) {
       flush();
     }
