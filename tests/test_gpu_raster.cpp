@@ -196,7 +196,11 @@ TEST(GpuRasterCpu, HandCheckedCases) {
 }
 
 TEST(GpuRaster, RandomTrianglesMatchCpuExactly) {
+  // Both counter paths: the image (GPU default) and the host-visible buffer (CPU-device default).
+  for (bool host : {false, true}) {
+  SCOPED_TRACE(host ? "buffer counter" : "image counter");
   gpu::CounterRaster raster(ctx());
+  raster.setHostReduction(host);
   const uint32_t w = 256, h = 192;
   const std::vector<glm::vec2> tris = mixedTriangles(6000, w, h, 42);
   for (Coverage cov : {Coverage::Centre, Coverage::Conservative}) {
@@ -208,6 +212,7 @@ TEST(GpuRaster, RandomTrianglesMatchCpuExactly) {
     EXPECT_GT(total(c), 10000u);
     std::printf("  %s: %llu texel hits, GPU == CPU\n", cov == Coverage::Centre ? "centre" : "conservative",
                 (unsigned long long)total(c));
+  }
   }
   test::expectNoValidationMessages();
 }
@@ -294,12 +299,15 @@ TEST(GpuRaster, CountTilesMatchesCpuStats) {
 }
 
 TEST(GpuRaster, ChunkedInputIsOneSubmissionAndExact) {
-  gpu::CounterRaster raster(ctx());
-  raster.setChunkTriangles(1000);  // 5.5 chunks
-  const uint32_t w = 128, h = 128;
-  const std::vector<glm::vec2> tris = mixedTriangles(5500, w, h, 9);
-  for (Coverage cov : {Coverage::Centre, Coverage::Conservative})
-    EXPECT_EQ(mismatches(raster.count(tris, w, h, cov), gpu::countTrianglesCpu(tris, w, h, cov), w), 0u);
+  for (bool host : {false, true}) {
+    gpu::CounterRaster raster(ctx());
+    raster.setHostReduction(host);
+    raster.setChunkTriangles(1000);  // 5.5 chunks
+    const uint32_t w = 128, h = 128;
+    const std::vector<glm::vec2> tris = mixedTriangles(5500, w, h, 9);
+    for (Coverage cov : {Coverage::Centre, Coverage::Conservative})
+      EXPECT_EQ(mismatches(raster.count(tris, w, h, cov), gpu::countTrianglesCpu(tris, w, h, cov), w), 0u) << host;
+  }
   test::expectNoValidationMessages();
 }
 

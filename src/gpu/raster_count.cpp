@@ -36,7 +36,7 @@ bool usable(const glm::vec2* c) {
 
 struct CounterRaster::Impl {
   Context& ctx;
-  std::optional<GraphicsPipeline> centre, conservative;
+  std::optional<GraphicsPipeline> centre, conservative, centreBuffer;
   std::optional<ComputePipeline> stats;
   std::optional<Image> counter;
   uint32_t bits = 8;
@@ -144,6 +144,54 @@ struct CounterRaster::Impl {
     memoryBarrier(cmd);
   }
 
+  GraphicsPipeline& bufferPipeline() {
+    if (!centreBuffer) {
+      GraphicsDesc d;
+      d.vertex = "raster_count_buffer.vert";
+      d.fragment = "raster_count_buffer.frag";
+      d.bindings = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+      d.bindingStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+      d.depthTest = d.depthWrite = false;
+      d.pushBytes = sizeof(RasterPush);
+      centreBuffer.emplace(ctx, d);
+    }
+    return *centreBuffer;
+  }
+
+  // Centre coverage straight into a host-visible storage buffer (the CPU-device path): zero it,
+  // draw every chunk. Row-major counts, mapped (as<uint32_t>()).
+  Buffer countIntoBuffer(std::span<const glm::vec2> corners, uint32_t width, uint32_t height) {
+    checkSize(width, height);
+    std::vector<Buffer> chunks = upload(corners);
+    GraphicsPipeline& pipe = bufferPipeline();
+    Buffer counts(ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    ctx.submit([&](VkCommandBuffer cmd) {
+      vkCmdFillBuffer(cmd, counts.handle(), 0, VK_WHOLE_SIZE, 0);
+      memoryBarrier(cmd);
+      if (!chunks.empty()) {
+        RenderTarget rt;
+        rt.width = width;
+        rt.height = height;
+        beginRendering(ctx, cmd, rt);
+        const RasterPush push{float(width / 2), float(height / 2), 1.0f / halfRange, float(1u << bits),
+                              1.0f / float(1u << bits), int32_t(bits), int32_t(width), int32_t(height)};
+        const float S = halfRange;
+        const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
+        const VkRect2D scissor{{0, 0}, {width, height}};
+        for (const Buffer& chunk : chunks) {
+          pipe.bind(cmd, {Binding::storage(chunk), Binding::storage(counts)}, width, height);
+          vkCmdSetViewport(cmd, 0, 1, &vp);
+          vkCmdSetScissor(cmd, 0, 1, &scissor);
+          pipe.pushConstants(cmd, &push, sizeof push);
+          vkCmdDraw(cmd, uint32_t(chunk.size() / (3 * sizeof(glm::vec2)) * 3), 1, 0, 0);
+        }
+        endRendering(ctx, cmd);
+      }
+      memoryBarrier(cmd);
+    });
+    return counts;
+  }
+
   // The raster of count(), read back into a host-visible buffer (mapped: its as<uint32_t>()).
   Buffer countToBuffer(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage) {
     checkSize(width, height);
@@ -167,6 +215,10 @@ CounterRaster::CounterRaster(Context& ctx) : impl_(new Impl(ctx)) {}
 CounterRaster::~CounterRaster() { delete impl_; }
 
 void CounterRaster::prepare(Coverage coverage) {
+  if (impl_->hostReduce && coverage == Coverage::Centre) {
+    impl_->bufferPipeline();
+    return;
+  }
   impl_->pipeline(coverage);
   if (!impl_->stats && !impl_->hostReduce)
     impl_->stats.emplace(impl_->ctx, "tile_stats.comp",
@@ -196,6 +248,8 @@ void CounterRaster::setChunkTriangles(uint64_t triangles) {
 
 std::vector<uint32_t> CounterRaster::count(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                            Coverage coverage) {
+  if (impl_->hostReduce && coverage == Coverage::Centre)
+    return impl_->countIntoBuffer(corners, width, height).read<uint32_t>(size_t(width) * height);
   return impl_->countToBuffer(corners, width, height, coverage).read<uint32_t>(size_t(width) * height);
 }
 
@@ -206,7 +260,8 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
     // them beats the compute pass (whose image loads go through the driver's generic texel
     // path), by about 40% of the whole call on lavapipe.
-    const Buffer counts = impl_->countToBuffer(corners, width, height, coverage);
+    const Buffer counts = coverage == Coverage::Centre ? impl_->countIntoBuffer(corners, width, height)
+                                                       : impl_->countToBuffer(corners, width, height, coverage);
     return tileStatsCpu(std::span<const uint32_t>(counts.as<uint32_t>(), size_t(width) * height), width, height, tiles);
   }
   std::vector<Buffer> chunks = impl_->upload(corners);

@@ -58,9 +58,11 @@ class CounterRaster {
   /// Triangles per storage-buffer chunk (default: as many as fit in min(maxStorageBufferRange,
   /// 64 MiB)). Smaller values only exist so tests can exercise chunking cheaply.
   void setChunkTriangles(uint64_t triangles);
-  /// Whether countTiles reduces on the host (read back, then tileStatsCpu) or in its compute pass.
-  /// The default is the host on a CPU device and the compute pass elsewhere; both give the same
-  /// result, so this exists for tests (and for measuring either).
+  /// The CPU-device path (centre coverage counted into a host-visible storage buffer, read in
+  /// place; countTiles reduces it on the host with tileStatsCpu) or the GPU path (counter image,
+  /// copied out by count(), reduced by countTiles' compute pass). The default is the first on a
+  /// CPU device and the second elsewhere; both give the same results, so this exists for tests
+  /// (and for measuring either). Conservative coverage always uses the counter image.
   void setHostReduction(bool host);
   /// Creates the pipelines countTiles needs for `coverage` now rather than at its first call (on a
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another
