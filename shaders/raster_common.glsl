@@ -3,10 +3,7 @@
 // S a power of two and the viewport [centre - S, centre + S]: every step is exact in float, so
 // the rasteriser sees framebuffer coordinates equal to the snapped texel coordinates.
 layout(std430, binding = 0) readonly buffer Corners { vec2 corners[]; };
-#ifdef COUNTER_BUFFER
-// The CPU-device variant: counts in a host-visible buffer, row-major, width = pc.width.
-layout(std430, binding = 1) buffer Counter { uint counts[]; };
-#else
+#ifndef RASTER_BLEND
 layout(r32ui, binding = 1) uniform uimage2D counter;
 #endif
 layout(push_constant) uniform Push {

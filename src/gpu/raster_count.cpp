@@ -24,6 +24,23 @@ static_assert(sizeof(RasterPush) == 32);
 
 constexpr uint32_t kBlock = 64;  // tile_stats: texels per block side
 
+// tileStatsCpu over the blended counter's whole-number floats (row-major, width x height).
+std::vector<TileStats> tileStatsFloat(const float* counts, uint32_t width, uint32_t height, std::span<const Tile> tiles) {
+  std::vector<TileStats> out(tiles.size());
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    const Tile& tile = tiles[t];
+    const uint32_t x1 = uint32_t(std::min<uint64_t>(uint64_t(tile.x) + tile.width, width));
+    const uint32_t y1 = uint32_t(std::min<uint64_t>(uint64_t(tile.y) + tile.height, height));
+    for (uint32_t y = tile.y; y < y1; ++y)
+      for (uint32_t x = tile.x; x < x1; ++x) {
+        const float c = counts[size_t(y) * width + x];
+        out[t].used += c >= 0.5f;
+        out[t].overlap += c >= 1.5f;
+      }
+  }
+  return out;
+}
+
 bool usable(const glm::vec2* c) {
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(c[k].x) || !std::isfinite(c[k].y) || std::fabs(c[k].x) > kMaxRasterCoordinate ||
@@ -36,11 +53,13 @@ bool usable(const glm::vec2* c) {
 
 struct CounterRaster::Impl {
   Context& ctx;
-  std::optional<GraphicsPipeline> centre, conservative, centreBuffer;
+  std::optional<GraphicsPipeline> centre, conservative, blend;
+  std::optional<Image> counter32f;  // the blended counter
   std::optional<ComputePipeline> stats;
   std::optional<Image> counter;
   uint32_t bits = 8;
-  bool hostReduce = false;  // a CPU device: countTiles reduces the read-back counts on the host
+  bool hostReduce = false;  // a CPU device: counts are read back and reduced on the host
+  bool blendOk = false;     // R32_SFLOAT attachments blend: the host path counts by blending
   float halfRange = 0;      // S
   uint32_t maxSize = 0;
   uint64_t chunkTriangles = 0;
@@ -58,6 +77,9 @@ struct CounterRaster::Impl {
     const uint64_t bytes = std::min<uint64_t>(l.maxStorageBufferRange, 64ull << 20);
     chunkTriangles = bytes / (3 * sizeof(glm::vec2));
     hostReduce = c.info().type == "cpu";
+    VkFormatProperties fp{};
+    vkGetPhysicalDeviceFormatProperties(c.physicalDevice(), VK_FORMAT_R32_SFLOAT, &fp);
+    blendOk = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT) != 0;
   }
 
   GraphicsPipeline& pipeline(Coverage cov) {
@@ -144,52 +166,63 @@ struct CounterRaster::Impl {
     memoryBarrier(cmd);
   }
 
-  GraphicsPipeline& bufferPipeline() {
-    if (!centreBuffer) {
+  GraphicsPipeline& blendPipeline() {
+    if (!blend) {
       GraphicsDesc d;
-      d.vertex = "raster_count_buffer.vert";
-      d.fragment = "raster_count_buffer.frag";
-      d.bindings = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
-      d.bindingStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+      d.vertex = "raster_blend.vert";
+      d.fragment = "raster_blend.frag";
+      d.colorFormats = {VK_FORMAT_R32_SFLOAT};
+      d.blendAdd = {true};
+      d.bindings = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+      d.bindingStages = VK_SHADER_STAGE_VERTEX_BIT;
       d.depthTest = d.depthWrite = false;
       d.pushBytes = sizeof(RasterPush);
-      centreBuffer.emplace(ctx, d);
+      blend.emplace(ctx, d);
     }
-    return *centreBuffer;
+    return *blend;
   }
 
-  // Centre coverage straight into a host-visible storage buffer (the CPU-device path): zero it,
-  // draw every chunk. Row-major counts, mapped (as<uint32_t>()).
-  Buffer countIntoBuffer(std::span<const glm::vec2> corners, uint32_t width, uint32_t height) {
+  // Centre coverage by additive blending into an R32_SFLOAT attachment (cleared on load), copied
+  // into a host-visible buffer: whole-number floats, row-major, mapped (as<float>()).
+  Buffer countBlended(std::span<const glm::vec2> corners, uint32_t width, uint32_t height) {
     checkSize(width, height);
     std::vector<Buffer> chunks = upload(corners);
-    GraphicsPipeline& pipe = bufferPipeline();
-    Buffer counts(ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    GraphicsPipeline& pipe = blendPipeline();
+    if (!counter32f || counter32f->width() != width || counter32f->height() != height) {
+      counter32f.reset();
+      counter32f.emplace(ctx, width, height, VK_FORMAT_R32_SFLOAT,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    }
+    Image& img = *counter32f;
+    Buffer readback(ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     ctx.submit([&](VkCommandBuffer cmd) {
-      vkCmdFillBuffer(cmd, counts.handle(), 0, VK_WHOLE_SIZE, 0);
-      memoryBarrier(cmd);
-      if (!chunks.empty()) {
-        RenderTarget rt;
-        rt.width = width;
-        rt.height = height;
-        beginRendering(ctx, cmd, rt);
-        const RasterPush push{float(width / 2), float(height / 2), 1.0f / halfRange, float(1u << bits),
-                              1.0f / float(1u << bits), int32_t(bits), int32_t(width), int32_t(height)};
-        const float S = halfRange;
-        const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
-        const VkRect2D scissor{{0, 0}, {width, height}};
-        for (const Buffer& chunk : chunks) {
-          pipe.bind(cmd, {Binding::storage(chunk), Binding::storage(counts)}, width, height);
-          vkCmdSetViewport(cmd, 0, 1, &vp);
-          vkCmdSetScissor(cmd, 0, 1, &scissor);
-          pipe.pushConstants(cmd, &push, sizeof push);
-          vkCmdDraw(cmd, uint32_t(chunk.size() / (3 * sizeof(glm::vec2)) * 3), 1, 0, 0);
-        }
-        endRendering(ctx, cmd);
+      imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+      RenderTarget rt;
+      rt.colors = {img.view()};
+      rt.clearColors = {VkClearValue{}};
+      rt.width = width;
+      rt.height = height;
+      beginRendering(ctx, cmd, rt);
+      const RasterPush push{float(width / 2), float(height / 2), 1.0f / halfRange, float(1u << bits),
+                            1.0f / float(1u << bits), int32_t(bits), int32_t(width), int32_t(height)};
+      const float S = halfRange;
+      const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
+      const VkRect2D scissor{{0, 0}, {width, height}};
+      for (const Buffer& chunk : chunks) {
+        pipe.bind(cmd, {Binding::storage(chunk)}, width, height);
+        vkCmdSetViewport(cmd, 0, 1, &vp);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        pipe.pushConstants(cmd, &push, sizeof push);
+        vkCmdDraw(cmd, uint32_t(chunk.size() / (3 * sizeof(glm::vec2)) * 3), 1, 0, 0);
       }
-      memoryBarrier(cmd);
+      endRendering(ctx, cmd);
+      imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+      VkBufferImageCopy c{};
+      c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      c.imageExtent = {width, height, 1};
+      vkCmdCopyImageToBuffer(cmd, img.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &c);
     });
-    return counts;
+    return readback;
   }
 
   // The raster of count(), read back into a host-visible buffer (mapped: its as<uint32_t>()).
@@ -215,8 +248,8 @@ CounterRaster::CounterRaster(Context& ctx) : impl_(new Impl(ctx)) {}
 CounterRaster::~CounterRaster() { delete impl_; }
 
 void CounterRaster::prepare(Coverage coverage) {
-  if (impl_->hostReduce && coverage == Coverage::Centre) {
-    impl_->bufferPipeline();
+  if (impl_->hostReduce && impl_->blendOk && coverage == Coverage::Centre) {
+    impl_->blendPipeline();
     return;
   }
   impl_->pipeline(coverage);
@@ -248,8 +281,13 @@ void CounterRaster::setChunkTriangles(uint64_t triangles) {
 
 std::vector<uint32_t> CounterRaster::count(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                            Coverage coverage) {
-  if (impl_->hostReduce && coverage == Coverage::Centre)
-    return impl_->countIntoBuffer(corners, width, height).read<uint32_t>(size_t(width) * height);
+  if (impl_->hostReduce && impl_->blendOk && coverage == Coverage::Centre) {
+    const Buffer b = impl_->countBlended(corners, width, height);
+    const float* f = b.as<float>();
+    std::vector<uint32_t> out(size_t(width) * height);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = uint32_t(f[i] + 0.5f);
+    return out;
+  }
   return impl_->countToBuffer(corners, width, height, coverage).read<uint32_t>(size_t(width) * height);
 }
 
@@ -260,8 +298,11 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
     // them beats the compute pass (whose image loads go through the driver's generic texel
     // path), by about 40% of the whole call on lavapipe.
-    const Buffer counts = coverage == Coverage::Centre ? impl_->countIntoBuffer(corners, width, height)
-                                                       : impl_->countToBuffer(corners, width, height, coverage);
+    if (impl_->blendOk && coverage == Coverage::Centre) {
+      const Buffer counts = impl_->countBlended(corners, width, height);
+      return tileStatsFloat(counts.as<float>(), width, height, tiles);
+    }
+    const Buffer counts = impl_->countToBuffer(corners, width, height, coverage);
     return tileStatsCpu(std::span<const uint32_t>(counts.as<uint32_t>(), size_t(width) * height), width, height, tiles);
   }
   std::vector<Buffer> chunks = impl_->upload(corners);

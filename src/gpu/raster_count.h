@@ -58,11 +58,13 @@ class CounterRaster {
   /// Triangles per storage-buffer chunk (default: as many as fit in min(maxStorageBufferRange,
   /// 64 MiB)). Smaller values only exist so tests can exercise chunking cheaply.
   void setChunkTriangles(uint64_t triangles);
-  /// The CPU-device path (centre coverage counted into a host-visible storage buffer, read in
-  /// place; countTiles reduces it on the host with tileStatsCpu) or the GPU path (counter image,
-  /// copied out by count(), reduced by countTiles' compute pass). The default is the first on a
-  /// CPU device and the second elsewhere; both give the same results, so this exists for tests
-  /// (and for measuring either). Conservative coverage always uses the counter image.
+  /// The CPU-device path (centre coverage counted by additive blending into an R32_SFLOAT
+  /// attachment, read back; countTiles reduces on the host) or the GPU path (imageAtomicAdd into
+  /// the counter image; countTiles reduces in its compute pass). The default is the first on a CPU
+  /// device (lavapipe: blending needs no atomics, the read-back is a copy) and the second
+  /// elsewhere; both give the same results, so this exists for tests (and for measuring either).
+  /// Conservative coverage always counts with atomics (read back and reduced on the host on the
+  /// CPU-device path).
   void setHostReduction(bool host);
   /// Creates the pipelines countTiles needs for `coverage` now rather than at its first call (on a
   /// CPU device that is a shader compile of some milliseconds): lets a caller do it on another

@@ -1,7 +1,7 @@
 #version 450
-// raster_count.vert for the buffer counter (CounterRaster on a CPU device).
+// raster_count.vert for the blended counter (CounterRaster on a CPU device): no counter image.
 #extension GL_GOOGLE_include_directive : require
-#define COUNTER_BUFFER
+#define RASTER_BLEND
 #include "raster_common.glsl"
 void main() {
   vec2 s = roundEven(corners[gl_VertexIndex] * pc.scale) * pc.invScale;
