@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -182,6 +183,43 @@ void checkGltf(const Fixture& f, const std::string& path) {
 }
 
 }  // namespace
+
+TEST(IoExport, ObjUvTextIsPreciseWhenReadAsDouble) {
+  // Readers that parse vt into double (atlas-metrics does) must see the float within ~1e-9: a UV
+  // on a texel corner (a degenerate triangle's point chart) must not move into a texel. The
+  // shortest text that round-trips as a float ("0.12304688" for 252/2048) is 5e-9 off.
+  Scene s;
+  Object o;
+  o.name = "uv";
+  o.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  const float corners[] = {252.0f / 2048, 1023.0f / 2048, 0.1f, 1.0f / 3.0f, 2047.0f / 2048, 0.7f};
+  std::vector<glm::vec2> uv;
+  for (size_t k = 0; k < std::size(corners); k += 2) uv.push_back({corners[k], corners[k + 1]});
+  for (size_t t = 0; t < uv.size() / 3; ++t) o.triangles.push_back({0, 1, 2});
+  o.triangleMaterial.assign(o.triangles.size(), 0);
+  o.triangleFace.assign(o.triangles.size(), 0);
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  std::vector<std::vector<glm::vec2>> lm{uv};
+  ExportOptions eo;
+  eo.lightmapUVs = &lm;
+  const std::string path = test::tempDir() + "/uvtext.obj";
+  writeObj(path, s, eo);
+  std::istringstream in(slurp(path));
+  std::string line;
+  size_t k = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("vt ", 0) != 0) continue;
+    std::istringstream l(line.substr(3));
+    double u, v;
+    l >> u >> v;
+    ASSERT_LT(k + 1, std::size(corners));
+    EXPECT_NEAR(u, double(corners[k]), 1e-9 * std::max(1.0, std::abs(double(corners[k])))) << line;
+    EXPECT_NEAR(v, double(corners[k + 1]), 1e-9 * std::max(1.0, std::abs(double(corners[k + 1])))) << line;
+    k += 2;
+  }
+  EXPECT_EQ(k, std::size(corners));
+}
 
 TEST(IoExport, GltfAndGlbRoundTripWithMozLightmap) {
   Fixture f;

@@ -60,9 +60,10 @@ struct PackOptions {
 ///   p = R(rotation*90deg) * R(angle) * (scale * uv) + offset, on `page`
 /// (R(a) = counter-clockwise rotation by a). Use placeChart() to apply it: it evaluates exactly
 /// the expression the packer rasterised (in double precision), so the texels the chart touches
-/// are the ones the packer reserved. Write the resulting float UVs (p / page size) so that they
-/// read back as the same floats (e.g. "%.9g", or the shortest exact form); the packer's
-/// 1/256-texel safety margin absorbs the rest (a float's rounding, read as a double).
+/// are the ones the packer reserved. Write the resulting UVs (p / page size) with at least 9
+/// significant digits (e.g. "%.9g"; not the shortest form that only round-trips as a float: read
+/// as a double, a UV on a texel corner must stay within about 1e-6 texel of it); the packer's
+/// 1/256-texel safety margin absorbs the rest.
 struct Placement {
   uint32_t page = 0;
   uint8_t rotation = 0;                  // quarter turns counter-clockwise
