@@ -24,23 +24,6 @@ static_assert(sizeof(RasterPush) == 32);
 
 constexpr uint32_t kBlock = 64;  // tile_stats: texels per block side
 
-// tileStatsCpu over the blended counter's whole-number floats (row-major, width x height).
-std::vector<TileStats> tileStatsFloat(const float* counts, uint32_t width, uint32_t height, std::span<const Tile> tiles) {
-  std::vector<TileStats> out(tiles.size());
-  for (size_t t = 0; t < tiles.size(); ++t) {
-    const Tile& tile = tiles[t];
-    const uint32_t x1 = uint32_t(std::min<uint64_t>(uint64_t(tile.x) + tile.width, width));
-    const uint32_t y1 = uint32_t(std::min<uint64_t>(uint64_t(tile.y) + tile.height, height));
-    for (uint32_t y = tile.y; y < y1; ++y)
-      for (uint32_t x = tile.x; x < x1; ++x) {
-        const float c = counts[size_t(y) * width + x];
-        out[t].used += c >= 0.5f;
-        out[t].overlap += c >= 1.5f;
-      }
-  }
-  return out;
-}
-
 bool usable(const glm::vec2* c) {
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(c[k].x) || !std::isfinite(c[k].y) || std::fabs(c[k].x) > kMaxRasterCoordinate ||
@@ -135,6 +118,26 @@ struct CounterRaster::Impl {
     return *counter;
   }
 
+  // Inside rendering of a w x h target: every chunk drawn with `pipe` (the corner buffer at
+  // binding 0, then `extra`), the exact viewport of the file comment, verticesPerTriangle each.
+  void drawChunks(VkCommandBuffer cmd, GraphicsPipeline& pipe, const std::vector<Buffer>& chunks, uint32_t w,
+                  uint32_t h, const Binding* extra, uint32_t verticesPerTriangle) {
+    const RasterPush push{float(w / 2), float(h / 2), 1.0f / halfRange, float(1u << bits),
+                          1.0f / float(1u << bits), int32_t(bits), int32_t(w), int32_t(h)};
+    const float S = halfRange;
+    const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {w, h}};
+    for (const Buffer& chunk : chunks) {
+      if (extra) pipe.bind(cmd, {Binding::storage(chunk), *extra}, w, h);
+      else pipe.bind(cmd, {Binding::storage(chunk)}, w, h);
+      vkCmdSetViewport(cmd, 0, 1, &vp);
+      vkCmdSetScissor(cmd, 0, 1, &scissor);
+      pipe.pushConstants(cmd, &push, sizeof push);
+      const uint64_t triangles = chunk.size() / (3 * sizeof(glm::vec2));
+      vkCmdDraw(cmd, uint32_t(triangles * verticesPerTriangle), 1, 0, 0);
+    }
+  }
+
   // Records: clear, raster every chunk, barrier. The image ends in GENERAL.
   void record(VkCommandBuffer cmd, const std::vector<Buffer>& chunks, Image& img, Coverage cov) {
     GraphicsPipeline& pipe = pipeline(cov);
@@ -149,19 +152,8 @@ struct CounterRaster::Impl {
     rt.width = w;
     rt.height = h;
     beginRendering(ctx, cmd, rt);
-    const RasterPush push{float(w / 2), float(h / 2), 1.0f / halfRange, float(1u << bits),
-                          1.0f / float(1u << bits), int32_t(bits), int32_t(w), int32_t(h)};
-    const float S = halfRange;
-    const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, {w, h}};
-    for (const Buffer& chunk : chunks) {
-      pipe.bind(cmd, {Binding::storage(chunk), Binding::storageImage(img.view())}, w, h);
-      vkCmdSetViewport(cmd, 0, 1, &vp);
-      vkCmdSetScissor(cmd, 0, 1, &scissor);
-      pipe.pushConstants(cmd, &push, sizeof push);
-      const uint64_t triangles = chunk.size() / (3 * sizeof(glm::vec2));
-      vkCmdDraw(cmd, uint32_t(triangles * (cov == Coverage::Centre ? 3 : 6)), 1, 0, 0);
-    }
+    const Binding counterBinding = Binding::storageImage(img.view());
+    drawChunks(cmd, pipe, chunks, w, h, &counterBinding, cov == Coverage::Centre ? 3 : 6);
     endRendering(ctx, cmd);
     memoryBarrier(cmd);
   }
@@ -203,18 +195,7 @@ struct CounterRaster::Impl {
       rt.width = width;
       rt.height = height;
       beginRendering(ctx, cmd, rt);
-      const RasterPush push{float(width / 2), float(height / 2), 1.0f / halfRange, float(1u << bits),
-                            1.0f / float(1u << bits), int32_t(bits), int32_t(width), int32_t(height)};
-      const float S = halfRange;
-      const VkViewport vp{push.centreX - S, push.centreY - S, 2 * S, 2 * S, 0.0f, 1.0f};
-      const VkRect2D scissor{{0, 0}, {width, height}};
-      for (const Buffer& chunk : chunks) {
-        pipe.bind(cmd, {Binding::storage(chunk)}, width, height);
-        vkCmdSetViewport(cmd, 0, 1, &vp);
-        vkCmdSetScissor(cmd, 0, 1, &scissor);
-        pipe.pushConstants(cmd, &push, sizeof push);
-        vkCmdDraw(cmd, uint32_t(chunk.size() / (3 * sizeof(glm::vec2)) * 3), 1, 0, 0);
-      }
+      drawChunks(cmd, pipe, chunks, width, height, nullptr, 3);
       endRendering(ctx, cmd);
       imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
       VkBufferImageCopy c{};
@@ -300,7 +281,7 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // path), by about 40% of the whole call on lavapipe.
     if (impl_->blendOk && coverage == Coverage::Centre) {
       const Buffer counts = impl_->countBlended(corners, width, height);
-      return tileStatsFloat(counts.as<float>(), width, height, tiles);
+      return tileStatsCpu(std::span<const float>(counts.as<float>(), size_t(width) * height), width, height, tiles);
     }
     const Buffer counts = impl_->countToBuffer(corners, width, height, coverage);
     return tileStatsCpu(std::span<const uint32_t>(counts.as<uint32_t>(), size_t(width) * height), width, height, tiles);

@@ -102,5 +102,8 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
 /// tiles are clipped to the image.
 std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t width, uint32_t height,
                                     std::span<const Tile> tiles);
+/// Same for whole-number float counts (the blended counter of a CPU device).
+std::vector<TileStats> tileStatsCpu(std::span<const float> counts, uint32_t width, uint32_t height,
+                                    std::span<const Tile> tiles);
 
 }  // namespace radatlas::gpu

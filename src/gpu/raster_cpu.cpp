@@ -143,8 +143,11 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
   return counts;
 }
 
-std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t width, uint32_t height,
-                                    std::span<const Tile> tiles) {
+namespace {
+
+// Counts are whole numbers: uint32_t from the atomic counter, float from the blended one.
+template <class T>
+std::vector<TileStats> tileStatsOf(std::span<const T> counts, uint32_t width, uint32_t height, std::span<const Tile> tiles) {
   if (counts.size() != size_t(width) * height)
     throw Error("tileStatsCpu: " + std::to_string(counts.size()) + " counts for a " + std::to_string(width) + "x" +
                 std::to_string(height) + " image");
@@ -155,12 +158,24 @@ std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t w
     const uint32_t y1 = uint32_t(std::min<uint64_t>(uint64_t(tile.y) + tile.height, height));
     for (uint32_t y = tile.y; y < y1; ++y)
       for (uint32_t x = tile.x; x < x1; ++x) {
-        const uint32_t c = counts[size_t(y) * width + x];
-        out[t].used += c >= 1;
-        out[t].overlap += c >= 2;
+        const T c = counts[size_t(y) * width + x];
+        out[t].used += c >= T(1);
+        out[t].overlap += c >= T(2);
       }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t width, uint32_t height,
+                                    std::span<const Tile> tiles) {
+  return tileStatsOf(counts, width, height, tiles);
+}
+
+std::vector<TileStats> tileStatsCpu(std::span<const float> counts, uint32_t width, uint32_t height,
+                                    std::span<const Tile> tiles) {
+  return tileStatsOf(counts, width, height, tiles);
 }
 
 }  // namespace radatlas::gpu
