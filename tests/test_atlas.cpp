@@ -58,6 +58,7 @@ void expectValidAtlas(const PreparedMesh& m, const Atlas& a) {
     for (uint32_t c : counts) worst = std::max(worst, c);
     EXPECT_LE(worst, 1u) << "a texel centre is covered twice on page " << p;
   }
+  EXPECT_EQ(a.report.overlapTexels, 0u);  // the report counts what this loop checks
 }
 
 PreparedMesh sphereMesh() {

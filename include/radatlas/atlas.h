@@ -46,6 +46,9 @@ struct AtlasReport {
   size_t splitsOverlap = 0, splitsDistortion = 0, splitsFill = 0, splitsClosed = 0;
   size_t splitsSize = 0;             // fixed-density mode: chart larger than a page
   double utilization = 0;            // texels with a covered centre / (width*height*pages)
+  /// Texels whose centre two triangles of the final atlas cover: sub-texel fold-overs of a chart's
+  /// boundary that validation (at its own density, before packing) could not see. Usually 0.
+  size_t overlapTexels = 0;
   double l2Stretch = 0, linfStretch = 0;
   double texelsPerUnit = 0;          // the uniform density chosen
   double secondsCharts = 0, secondsParam = 0, secondsValidate = 0, secondsPack = 0, secondsTotal = 0;

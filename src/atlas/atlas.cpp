@@ -533,7 +533,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   }
   rep.secondsPack = since(tPack);
 
-  // ---- figures of the result: utilization (GPU, one submission per page) and stretch
+  // ---- figures of the result: utilization, overlap texels (charts never share a texel, so a
+  // texel covered twice is a fold inside one chart) and stretch
   size_t usedTexels = 0;
   const auto tUtil = Clock::now();
   // Exact CPU count (the same rule as the GPU raster); cheaper than a GPU pass plus readback
@@ -542,7 +543,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     if (pageCorners[p].empty()) continue;
     const std::vector<uint32_t> counts =
         gpu::countTrianglesCpu(pageCorners[p], atlas.width, atlas.height, gpu::Coverage::Centre);
-    for (uint32_t c : counts) usedTexels += c != 0;
+    for (uint32_t c : counts) usedTexels += c != 0, rep.overlapTexels += c > 1;
   }
   if (std::getenv("RADATLAS_ATLAS_TRACE"))
     std::fprintf(stderr, "waited %.3f s for the GPU set-up, utilization count %.3f s\n", secondsGpuWait, since(tUtil));
@@ -688,6 +689,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("size", double(r.splitsSize), true);
   s += "}, ";
   num("utilization", r.utilization);
+  num("overlap_texels", double(r.overlapTexels));
   num("l2_stretch", r.l2Stretch);
   num("linf_stretch", r.linfStretch);
   num("texels_per_unit", r.texelsPerUnit);

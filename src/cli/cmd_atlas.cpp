@@ -146,6 +146,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
                       std::to_string(r.splitsFill) + " fill, " + std::to_string(r.splitsClosed) + " closed, " +
                       std::to_string(r.splitsSize) + " size");
     row("utilization", num("%.4f", r.utilization));
+    if (r.overlapTexels) row("overlap texels", std::to_string(r.overlapTexels) + " (sub-texel folds inside charts)");
     row("stretch", "L2 " + num("%.5f", r.l2Stretch) + ", Linf " + num("%.4f", r.linfStretch));
     row("texels per unit", num("%.6g", r.texelsPerUnit));
     row("seconds", "charts " + num("%.3f", r.secondsCharts) + ", parameterise " + num("%.3f", r.secondsParam) +
