@@ -133,6 +133,29 @@ TEST(RadiosityFurnace, BouncesFollowTheGeometricSeries) {
   test::expectNoValidationMessages();
 }
 
+TEST(RadiosityFurnace, AmbientTermCompletesTruncatedBounces) {
+  // Cohen's ambient term after n bounces adds the light not yet propagated: in a closed uniform
+  // box, E rho^(n+1) / (1 - rho) to B, which then equals the converged E / (1 - rho). Half of it
+  // (ambient = 0.5) adds half; without it B stays at the geometric series' partial sum.
+  Builder b;
+  const float Le = 1.0f, rho = 0.5f;
+  b.box(1.0f, b.material(glm::vec3(rho), glm::vec3(Le)));
+  const double E = M_PI * Le, full = E / (1 - rho);
+  for (uint32_t n : {1u, 3u}) {
+    const double partial = E * (1 - std::pow(rho, n + 1)) / (1 - rho);
+    for (float ambient : {0.0f, 0.5f, 1.0f}) {
+      RadiosityOptions o = fast();
+      o.bounces = n;
+      o.ambient = ambient;
+      const RadiosityResult r = solveRadiosity(test::gpu(), b.scene, b.mesh, o);
+      const double want = partial + ambient * (full - partial);
+      for (const glm::vec3& B : r.groups[0].elementRadiosity)
+        EXPECT_NEAR(B.x, want, 0.005 * full) << n << " bounces, ambient " << ambient;
+    }
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(RadiosityFurnace, GpuAndCpuSolversAgreeAndAreDeterministic) {
   Builder b;
   b.box(1.0f, b.material(glm::vec3(0.7f, 0.5f, 0.3f)));

@@ -654,8 +654,11 @@ struct Solver {
     return J;
   }
 
-  // Cohen et al.'s ambient term: the light not yet propagated (the last iteration's increment),
-  // spread uniformly and reflected with the area-weighted mean reflectance. Scaled by `ambient`.
+  // Cohen et al.'s ambient term: the light the stopped iteration has not yet propagated, spread
+  // uniformly as irradiance and multiplied by the interreflection factor R = 1/(1 - mean rho),
+  // scaled by `ambient`. The increment is the last one the elements received, F (B_n - B_n-1)
+  // = F B_n - (H - Hd) (H was gathered from B_n-1), so that in a closed uniform box after n
+  // bounces H gains E rho^n / (1 - rho) and B reaches E / (1 - rho) exactly.
   void addAmbient(JacobiResult& J, const std::vector<GroupInput>& in, const std::vector<glm::vec3>& rho,
                   const FormFactorRows& F) {
     const size_t n = set.size();
@@ -668,13 +671,12 @@ struct Solver {
     if (area <= 0) return;
     rhoMean /= area;
     for (size_t g = 0; g < groups(); ++g) {
-      // The last increment: B - (Le + rho*(Hd + F B_prev)) is not kept, so re-derive it from H.
       glm::dvec3 unshot(0);
       for (size_t i = 0; i < n; ++i) {
         glm::vec3 s(0);
         for (uint64_t k = F.rowStart[i]; k < F.rowStart[i + 1]; ++k) s += F.value[k] * J.B[g][F.col[k]];
-        const glm::vec3 next = in[g].exitance[i] + rho[i] * (in[g].direct[i] + s);
-        unshot += double(set.area[i]) * glm::dvec3(glm::max(next - J.B[g][i], glm::vec3(0)));
+        const glm::vec3 increment = s - (J.H[g][i] - in[g].direct[i]);
+        unshot += double(set.area[i]) * glm::dvec3(glm::max(increment, glm::vec3(0)));
       }
       const glm::dvec3 amb = unshot / area / (glm::dvec3(1.0) - glm::min(rhoMean, glm::dvec3(0.999))) * double(o.ambient);
       for (size_t i = 0; i < n; ++i) {
