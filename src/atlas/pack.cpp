@@ -1202,10 +1202,9 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
   // Few charts: trials are cheap and success is least monotone (one big chart decides), so probe
   // inside the bracket and a little above it with both orders.
   const double hi = hiAbove();
-  if (pk.order.size() <= kProbeCharts && lo > 0 && std::isfinite(hi)) {
-    const double lo0 = lo;
+  if (secondOpinions && lo > 0 && std::isfinite(hi)) {
     for (int k = 1; k <= 5; ++k) {
-      const double sp = std::min(sMax, k <= 3 ? lo0 * std::pow(hi / lo0, 0.25 * k) : hi * (1.0 + 0.006 * (k - 3)));
+      const double sp = std::min(sMax, k <= 3 ? lo * std::pow(hi / lo, 0.25 * k) : hi * (1.0 + 0.006 * (k - 3)));
       if (!(float(sp) > res.scale)) continue;
       jobs[0].s = jobs[1].s = sp;
       jobs[0].alt = false;

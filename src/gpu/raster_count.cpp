@@ -158,6 +158,9 @@ struct CounterRaster::Impl {
     memoryBarrier(cmd);
   }
 
+  // Whether `coverage` counts by blending (the CPU-device path for centre coverage).
+  bool blended(Coverage coverage) const { return hostReduce && blendOk && coverage == Coverage::Centre; }
+
   GraphicsPipeline& blendPipeline() {
     if (!blend) {
       GraphicsDesc d;
@@ -229,7 +232,7 @@ CounterRaster::CounterRaster(Context& ctx) : impl_(new Impl(ctx)) {}
 CounterRaster::~CounterRaster() { delete impl_; }
 
 void CounterRaster::prepare(Coverage coverage) {
-  if (impl_->hostReduce && impl_->blendOk && coverage == Coverage::Centre) {
+  if (impl_->blended(coverage)) {
     impl_->blendPipeline();
     return;
   }
@@ -262,7 +265,7 @@ void CounterRaster::setChunkTriangles(uint64_t triangles) {
 
 std::vector<uint32_t> CounterRaster::count(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                            Coverage coverage) {
-  if (impl_->hostReduce && impl_->blendOk && coverage == Coverage::Centre) {
+  if (impl_->blended(coverage)) {
     const Buffer b = impl_->countBlended(corners, width, height);
     const float* f = b.as<float>();
     std::vector<uint32_t> out(size_t(width) * height);
@@ -279,7 +282,7 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
     // them beats the compute pass (whose image loads go through the driver's generic texel
     // path), by about 40% of the whole call on lavapipe.
-    if (impl_->blendOk && coverage == Coverage::Centre) {
+    if (impl_->blended(coverage)) {
       const Buffer counts = impl_->countBlended(corners, width, height);
       return tileStatsCpu(std::span<const float>(counts.as<float>(), size_t(width) * height), width, height, tiles);
     }
