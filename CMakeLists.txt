@@ -59,7 +59,7 @@ add_custom_command(OUTPUT ${RADATLAS_SHADERS_CPP}
 
 # ---------------------------------------------------------------- library
 # One static library per pipeline stage so that a stage builds and tests on its own;
-# data flows one way: io -> mesh -> atlas -> radiosity -> lightmap -> render.
+# data flows one way: io -> mesh -> atlas -> radiosity -> lightmap -> render, and the bake layer on top.
 function(radatlas_stage name)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
   if(NOT srcs AND NOT ARGN)
@@ -83,14 +83,18 @@ target_link_libraries(radatlas_gpu PUBLIC radatlas_core Vulkan::Vulkan)
 radatlas_stage(atlas)
 target_link_libraries(radatlas_atlas PUBLIC radatlas_mesh radatlas_gpu PRIVATE Eigen3::Eigen PkgConfig::STB)
 radatlas_stage(radiosity)
-target_link_libraries(radatlas_radiosity PUBLIC radatlas_mesh radatlas_gpu radatlas_io PRIVATE embree nlohmann_json::nlohmann_json)
+target_link_libraries(radatlas_radiosity PUBLIC radatlas_mesh radatlas_gpu PRIVATE embree nlohmann_json::nlohmann_json)
 radatlas_stage(lightmap)
-target_link_libraries(radatlas_lightmap PUBLIC radatlas_atlas radatlas_radiosity radatlas_gpu radatlas_io PRIVATE OpenEXR::OpenEXR PkgConfig::STB TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_link_libraries(radatlas_lightmap PUBLIC radatlas_atlas radatlas_radiosity radatlas_gpu PRIVATE OpenEXR::OpenEXR PkgConfig::STB)
 radatlas_stage(render)
-target_link_libraries(radatlas_render PUBLIC radatlas_lightmap radatlas_gpu radatlas_io PRIVATE OpenEXR::OpenEXR PkgConfig::STB nlohmann_json::nlohmann_json)
+target_link_libraries(radatlas_render PUBLIC radatlas_lightmap radatlas_gpu PRIVATE PkgConfig::STB)
+# The bake layer: the whole pipeline and the bake directory, on top of every stage.
+radatlas_stage(bake)
+target_link_libraries(radatlas_bake PUBLIC radatlas_render radatlas_lightmap radatlas_radiosity radatlas_atlas
+                      radatlas_io PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(radatlas INTERFACE)
-target_link_libraries(radatlas INTERFACE radatlas_render radatlas_lightmap radatlas_radiosity radatlas_atlas
+target_link_libraries(radatlas INTERFACE radatlas_bake radatlas_render radatlas_lightmap radatlas_radiosity radatlas_atlas
                       radatlas_gpu radatlas_mesh radatlas_io radatlas_core)
 
 file(GLOB RADATLAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
@@ -108,7 +112,7 @@ if(RADATLAS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   # tests/test_<stage>*.cpp become one executable per stage, test_<stage>.
-  foreach(stage core io mesh gpu atlas radiosity lightmap render cli)
+  foreach(stage core io mesh gpu atlas radiosity lightmap render bake cli)
     file(GLOB tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_${stage}*.cpp)
     if(tsrcs)
       add_executable(test_${stage} ${tsrcs} ${CMAKE_SOURCE_DIR}/tests/support/test_support.cpp)

@@ -164,5 +164,4 @@ TEST(Render, WritePngRoundTrips) {
   EXPECT_EQ(std::vector<uint8_t>(back, back + px.size()), px);
   stbi_image_free(back);
   EXPECT_THROW(writePng(dir + "/b.png", 4, 4, px), Error);
-  EXPECT_THROW(loadBake(dir), Error);
 }

@@ -29,14 +29,6 @@ struct RenderInput {
   std::vector<std::vector<std::vector<glm::vec3>>> vertexColors;  // [group][object][3*t+k], Mode::Vertex
 };
 
-/// Loads a bake directory (bake.json + scene.glb + lightmap_*.exr + vertex_*.bin). The scene is
-/// scene.glb as importScene reads it (objects and triangles in the GLB's order), with TEXCOORD_1
-/// as lightmapUVs and bake.json's camera. Throws Error naming the file that is missing or bad.
-RenderInput loadBake(const std::string& directory);
-
-/// A RenderInput straight from an in-memory bake (radatlas render SCENE), without files.
-RenderInput renderInputFromBake(const Scene& scene, const BakeResult& bake);
-
 /// The camera used when none is given: scene.camera when present (the published Cornell camera
 /// for the built-in scene), else a view of the bounding box from +z (looking down -z, 40 degree
 /// vertical field of view) at the distance that frames its bounding sphere.

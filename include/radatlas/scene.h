@@ -54,6 +54,10 @@ struct Object {
   std::vector<glm::uvec3> triangles;       // indices into positions
   std::vector<glm::vec3> cornerNormals;    // 3 per triangle, or empty
   std::vector<glm::vec2> cornerUVs;        // material UVs (TEXCOORD_0 / OBJ vt), 3 per triangle, or empty
+  /// Lightmap UVs a file already carries (glTF TEXCOORD_1, as radatlas writes them), 3 per
+  /// triangle; empty unless every primitive of the object has them. Not used by the pipeline
+  /// (it makes its own atlas); loadBake reads a bake's scene.glb through them.
+  std::vector<glm::vec2> cornerLightmapUVs;
   std::vector<uint32_t> triangleMaterial;  // index into Scene::materials, 1 per triangle
   std::vector<uint32_t> triangleFace;      // index of the input polygon each triangle came from
 };

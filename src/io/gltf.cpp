@@ -319,6 +319,7 @@ Scene importGltf(const Input& in, bool binary) {
       const glm::dmat3 nmat = glm::transpose(glm::inverse(glm::dmat3(world)));
       const bool flip = glm::determinant(glm::dmat3(world)) < 0.0;
       size_t withUV = 0, withoutUV = 0;
+      bool allLightmapUV = true;
       std::vector<size_t> triStart;  // per primitive, for filling flat normals
       std::vector<bool> primHasNormals;
       for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
@@ -361,7 +362,7 @@ Scene importGltf(const Input& in, bool binary) {
         }
         total += tris.size();
         if (total > kMaxTriangles) fail(in, "scene instantiates more than " + std::to_string(kMaxTriangles) + " triangles");
-        std::vector<float> n, uv;
+        std::vector<float> n, uv, uv1;
         auto na = prim.attributes.find("NORMAL");
         if (na != prim.attributes.end()) {
           n = rd.floats(na->second, 3, "NORMAL");
@@ -371,6 +372,11 @@ Scene importGltf(const Input& in, bool binary) {
         if (ta != prim.attributes.end()) {
           uv = rd.floats(ta->second, 2, "TEXCOORD_0");
           if (uv.size() / 2 != nv) fail(in, "TEXCOORD_0 and POSITION counts differ");
+        }
+        auto t1 = prim.attributes.find("TEXCOORD_1");
+        if (t1 != prim.attributes.end()) {
+          uv1 = rd.floats(t1->second, 2, "TEXCOORD_1");
+          if (uv1.size() / 2 != nv) fail(in, "TEXCOORD_1 and POSITION counts differ");
         }
         uint32_t mat = UINT32_MAX;
         if (prim.material >= 0 && size_t(prim.material) < scene.materials.size()) {
@@ -399,9 +405,11 @@ Scene importGltf(const Input& in, bool binary) {
               o.cornerNormals.push_back(glm::vec3(0.0f));  // filled below or dropped
             }
             o.cornerUVs.push_back(uv.empty() ? glm::vec2(0.0f) : glm::vec2(uv[2 * t[c]], uv[2 * t[c] + 1]));
+            o.cornerLightmapUVs.push_back(uv1.empty() ? glm::vec2(0.0f) : glm::vec2(uv1[2 * t[c]], uv1[2 * t[c] + 1]));
           }
         }
         (uv.empty() ? withoutUV : withUV) += tris.size();
+        allLightmapUV &= !uv1.empty();
       }
       triStart.push_back(o.triangles.size());
       bool anyNormals = false, allNormals = true;
@@ -420,6 +428,7 @@ Scene importGltf(const Input& in, bool binary) {
           }
         }
       }
+      if (!allLightmapUV) o.cornerLightmapUVs.clear();
       if (withUV == 0) {
         o.cornerUVs.clear();
       } else if (withoutUV && !warnedUV) {

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "radatlas/render.h"
+#include "radatlas/bake.h"
 #include "support/test_support.h"
 
 using namespace radatlas;
@@ -118,3 +118,9 @@ TEST(RenderBake, BrokenBakeDirectoriesGiveOneLineErrors) {
   { std::ofstream(dir + "/bake.json") << R"({"format": "radatlas-bake", "formatVersion": 1, "files": {"scene": "scene.glb"}})"; }
   EXPECT_THROW(loadBake(dir), Error);  // scene.glb missing
 }
+
+TEST(BakeDirectory, ADirectoryWithoutBakeJsonIsRefused) {
+  std::string dir = test::tempDir();
+  EXPECT_THROW(loadBake(dir), Error);
+}
+

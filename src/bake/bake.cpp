@@ -1,0 +1,54 @@
+// bakeScene: the whole pipeline after import, stage by stage, with its timings.
+#include <cctype>
+#include <cmath>
+
+#include "core/timer.h"
+#include "radatlas/bake.h"
+
+namespace radatlas {
+
+std::string groupFileStem(const std::string& group) {
+  std::string s = group.empty() ? "default" : group;
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) c = '_';
+  return s;
+}
+
+BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options, const Progress& progress) {
+  if (scene.triangleCount() == 0) throw Error(scene.source + ": the scene has no triangles to bake");
+  if (options.atlas.width == 0 || options.atlas.height == 0)
+    throw Error("bake: the atlas needs a fixed size (--res), a bake directory holds one lightmap page");
+  if (!(options.exposure >= 0) || !std::isfinite(options.exposure)) throw Error("bake: exposure must be finite and >= 0");
+  BakeResult r;
+  const auto start = Clock::now();
+  auto t = Clock::now();
+  report(progress, "prepare", 0.0);
+  r.mesh = prepareMesh(scene, options.prepare);
+  report(progress, "prepare", 1.0);
+  r.timings.prepare = since(t);
+  if (r.mesh.triangles.empty()) throw Error(scene.source + ": no triangle with an area is left to bake");
+
+  t = Clock::now();
+  r.atlas = buildAtlas(gpu, r.mesh, options.atlas, progress);
+  r.timings.atlas = since(t);
+  if (r.atlas.pages != 1)
+    throw Error("bake: the atlas needs " + std::to_string(r.atlas.pages) + " pages; use a larger --res");
+
+  t = Clock::now();
+  RadiosityOptions ro = options.radiosity;
+  if (ro.texelSize <= 0 && r.atlas.report.texelsPerUnit > 0) ro.texelSize = float(1.0 / r.atlas.report.texelsPerUnit);
+  r.radiosity = solveRadiosity(gpu, scene, r.mesh, ro, progress);
+  r.timings.radiosity = since(t);
+
+  t = Clock::now();
+  LightmapOptions lo = options.lightmap;
+  if (lo.dilation == 0) lo.dilation = std::max(2u, uint32_t(std::ceil(std::max(0.0f, options.atlas.padding))));
+  r.lightmaps = bakeLightmaps(gpu, r.mesh, r.atlas, r.radiosity, lo, progress);
+  r.lightmapUVs = inputLightmapUVs(scene, r.mesh, r.atlas);
+  r.vertexValues = inputVertexValues(scene, r.mesh, r.radiosity);
+  r.timings.lightmap = since(t);
+  r.timings.total = since(start);
+  return r;
+}
+
+}  // namespace radatlas

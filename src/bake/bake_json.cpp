@@ -1,0 +1,82 @@
+// bake.json: the bake directory's description, deterministic text (same inputs, same bytes).
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "bake/json_number.h"
+#include "radatlas/bake.h"
+
+namespace radatlas {
+
+std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions& o) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["format"] = "radatlas-bake";
+  j["formatVersion"] = 1;
+  j["radatlas"] = version();
+  j["source"] = scene.source;
+  j["units"] = {{"length", scene.unit},
+                {"lightmap", "W/(sr*" + scene.unit + "^2) per unit albedo: irradiance / pi, linear RGB"},
+                {"emission", "W/(sr*" + scene.unit + "^2), radiance"}};
+  j["texel"] = {{"rgb", "irradiance / pi: outgoing radiance = albedo * rgb (+ emission)"},
+                {"alpha", "fraction of the texel covered by charts (0 in gutters; dilated and push-pull "
+                          "filled texels have rgb but alpha 0)"},
+                {"png", "rgb * exposure, clamped to [0,1], sRGB-encoded, alpha 255"}};
+  j["exposure"] = r6(o.exposure);
+  ordered_json groups = ordered_json::array();
+  for (size_t g = 0; g < r.lightmaps.size(); ++g) {
+    const Lightmap& lm = r.lightmaps[g];
+    const std::string stem = groupFileStem(lm.group);
+    double power = g < r.radiosity.groups.size() ? r.radiosity.groups[g].emittedPower : 0;
+    groups.push_back({{"name", lm.group},
+                      {"exr", "lightmap_" + stem + ".exr"},
+                      {"png", "lightmap_" + stem + ".png"},
+                      {"vertex", "vertex_" + stem + ".bin"},
+                      {"mipLevels", lm.levels.size()},
+                      {"emittedPower", r6(power)},
+                      {"gltfLightmap", g == 0}});
+  }
+  j["groups"] = groups;
+  const AtlasReport& a = r.atlas.report;
+  j["atlas"] = {{"width", r.atlas.width},         {"height", r.atlas.height},     {"pages", r.atlas.pages},
+                {"charts", a.charts},             {"initialCharts", a.initialCharts},
+                {"splits", {{"overlap", a.splitsOverlap}, {"distortion", a.splitsDistortion},
+                            {"fill", a.splitsFill}, {"closed", a.splitsClosed}, {"size", a.splitsSize}}},
+                {"utilization", r6(a.utilization)}, {"l2Stretch", r6(a.l2Stretch)},
+                {"linfStretch", r6(a.linfStretch)}, {"texelsPerUnit", r6(a.texelsPerUnit)},
+                {"padding", r6(o.atlas.padding)},  {"seed", o.atlas.seed}};
+  const RadiosityReport& rr = r.radiosity.report;
+  j["radiosity"] = {{"elements", rr.elements},
+                    {"iterations", rr.iterations},
+                    {"finalResidual", rr.residuals.empty() ? 0.0 : r6(rr.residuals.back())},
+                    {"hemicubes", rr.hemicubes},
+                    {"groups", r.radiosity.groups.size()}};
+  j["mesh"] = {{"inputTriangles", r.mesh.inputTriangles},
+               {"triangles", r.mesh.triangles.size()},
+               {"zeroAreaRemoved", r.mesh.zeroAreaRemoved()},
+               {"duplicatesRemoved", r.mesh.duplicatesRemoved()}};
+  const RadiosityOptions& ro = o.radiosity;
+  j["options"] = {{"res", {o.atlas.width, o.atlas.height}},
+                  {"padding", r6(o.atlas.padding)},
+                  {"seed", o.atlas.seed},
+                  {"dilation", o.lightmap.dilation},
+                  {"mipmaps", o.lightmap.mipmaps},
+                  {"exposure", r6(o.exposure)},
+                  {"obj", o.writeObj},
+                  {"radiosity", {{"maxElementSize", r6(ro.maxElementSize)}, {"texelSize", r6(ro.texelSize)},
+                                 {"elementTexels", r6(ro.elementTexels)}, {"elementBudget", ro.elementBudget},
+                                 {"hemicubeResolution", ro.hemicubeResolution},
+                                 {"refineHemicubeResolution", ro.refineHemicubeResolution}, {"tolerance", r6(ro.tolerance)},
+                                 {"bounces", ro.bounces}, {"gpuVisibility", ro.useGpuVisibility}}}};
+  if (scene.camera) {
+    const Camera& c = *scene.camera;
+    j["camera"] = {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+                   {"target", {c.target.x, c.target.y, c.target.z}},
+                   {"up", {c.up.x, c.up.y, c.up.z}},
+                   {"verticalFovDegrees", c.verticalFovDegrees}};
+  }
+  j["files"] = {{"scene", "scene.glb"}, {"obj", o.writeObj ? "scene.obj" : ""}, {"timings", "bake-timings.json"}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace radatlas

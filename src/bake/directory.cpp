@@ -1,0 +1,103 @@
+// writeBakeDirectory: lightmaps, vertex colours, scene.glb (+ OBJ), bake.json and timings.
+#include <cstring>
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "core/file.h"
+#include "core/timer.h"
+#include "radatlas/bake.h"
+#include "radatlas/export.h"
+
+namespace radatlas {
+
+std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values) {
+  std::vector<glm::vec3> out;
+  for (size_t o = 0; o < scene.objects.size() && o < values.size(); ++o) {
+    const Object& obj = scene.objects[o];
+    if (obj.triangles.empty()) continue;
+    std::vector<uint32_t> order;
+    std::map<uint32_t, std::vector<uint32_t>> byMaterial;
+    for (uint32_t t = 0; t < obj.triangles.size(); ++t) {
+      uint32_t m = t < obj.triangleMaterial.size() ? obj.triangleMaterial[t] : 0;
+      auto& v = byMaterial[m];
+      if (v.empty()) order.push_back(m);
+      v.push_back(t);
+    }
+    for (uint32_t m : order)
+      for (uint32_t t : byMaterial[m])
+        for (int k = 0; k < 3; ++k) out.push_back(3 * size_t(t) + k < values[o].size() ? values[o][3 * t + k] : glm::vec3(0));
+  }
+  return out;
+}
+
+void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeResult& r, const BakeOptions& o) {
+  const auto t = Clock::now();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) throw Error(dir + ": cannot create the output directory", Error::System);
+  const std::filesystem::path d(dir);
+  std::map<std::string, std::string> seen;
+  for (const Lightmap& lm : r.lightmaps) {
+    std::string stem = groupFileStem(lm.group);
+    if (seen.count(stem))
+      throw Error(dir + ": light groups '" + seen[stem] + "' and '" + lm.group + "' map to the same file name");
+    seen[stem] = lm.group;
+  }
+  ExportOptions eo;
+  eo.lightmapUVs = &r.lightmapUVs;
+  for (size_t g = 0; g < r.lightmaps.size(); ++g) {
+    const Lightmap& lm = r.lightmaps[g];
+    const std::string stem = groupFileStem(lm.group);
+    writeLightmapExr((d / ("lightmap_" + stem + ".exr")).string(), lm);
+    std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
+    writeFileAtomic((d / ("lightmap_" + stem + ".png")).string(), png.data(), png.size());
+    ExportLightmap el;
+    el.group = lm.group;
+    el.png = std::move(png);
+    el.uri = "lightmap_" + stem + ".png";
+    // three.js (and MOZ_lightmap users) compute albedo * lightMap * intensity / pi: pi undoes
+    // that 1/pi, 1/exposure undoes the PNG's exposure.
+    el.intensity = o.exposure > 0 ? float(3.14159265358979323846 / o.exposure) : 0.0f;
+    eo.lightmaps.push_back(std::move(el));
+    // vertex_<g>.bin: "RAVX", u32 version 1, u32 vertex count, then float32 rgb per vertex of
+    // scene.glb (little-endian).
+    std::vector<glm::vec3> vv = g < r.vertexValues.size() ? vertexValuesInGltfOrder(scene, r.vertexValues[g])
+                                                          : std::vector<glm::vec3>{};
+    std::vector<uint8_t> bin(12 + vv.size() * 12);
+    const uint32_t head[3] = {0x58564152u /* "RAVX" */, 1u, uint32_t(vv.size())};
+    std::memcpy(bin.data(), head, 12);
+    if (!vv.empty()) std::memcpy(bin.data() + 12, vv.data(), vv.size() * 12);
+    writeFileAtomic((d / ("vertex_" + stem + ".bin")).string(), bin.data(), bin.size());
+  }
+  // glTF requires TEXCOORD_n to be continuous from 0: an object without material UVs would carry
+  // TEXCOORD_1 alone (a glTF-Validator error), so it gets the lightmap UVs as TEXCOORD_0 too. Its
+  // materials have no UVs to use, so nothing it shows changes.
+  Scene exported = scene;
+  for (size_t oi = 0; oi < exported.objects.size(); ++oi) {
+    Object& obj = exported.objects[oi];
+    if (obj.cornerUVs.empty() && !obj.triangles.empty() && oi < r.lightmapUVs.size() &&
+        r.lightmapUVs[oi].size() == 3 * obj.triangles.size())
+      obj.cornerUVs = r.lightmapUVs[oi];
+  }
+  writeGltf((d / "scene.glb").string(), exported, eo);
+  if (o.writeObj) writeObj((d / "scene.obj").string(), scene, eo);
+  const std::string js = bakeJson(scene, r, o);
+  writeFileAtomic((d / "bake.json").string(), js.data(), js.size());
+
+  nlohmann::ordered_json tj;
+  const RadiosityReport& rr = r.radiosity.report;
+  const AtlasReport& a = r.atlas.report;
+  tj["seconds"] = {{"prepare", r.timings.prepare}, {"atlas", r.timings.atlas},   {"radiosity", r.timings.radiosity},
+                   {"lightmap", r.timings.lightmap}, {"write", since(t)}, {"total", r.timings.total + since(t)}};
+  tj["atlas"] = {{"charts", a.secondsCharts}, {"param", a.secondsParam}, {"validate", a.secondsValidate},
+                 {"pack", a.secondsPack}, {"total", a.secondsTotal}};
+  tj["radiosity"] = {{"elements", rr.secondsElements}, {"formFactors", rr.secondsFormFactors},
+                     {"solve", rr.secondsSolve},       {"direct", rr.secondsDirect},
+                     {"total", rr.secondsTotal},       {"hemicubePixelsPerSecond", rr.hemicubePixelsPerSecond}};
+  const std::string ts = tj.dump(2) + "\n";
+  writeFileAtomic((d / "bake-timings.json").string(), ts.data(), ts.size());
+}
+
+}  // namespace radatlas
