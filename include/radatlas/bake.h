@@ -41,6 +41,7 @@ struct BakeResult {
   Atlas atlas;
   RadiosityResult radiosity;
   std::vector<Lightmap> lightmaps;                              // one per light group (page 0)
+  LightmapReport lightmapReport;                                // splat / final gather figures
   std::vector<std::vector<glm::vec2>> lightmapUVs;              // per object, 3 per input triangle
   std::vector<std::vector<std::vector<glm::vec3>>> vertexValues;  // inputVertexValues
   BakeTimings timings;

@@ -29,11 +29,45 @@ struct Lightmap {
   std::vector<LightmapLevel> levels;   // levels[0] is full resolution; then push-pull mips
 };
 
+/// The per-texel final gather (docs/RADIOSITY.md, "Final gather"): each texel's irradiance is
+/// computed at its own surface point: punctual lights exactly (one shadow ray each), emitting
+/// surfaces by stratified shadow-ray samples, and everything else by a hemisphere of rays that
+/// read the radiosity solution where they land. Texels whose point lies inside or behind
+/// geometry are detected and filled from valid texels of their own chart. Adaptive: texels on a
+/// lattice of `interpolationStep` are gathered, the ones between are interpolated from their
+/// lattice neighbours where those agree (same chart, same normal, same light visibility, values
+/// within `interpolationThreshold`) and gathered otherwise, level by level down to every texel.
+struct GatherOptions {
+  bool enabled = true;               // false: the paper's splat of the element solution only
+  uint32_t indirectRays = 128;       // hemisphere rays per gathered texel (cosine-distributed, stratified)
+  uint32_t areaLightSamples = 16;    // shadow-ray samples of emitting surfaces per texel and group
+  uint32_t validityRays = 16;        // rays per texel that decide whether its point is inside geometry
+  float invalidBackFraction = 0.25f; // a texel whose validity rays see back faces more often is invalid
+  uint32_t interpolationStep = 4;    // lattice stride in texels (a power of two; 1 = gather every texel)
+  float interpolationThreshold = 0.1f;   // largest relative spread of the neighbours that interpolate
+  uint64_t seed = 1;                 // of the stratified samples: same seed, same bytes
+  unsigned threads = 0;              // CPU threads; 0 = hardware concurrency
+};
+
 struct LightmapOptions {
   /// Texels to grow charts into the gutter (Chebyshev rings); 0 = 2, the default atlas padding.
   /// `radatlas bake` passes ceil(--padding). Never grows into texels another chart touches.
   uint32_t dilation = 0;
   bool mipmaps = true;
+  GatherOptions gather;              // used by the bakeLightmaps overload that takes the Scene
+};
+
+/// What bakeLightmaps did (the final gather's part is 0 when it did not run).
+struct LightmapReport {
+  size_t texels = 0;                 // texels a chart touches, all pages
+  size_t directEvaluated = 0;        // texels whose direct light was computed (the rest interpolated)
+  size_t gathered = 0;               // texels whose indirect light was gathered by rays
+  size_t interpolated = 0;           // texels whose indirect light was interpolated
+  size_t invalid = 0;                // texels whose point lies inside or behind geometry (filled)
+  size_t unfilled = 0;               // touched texels left without a valid texel in their chart (set to 0)
+  double rays = 0;                   // rays cast by the final gather
+  double secondsSplat = 0, secondsGather = 0;
+  std::string method;                // "final gather" or "splat"
 };
 
 /// Splats every element's illumination triangle (corner colours) into the atlas page(s) with
@@ -41,6 +75,18 @@ struct LightmapOptions {
 std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh, const Atlas& atlas,
                                     const RadiosityResult& radiosity, const LightmapOptions& options = {},
                                     const Progress& progress = {});
+
+/// The lightmaps with the per-texel final gather (options.gather; what `radatlas bake` uses):
+/// the element solution's indirect part (LightGroupResult::cornerIndirect) is splatted, then every
+/// texel a chart touches gets the irradiance gathered at its own point (GatherOptions), then
+/// dilation and mips as above. `scene` is the scene `mesh` was prepared from (lights, materials,
+/// sky). With options.gather.enabled == false it is the splat above. Deterministic.
+/// Cost: the splat plus, per gathered texel, validityRays + lights + areaLightSamples * groups +
+/// indirectRays rays (Embree, CPU threads); report (optional) says how many.
+std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh,
+                                    const Atlas& atlas, const RadiosityResult& radiosity,
+                                    const LightmapOptions& options = {}, const Progress& progress = {},
+                                    LightmapReport* report = nullptr);
 
 /// Writes linear half-float RGBA EXR (all mip levels when present). Throws Error on I/O failure;
 /// never leaves a partial file under `path` (writes to a temporary and renames).

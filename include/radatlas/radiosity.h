@@ -76,6 +76,11 @@ struct LightGroupResult {
   /// averaged over the elements around each vertex (area-weighted, never across creases or
   /// material borders). Exitance is B = emission*pi + albedo*H.
   std::vector<glm::vec3> cornerIrradiance;
+  /// The part of cornerIrradiance that is neither direct light from punctual lights nor the
+  /// first gather from emitting surfaces: light after at least one reflection, plus the sky
+  /// seen directly (W/m^2), 3 per element, averaged like cornerIrradiance. The lightmap's final
+  /// gather looks it up where its rays land (docs/RADIOSITY.md, "Final gather").
+  std::vector<glm::vec3> cornerIndirect;
   std::vector<glm::vec3> elementRadiosity;  // B per element (W/m^2), before vertex averaging
   double emittedPower = 0;                  // W: exitance of emitters times area, plus punctual/sky power reaching surfaces
   std::vector<double> residuals;            // this group's unshot / initial power per iteration
@@ -94,6 +99,9 @@ struct RadiosityReport {
   std::string visibility;                   // "gpu raster" or "embree rays"
   std::string solver;                       // "gpu jacobi" or "cpu jacobi"
   double peakMemoryBytes = 0;               // form-factor rows + element data (largest seen)
+  /// One line each: every limit or fallback that changed what was asked (element size
+  /// coarsened to fit the budget, nothing emitting, ...), with the option to change.
+  std::vector<std::string> warnings;
 };
 
 struct RadiosityResult {

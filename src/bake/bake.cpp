@@ -43,7 +43,7 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   t = Clock::now();
   LightmapOptions lo = options.lightmap;
   if (lo.dilation == 0) lo.dilation = std::max(2u, uint32_t(std::ceil(std::max(0.0f, options.atlas.padding))));
-  r.lightmaps = bakeLightmaps(gpu, r.mesh, r.atlas, r.radiosity, lo, progress);
+  r.lightmaps = bakeLightmaps(gpu, scene, r.mesh, r.atlas, r.radiosity, lo, progress, &r.lightmapReport);
   r.lightmapUVs = inputLightmapUVs(scene, r.mesh, r.atlas);
   r.vertexValues = inputVertexValues(scene, r.mesh, r.radiosity);
   r.timings.lightmap = since(t);

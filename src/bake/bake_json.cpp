@@ -51,6 +51,15 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                     {"finalResidual", rr.residuals.empty() ? 0.0 : r6(rr.residuals.back())},
                     {"hemicubes", rr.hemicubes},
                     {"groups", r.radiosity.groups.size()}};
+  const LightmapReport& lr = r.lightmapReport;
+  j["lightmap"] = {{"method", lr.method},
+                   {"texels", lr.texels},
+                   {"directEvaluated", lr.directEvaluated},
+                   {"gathered", lr.gathered},
+                   {"interpolated", lr.interpolated},
+                   {"invalid", lr.invalid},
+                   {"unfilled", lr.unfilled},
+                   {"rays", lr.rays}};
   j["mesh"] = {{"inputTriangles", r.mesh.inputTriangles},
                {"triangles", r.mesh.triangles.size()},
                {"zeroAreaRemoved", r.mesh.zeroAreaRemoved()},

@@ -91,6 +91,7 @@ void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeRe
   const AtlasReport& a = r.atlas.report;
   tj["seconds"] = {{"prepare", r.timings.prepare}, {"atlas", r.timings.atlas},   {"radiosity", r.timings.radiosity},
                    {"lightmap", r.timings.lightmap}, {"write", since(t)}, {"total", r.timings.total + since(t)}};
+  tj["lightmap"] = {{"splat", r.lightmapReport.secondsSplat}, {"gather", r.lightmapReport.secondsGather}};
   tj["atlas"] = {{"charts", a.secondsCharts}, {"param", a.secondsParam}, {"validate", a.secondsValidate},
                  {"pack", a.secondsPack}, {"total", a.secondsTotal}};
   tj["radiosity"] = {{"elements", rr.secondsElements}, {"formFactors", rr.secondsFormFactors},

@@ -2,11 +2,15 @@
 // triangle with conservative coverage (geometry-shader enlargement + exact per-texel test),
 // a second draw sums covered area per texel (alpha), a compute pass dilates chart ids into the
 // gutter, and the CPU builds push-pull mips. One submission per page, whatever the group count.
+// With the final gather (the Scene overload), every page is splatted first (the coarse indirect
+// light), then the gather replaces the value of every touched texel, then the pages are composed.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include "core/timer.h"
 #include "gpu/context.h"
+#include "lightmap/gather.h"
 #include "radatlas/lightmap.h"
 
 namespace radatlas {
@@ -51,9 +55,20 @@ struct DilatePush {
 
 }  // namespace
 
-std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh, const Atlas& atlas,
-                                    const RadiosityResult& radiosity, const LightmapOptions& options,
-                                    const Progress& progress) {
+namespace {
+
+// Corner values of group g that the splat draws: the whole irradiance, or its indirect part when
+// the final gather follows.
+const std::vector<glm::vec3>& splatValues(const LightGroupResult& g, bool indirect) {
+  return indirect ? g.cornerIndirect : g.cornerIrradiance;
+}
+
+std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const PreparedMesh& mesh, const Atlas& atlas,
+                               const RadiosityResult& radiosity, const LightmapOptions& options,
+                               const Progress& progress, LightmapReport& rep) {
+  const bool gather = scene != nullptr && options.gather.enabled;
+  rep.method = gather ? "final gather" : "splat";
+  const auto tSplat = Clock::now();
   const size_t nTri = mesh.triangles.size();
   if (atlas.width == 0 || atlas.height == 0) throw Error("bakeLightmaps: the atlas has no size");
   if (atlas.width > 16384 || atlas.height > 16384)
@@ -63,9 +78,10 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
     throw Error("bakeLightmaps: atlas has UVs for " + std::to_string(atlas.cornerUV.size() / 3) +
                 " triangles, the mesh has " + std::to_string(nTri));
   for (const LightGroupResult& g : radiosity.groups)
-    if (g.cornerIrradiance.size() != 3 * radiosity.elements.size())
-      throw Error("bakeLightmaps: light group '" + g.name + "' has " + std::to_string(g.cornerIrradiance.size()) +
-                  " corner values, expected " + std::to_string(3 * radiosity.elements.size()));
+    if (splatValues(g, gather).size() != 3 * radiosity.elements.size())
+      throw Error("bakeLightmaps: light group '" + g.name + "' has " + std::to_string(splatValues(g, gather).size()) +
+                  " " + (gather ? "indirect " : "") + "corner values, expected " +
+                  std::to_string(3 * radiosity.elements.size()));
   if (radiosity.groups.empty()) return {};
 
   // 0: the default atlas padding (2 texels); callers that know the padding pass ceil(padding).
@@ -102,7 +118,7 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
                                VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                               sizeof(DilatePush));
 
-  std::vector<Lightmap> result;
+  std::vector<lightmap::PageSplat> splats;
   for (uint32_t page = 0; page < atlas.pages; ++page) {
     report(progress, "lightmap", double(page) / atlas.pages);
     std::vector<SplatTriangle> tris = splatTriangles(atlas, radiosity, page);
@@ -117,7 +133,7 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
       charts[t] = tris[t].chart;
       for (size_t g = 0; g < groups; ++g)
         for (int k = 0; k < 3; ++k) {
-          glm::vec3 h = radiosity.groups[g].cornerIrradiance[3 * size_t(tris[t].element) + k];
+          glm::vec3 h = splatValues(radiosity.groups[g], gather)[3 * size_t(tris[t].element) + k];
           if (!std::isfinite(h.x) || !std::isfinite(h.y) || !std::isfinite(h.z))
             throw Error("bakeLightmaps: light group '" + radiosity.groups[g].name + "' has a non-finite value at element " +
                         std::to_string(tris[t].element));
@@ -225,9 +241,39 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
     const uint32_t* seeds = (dilation % 2 == 0 ? seedA : seedB).as<uint32_t>();
     const float* cov = covOut.as<float>();
     const uint32_t* chartIds = chartOut.as<uint32_t>();
+    lightmap::PageSplat ps;
+    ps.width = W;
+    ps.height = H;
+    ps.chart.assign(chartIds, chartIds + texels);
+    ps.seed.assign(seeds, seeds + texels);
+    ps.coverage.assign(cov, cov + texels);
+    ps.indirect.resize(groups);
+    for (size_t g = 0; g < groups; ++g) {
+      const glm::vec4* col = colorOut[g].as<glm::vec4>();
+      ps.indirect[g].resize(texels);
+      for (size_t t = 0; t < texels; ++t) ps.indirect[g][t] = glm::vec3(col[t]);
+    }
+    splats.push_back(std::move(ps));
+  }
+  rep.secondsSplat += since(tSplat);
 
+  // The gather's irradiance replaces the splat on every touched texel (lightmap value H / pi).
+  if (gather) {
+    auto values = lightmap::finalGather(*scene, mesh, atlas, radiosity, splats, options.gather, rep, progress);
+    for (uint32_t page = 0; page < atlas.pages; ++page)
+      for (size_t g = 0; g < groups; ++g)
+        for (size_t t = 0; t < texels; ++t)
+          if (splats[page].chart[t]) splats[page].indirect[g][t] = lightmapValue(values[page][g][t]);
+  } else {
+    for (const auto& ps : splats)
+      for (size_t t = 0; t < texels; ++t) rep.texels += ps.chart[t] != 0;
+  }
+
+  std::vector<Lightmap> result;
+  for (uint32_t page = 0; page < atlas.pages; ++page) {
+    const lightmap::PageSplat& ps = splats[page];
     std::vector<uint8_t> defined(texels);
-    for (size_t t = 0; t < texels; ++t) defined[t] = seeds[t] != 0;
+    for (size_t t = 0; t < texels; ++t) defined[t] = ps.seed[t] != 0;
     for (size_t g = 0; g < groups; ++g) {
       Lightmap lm;
       lm.group = radiosity.groups[g].name;
@@ -236,15 +282,15 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
       l0.width = W;
       l0.height = H;
       l0.texels.resize(texels);
-      const glm::vec4* col = colorOut[g].as<glm::vec4>();
+      const std::vector<glm::vec3>& col = ps.indirect[g];
       for (size_t t = 0; t < texels; ++t) {
         glm::vec4 v(0.0f);
-        if (chartIds[t]) {
+        if (ps.chart[t]) {
           // A touched texel has coverage > 0 in exact arithmetic; keep a floor so that it stays
           // "covered" for the mips even when float area rounds to 0.
-          v = glm::vec4(glm::vec3(col[t]), std::clamp(cov[t], 1e-6f, 1.0f));
-        } else if (seeds[t]) {
-          v = glm::vec4(glm::vec3(col[seeds[t] - 1]), 0.0f);
+          v = glm::vec4(col[t], std::clamp(ps.coverage[t], 1e-6f, 1.0f));
+        } else if (ps.seed[t]) {
+          v = glm::vec4(col[ps.seed[t] - 1], 0.0f);
         }
         l0.texels[t] = v;
       }
@@ -255,6 +301,25 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
   }
   report(progress, "lightmap", 1.0);
   return result;
+}
+
+}  // namespace
+
+std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh, const Atlas& atlas,
+                                    const RadiosityResult& radiosity, const LightmapOptions& options,
+                                    const Progress& progress) {
+  LightmapReport rep;
+  return bakeImpl(gpu, nullptr, mesh, atlas, radiosity, options, progress, rep);
+}
+
+std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh,
+                                    const Atlas& atlas, const RadiosityResult& radiosity,
+                                    const LightmapOptions& options, const Progress& progress,
+                                    LightmapReport* report) {
+  LightmapReport rep;
+  auto out = bakeImpl(gpu, &scene, mesh, atlas, radiosity, options, progress, rep);
+  if (report) *report = rep;
+  return out;
 }
 
 }  // namespace radatlas

@@ -59,6 +59,13 @@ class RayScene {
   void intersectMany(const glm::vec3& o, const glm::vec3* dirs, size_t count, float tnear, float tfar,
                      uint32_t* out) const;
   bool occluded(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const;
+  /// Nearest hit with its barycentric coordinates (b1, b2) = (u, v) on element `id` (kMiss /
+  /// kBack as for intersect) and its distance t.
+  struct Hit {
+    uint32_t id = kMiss;
+    float u = 0, v = 0, t = 0;
+  };
+  Hit intersectHit(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const;
   static constexpr uint32_t kMiss = 0xFFFFFFFFu, kBack = 0xFFFFFFFEu;
 
  private:

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "radiosity/internal.h"
+#include "radiosity/punctual.h"
 
 namespace radatlas {
 
@@ -56,68 +57,6 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
     if (l.type != Light::Type::Point && !(glm::length(l.direction) > 0)) bad("light '" + l.name + "' has no direction");
   }
 }
-
-// Direct irradiance from the punctual lights of each group at a point with normal n.
-struct Punctual {
-  const Scene& scene;
-  const RayScene& rays;
-  const std::vector<int>& lightGroup;   // per light: group index, or -1 (dark)
-  size_t groups;
-  float eps;
-
-  // visible/blocked: bit (light % 64) set when that light would light the point and is
-  // visible / occluded there.
-  void at(glm::vec3 p, glm::vec3 n, glm::vec3* out, uint64_t* visible = nullptr, uint64_t* blocked = nullptr) const {
-    for (size_t g = 0; g < groups; ++g) out[g] = glm::vec3(0);
-    auto mark = [&](size_t li, bool vis) {
-      uint64_t* m = vis ? visible : blocked;
-      if (m) *m |= uint64_t(1) << (li % 64);
-    };
-    const glm::vec3 o = p + eps * n;
-    for (size_t li = 0; li < scene.lights.size(); ++li) {
-      if (lightGroup[li] < 0) continue;
-      const Light& l = scene.lights[li];
-      glm::vec3 H(0);
-      if (l.type == Light::Type::Directional) {
-        const glm::vec3 w = -glm::normalize(l.direction);
-        const float c = glm::dot(n, w);
-        if (c <= 0) continue;
-        const bool occ = rays.occluded(o, w, 0.0f, 1e30f);
-        mark(li, !occ);
-        if (occ) continue;
-        H = l.color * (l.intensity * c);
-      } else {
-        const glm::vec3 L = l.position - p;
-        const float d = glm::length(L);
-        if (!(d > 0)) continue;
-        const glm::vec3 w = L / d;
-        const float c = glm::dot(n, w);
-        if (c <= 0) continue;
-        float att = 1.0f / (d * d);
-        if (l.range > 0) {   // glTF KHR_lights_punctual's smooth range window
-          const float q = d / l.range;
-          const float win = std::clamp(1.0f - q * q * q * q, 0.0f, 1.0f);
-          att *= win * win;
-        }
-        if (l.type == Light::Type::Spot) {
-          const float cd = glm::dot(glm::normalize(l.direction), -w);
-          const float co = std::cos(l.outerConeAngle), ci = std::cos(l.innerConeAngle);
-          const float scale = 1.0f / std::max(1e-3f, ci - co);
-          const float t = std::clamp((cd - co) * scale, 0.0f, 1.0f);
-          att *= t * t;
-        }
-        if (att <= 0) continue;
-        const glm::vec3 o2 = p + eps * n;
-        const bool occ =
-            rays.occluded(o2, glm::normalize(l.position - o2), 0.0f, glm::length(l.position - o2) * (1.0f - 1e-5f));
-        mark(li, !occ);
-        if (occ) continue;
-        H = l.color * (l.intensity * c * att);
-      }
-      out[lightGroup[li]] += H;
-    }
-  }
-};
 
 struct DirectLight {
   // [g][i] for elements, [g][3i+k] for corners.
@@ -596,6 +535,16 @@ struct Solver {
       for (size_t i = 0; i < set.size(); ++i) smooth[i] = J.H[g][i] - punctualElement(direct, g, i);
       gr.cornerIrradiance = averageCorners(set, cl, cosCrease, smooth, &direct.corner[g]);
       anchorHangingVertices(set, cl, cosCrease, 1e-6f * diag, bmin, gr.cornerIrradiance);
+      // Indirect: minus the first gather from emitters (F pi Le), which the final gather
+      // samples per texel, as it evaluates punctual lights per texel.
+      std::vector<glm::vec3> indirect(set.size());
+      for (size_t i = 0; i < set.size(); ++i) {
+        glm::vec3 first(0);
+        for (uint64_t k = F.rowStart[i]; k < F.rowStart[i + 1]; ++k) first += F.value[k] * exitanceOf(g, F.col[k]);
+        indirect[i] = glm::max(smooth[i] - first, glm::vec3(0));
+      }
+      gr.cornerIndirect = averageCorners(set, cl, cosCrease, indirect, nullptr);
+      anchorHangingVertices(set, cl, cosCrease, 1e-6f * diag, bmin, gr.cornerIndirect);
       gr.elementRadiosity = J.B[g];
       double power = 0;
       for (size_t i = 0; i < set.size(); ++i)

@@ -104,6 +104,26 @@ uint32_t RayScene::intersect(glm::vec3 o, glm::vec3 d, float tnear, float tfar) 
   return glm::dot(impl_->normal[id], d) < 0 ? id : kBack;
 }
 
+RayScene::Hit RayScene::intersectHit(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray.org_x = o.x; rh.ray.org_y = o.y; rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x; rh.ray.dir_y = d.y; rh.ray.dir_z = d.z;
+  rh.ray.tnear = tnear;
+  rh.ray.tfar = tfar;
+  rh.ray.mask = ~0u;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.id = glm::dot(impl_->normal[rh.hit.primID], d) < 0 ? rh.hit.primID : kBack;
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;
+  h.t = rh.ray.tfar;
+  return h;
+}
+
 void RayScene::intersectMany(const glm::vec3& o, const glm::vec3* dirs, size_t count, float tnear, float tfar,
                              uint32_t* out) const {
   RTCIntersectContext ctx;

@@ -1,0 +1,569 @@
+// The per-texel final gather. Two adaptive passes over every page's texels, each on a lattice that
+// halves its stride level by level (a texel of a finer level is interpolated from its coarser
+// neighbours when they agree, else evaluated):
+//   1. direct light: validity (is the texel's point inside geometry?), punctual lights exactly,
+//      emitting surfaces by stratified shadow rays;
+//   2. indirect light: cosine-distributed rays whose hits read (direct + coarse indirect) of the
+//      texel they land on, times its albedo; rays that escape see the sky.
+// Invalid texels are filled from valid texels of the same chart after each pass.
+#include "lightmap/gather.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/timer.h"
+#include "radatlas/radiosity.h"
+#include "radiosity/internal.h"
+#include "radiosity/punctual.h"
+
+namespace radatlas::lightmap {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+uint64_t mix64(uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+float unitFloat(uint64_t h) { return float(h >> 40) * (1.0f / 16777216.0f); }
+
+float radicalInverse2(uint32_t i) {
+  i = (i << 16) | (i >> 16);
+  i = ((i & 0x55555555u) << 1) | ((i & 0xAAAAAAAAu) >> 1);
+  i = ((i & 0x33333333u) << 2) | ((i & 0xCCCCCCCCu) >> 2);
+  i = ((i & 0x0F0F0F0Fu) << 4) | ((i & 0xF0F0F0F0u) >> 4);
+  i = ((i & 0x00FF00FFu) << 8) | ((i & 0xFF00FF00u) >> 8);
+  return float(i) * (1.0f / 4294967296.0f);
+}
+
+// Point k of n of a Hammersley set, rotated (Cranley-Patterson) by (r0, r1): stratified in both
+// dimensions for any n, a different rotation per texel.
+glm::vec2 hammersley(uint32_t k, uint32_t n, float r0, float r1) {
+  float a = (float(k) + 0.5f) / float(n) + r0, b = radicalInverse2(k) + r1;
+  return {a - std::floor(a), b - std::floor(b)};
+}
+
+// Orthonormal basis around n (Duff et al. 2017).
+void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
+  const float s = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (s + n.z), c = n.x * n.y * a;
+  t = glm::vec3(1.0f + s * n.x * n.x * a, s * c, -s * n.x);
+  b = glm::vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+glm::vec3 cosineDirection(glm::vec2 u, glm::vec3 n, glm::vec3 t, glm::vec3 b) {
+  const float r = std::sqrt(u.x), phi = 2.0f * kPi * u.y;
+  const float z = std::sqrt(std::max(0.0f, 1.0f - u.x));
+  return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
+}
+
+float luminance(glm::vec3 c) { return (c.x + c.y + c.z) / 3.0f; }
+
+// Closest point of triangle (a,b,c) to p with its barycentric coordinates: the CPU twin of
+// closestPointTriangle in shaders/lightmap_common.glsl (Ericson 5.1.5).
+glm::vec2 closestPoint(glm::vec2 p, glm::vec2 a, glm::vec2 b, glm::vec2 c, glm::vec3& bary) {
+  const glm::vec2 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return bary = {1, 0, 0}, a;
+  const glm::vec2 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return bary = {0, 1, 0}, b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const float v = d1 / (d1 - d3);
+    return bary = {1 - v, v, 0}, a + v * ab;
+  }
+  const glm::vec2 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return bary = {0, 0, 1}, c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const float w = d2 / (d2 - d6);
+    return bary = {1 - w, 0, w}, a + w * ac;
+  }
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return bary = {0, 1 - w, w}, b + w * (c - b);
+  }
+  const float s = va + vb + vc;
+  if (std::abs(s) < 1e-20f) return bary = {1, 0, 0}, a;
+  const float v = vb / s, w = vc / s;
+  return bary = {1 - v - w, v, w}, a + ab * v + ac * w;
+}
+
+// Emitting prepared triangles of one light group, for area-light sampling.
+struct Emitters {
+  std::vector<uint32_t> triangle;
+  std::vector<double> cdf;   // cumulative area, last = total
+  double area = 0;
+};
+
+// Where each texel samples the surface: the point of the nearest triangle of its chart to the
+// texel centre (the centre itself when inside), as the splat shader picks it.
+struct TexelPoints {
+  std::vector<uint32_t> triangle;   // ~0u: no sample
+  std::vector<glm::vec2> bary;      // (b1, b2)
+};
+
+TexelPoints texelPoints(const PreparedMesh& mesh, const Atlas& atlas, const PageSplat& pg, uint32_t page) {
+  const size_t texels = size_t(pg.width) * pg.height;
+  TexelPoints tp;
+  tp.triangle.assign(texels, ~0u);
+  tp.bary.assign(texels, glm::vec2(0));
+  std::vector<float> best(texels, 1e30f);
+  const glm::vec2 size(float(pg.width), float(pg.height));
+  for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    if ((t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0) != page) continue;
+    const uint32_t chart = t < atlas.triangleChart.size() ? atlas.triangleChart[t] : 0;
+    const glm::vec2 a = atlas.cornerUV[3 * size_t(t)] * size, b = atlas.cornerUV[3 * size_t(t) + 1] * size,
+                    c = atlas.cornerUV[3 * size_t(t) + 2] * size;
+    const glm::vec2 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    const int x0 = std::max(0, int(std::floor(lo.x - 0.5f))), y0 = std::max(0, int(std::floor(lo.y - 0.5f)));
+    const int x1 = std::min(int(pg.width) - 1, int(std::floor(hi.x + 0.5f)));
+    const int y1 = std::min(int(pg.height) - 1, int(std::floor(hi.y + 0.5f)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const size_t i = size_t(y) * pg.width + x;
+        if (pg.chart[i] != chart + 1) continue;
+        const glm::vec2 centre(float(x) + 0.5f, float(y) + 0.5f);
+        glm::vec3 w;
+        const glm::vec2 q = closestPoint(centre, a, b, c, w);
+        const glm::vec2 d = q - centre;
+        if (std::abs(d.x) > 0.5f + 1e-4f || std::abs(d.y) > 0.5f + 1e-4f) continue;
+        const float d2 = glm::dot(d, d);
+        if (d2 < best[i]) {   // ties keep the first triangle, as the splat's depth test does
+          best[i] = d2;
+          tp.triangle[i] = t;
+          tp.bary[i] = glm::vec2(w.y, w.z);
+        }
+      }
+  }
+  return tp;
+}
+
+// Levels of the adaptive lattice: texel (x, y) is on level s (a power of two <= step) when s is
+// the largest such power dividing both x and y. Level `step` is evaluated; finer ones interpolate
+// from their neighbours at distance s on the coarser lattice.
+std::vector<std::vector<uint32_t>> latticeLevels(const TexelPoints& tp, uint32_t W, uint32_t H, uint32_t step) {
+  int levels = 0;
+  while ((1u << (levels + 1)) <= step) ++levels;
+  std::vector<std::vector<uint32_t>> out(levels + 1);   // out[0]: stride `step`, then halves
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      if (tp.triangle[i] == ~0u) continue;
+      int tz = levels;
+      for (int k = 0; k < levels; ++k)
+        if ((x >> k) & 1u || (y >> k) & 1u) {
+          tz = k;
+          break;
+        }
+      out[levels - tz].push_back(uint32_t(i));
+    }
+  return out;
+}
+
+// Up to 4 lattice neighbours of texel i on level stride s (from the coarser lattice).
+int parentsOf(uint32_t i, uint32_t W, uint32_t H, uint32_t s, uint32_t* p) {
+  const int x = int(i % W), y = int(i / W), S = int(s);
+  const bool ox = (x / S) % 2 != 0, oy = (y / S) % 2 != 0;
+  int dx[4], dy[4], n = 0;
+  if (ox && oy) {
+    const int ddx[4] = {-S, S, -S, S}, ddy[4] = {-S, -S, S, S};
+    for (int k = 0; k < 4; ++k) dx[n] = ddx[k], dy[n++] = ddy[k];
+  } else if (ox) {
+    dx[0] = -S, dy[0] = 0, dx[1] = S, dy[1] = 0, n = 2;
+  } else {
+    dx[0] = 0, dy[0] = -S, dx[1] = 0, dy[1] = S, n = 2;
+  }
+  for (int k = 0; k < n; ++k) {
+    const int px = x + dx[k], py = y + dy[k];
+    if (px < 0 || py < 0 || px >= int(W) || py >= int(H)) return -1;
+    p[k] = uint32_t(py) * W + uint32_t(px);
+  }
+  return n;
+}
+
+// Fills every touched texel that is not `good` from good texels of the same chart, ring by ring
+// (each takes the mean of its good 8-neighbours of its chart, then counts as good). Returns the
+// touched texels that no ring reached (their chart has no good texel).
+size_t fillFromChart(const PageSplat& pg, std::vector<uint8_t> good, std::vector<std::vector<glm::vec3>>& value) {
+  const uint32_t W = pg.width, H = pg.height;
+  const size_t G = value.size();
+  std::vector<uint32_t> todo;
+  for (size_t i = 0; i < good.size(); ++i)
+    if (pg.chart[i] && !good[i]) todo.push_back(uint32_t(i));
+  std::vector<std::pair<uint32_t, std::vector<glm::vec3>>> ring;
+  while (!todo.empty()) {
+    ring.clear();
+    std::vector<uint32_t> rest;
+    for (uint32_t i : todo) {
+      const int x = int(i % W), y = int(i / W);
+      std::vector<glm::vec3> sum(G, glm::vec3(0));
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int px = x + dx, py = y + dy;
+          if ((dx == 0 && dy == 0) || px < 0 || py < 0 || px >= int(W) || py >= int(H)) continue;
+          const size_t j = size_t(py) * W + px;
+          if (!good[j] || pg.chart[j] != pg.chart[i]) continue;
+          for (size_t g = 0; g < G; ++g) sum[g] += value[g][j];
+          ++n;
+        }
+      if (n == 0) {
+        rest.push_back(i);
+        continue;
+      }
+      for (auto& v : sum) v /= float(n);
+      ring.emplace_back(i, std::move(sum));
+    }
+    if (ring.empty()) break;
+    for (auto& [i, v] : ring) {
+      for (size_t g = 0; g < G; ++g) value[g][i] = v[g];
+      good[i] = 1;
+    }
+    todo.swap(rest);
+  }
+  for (uint32_t i : todo)
+    for (size_t g = 0; g < G; ++g) value[g][i] = glm::vec3(0);
+  return todo.size();
+}
+
+struct Gather {
+  const Scene& scene;
+  const PreparedMesh& mesh;
+  const Atlas& atlas;
+  const std::vector<PageSplat>& pages;
+  const GatherOptions& o;
+  size_t G = 0;
+  int skyGroup = -1;
+  std::vector<int> lightGroup;            // per light
+  std::vector<Emitters> emitters;         // per group
+  std::vector<glm::vec3> albedo;          // per prepared triangle (clamped)
+  rad::ElementSet tris;                   // one element per prepared triangle (ids = triangles)
+  std::unique_ptr<rad::RayScene> rays;
+  float eps = 1e-5f;
+  std::vector<TexelPoints> points;        // per page
+  // Pass results, per page: [group][texel].
+  std::vector<std::vector<std::vector<glm::vec3>>> direct, indirect;
+  std::vector<std::vector<uint8_t>> valid;     // per page, per texel: 1 valid
+  std::vector<std::vector<uint64_t>> signature;  // per page, per texel: light visibility class
+  std::vector<std::vector<uint8_t>> done;      // per page, per texel (per pass)
+
+  glm::vec3 position(uint32_t t, glm::vec2 b) const { return rad::baryToWorld(mesh, t, b); }
+
+  // Index of the texel whose value the point (t, b) reads: its own texel on its page, or that
+  // texel's dilation source when no chart touches it (numerical edge).
+  std::pair<uint32_t, size_t> texelOf(uint32_t t, glm::vec2 b) const {
+    const uint32_t page = t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0;
+    const PageSplat& pg = pages[page];
+    const glm::vec2* uv = &atlas.cornerUV[3 * size_t(t)];
+    const glm::vec2 q = ((1.0f - b.x - b.y) * uv[0] + b.x * uv[1] + b.y * uv[2]) *
+                        glm::vec2(float(pg.width), float(pg.height));
+    const uint32_t x = uint32_t(std::clamp(int(std::floor(q.x)), 0, int(pg.width) - 1));
+    const uint32_t y = uint32_t(std::clamp(int(std::floor(q.y)), 0, int(pg.height) - 1));
+    size_t i = size_t(y) * pg.width + x;
+    if (!pg.chart[i] && pg.seed[i]) i = pg.seed[i] - 1;
+    return {page, i};
+  }
+
+  void setUp(const RadiosityResult& radiosity) {
+    std::vector<std::string> names;
+    for (const LightGroupResult& g : radiosity.groups) names.push_back(g.name);
+    G = names.size();
+    auto groupIndex = [&](const std::string& n) {
+      auto it = std::find(names.begin(), names.end(), n);
+      return it == names.end() ? -1 : int(it - names.begin());
+    };
+    lightGroup.assign(scene.lights.size(), -1);
+    for (size_t l = 0; l < scene.lights.size(); ++l) {
+      const Light& L = scene.lights[l];
+      if (L.intensity > 0 && (L.color.x > 0 || L.color.y > 0 || L.color.z > 0)) lightGroup[l] = groupIndex(L.group);
+    }
+    if (scene.sky.x > 0 || scene.sky.y > 0 || scene.sky.z > 0) skyGroup = groupIndex("sky");
+    emitters.assign(G, {});
+    albedo.resize(mesh.triangles.size());
+    tris = rad::buildElements(mesh, std::numeric_limits<float>::infinity());
+    for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      const Material& m = scene.materials[mesh.triangleMaterial[t]];
+      albedo[t] = glm::clamp(m.albedo, 0.0f, 1.0f);
+      if (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0) {
+        const int g = groupIndex(m.lightGroup);
+        if (g < 0 || !(tris.area[t] > 0)) continue;
+        Emitters& e = emitters[size_t(g)];
+        e.triangle.push_back(t);
+        e.area += tris.area[t];
+        e.cdf.push_back(e.area);
+      }
+    }
+    const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
+    eps = float(1e-5 * diag);
+    rays = std::make_unique<rad::RayScene>(tris);
+  }
+
+  uint64_t rng(uint32_t page, size_t texel, uint32_t pass) const {
+    return mix64(o.seed ^ mix64((uint64_t(page) << 40) ^ (uint64_t(texel) << 2) ^ pass));
+  }
+
+  // ---------------------------------------------------------------- pass 1: validity + direct
+  void evalDirect(uint32_t page, size_t i, double& rayCount) {
+    const uint32_t t = points[page].triangle[i];
+    const glm::vec2 b = points[page].bary[i];
+    const glm::vec3 p = position(t, b), n = tris.normal[t];
+    const glm::vec3 org = p + eps * n;
+    glm::vec3 tx, bx;
+    basis(n, tx, bx);
+    uint64_t h = rng(page, i, 1);
+    // Validity: a point inside geometry or under a surface sees back faces.
+    uint32_t backs = 0;
+    const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
+    for (uint32_t k = 0; k < o.validityRays; ++k) {
+      const glm::vec3 d = cosineDirection(hammersley(k, o.validityRays, r0, r1), n, tx, bx);
+      if (rays->intersectHit(org, d, 0.0f, 1e30f).id == rad::RayScene::kBack) ++backs;
+    }
+    rayCount += o.validityRays;
+    valid[page][i] = float(backs) <= o.invalidBackFraction * float(o.validityRays) ? 1 : 0;
+    // Punctual lights: exact, one shadow ray each.
+    std::vector<glm::vec3> out(G, glm::vec3(0));
+    uint64_t visible = 0, blocked = 0;
+    if (!scene.lights.empty()) {
+      rad::Punctual P{scene, *rays, lightGroup, G, eps};
+      P.at(p, n, out.data(), &visible, &blocked);
+      rayCount += double(scene.lights.size());
+    }
+    uint64_t sig = mix64(visible);
+    bool penumbra = false;
+    // Emitting surfaces: stratified samples by area, one-sided (front faces emit).
+    for (size_t g = 0; g < G; ++g) {
+      const Emitters& e = emitters[g];
+      if (e.triangle.empty() || o.areaLightSamples == 0) continue;
+      const uint32_t N = o.areaLightSamples;
+      const float s0 = unitFloat(h = mix64(h)), s1 = unitFloat(h = mix64(h)), s2 = unitFloat(h = mix64(h));
+      glm::vec3 sum(0);
+      uint32_t seen = 0, tried = 0;
+      for (uint32_t k = 0; k < N; ++k) {
+        float pick = (float(k) + s0) / float(N);
+        const double target = double(pick) * e.area;
+        const size_t j = std::min(size_t(std::upper_bound(e.cdf.begin(), e.cdf.end(), target) - e.cdf.begin()),
+                                  e.triangle.size() - 1);
+        const uint32_t et = e.triangle[j];
+        glm::vec2 u = hammersley(k, N, s1, s2);
+        const float su = std::sqrt(u.x);
+        const glm::vec2 eb(su * (1.0f - u.y), su * u.y);
+        const glm::vec3 q = position(et, eb);
+        glm::vec3 w = q - org;
+        const float d2 = glm::dot(w, w);
+        if (!(d2 > 0)) continue;
+        const float d = std::sqrt(d2);
+        w /= d;
+        const float cr = glm::dot(n, w), ce = -glm::dot(tris.normal[et], w);
+        if (cr <= 0 || ce <= 0) continue;
+        ++tried;
+        rayCount += 1;
+        if (rays->occluded(org, w, 0.0f, d * (1.0f - 1e-4f))) continue;
+        ++seen;
+        sum += scene.materials[mesh.triangleMaterial[et]].emission * (cr * ce / d2);
+      }
+      out[g] += sum * float(e.area / N);
+      const uint64_t cls = tried == 0 ? 0 : seen == 0 ? 1 : seen == tried ? 2 : 3;
+      sig = mix64(sig ^ (cls << (2 * (g % 32))) ^ g);
+      penumbra |= cls == 3;   // partly visible: never interpolated across
+    }
+    // Bit 0 marks a penumbra; the other bits say which lights are seen, to compare neighbours.
+    signature[page][i] = (sig & ~uint64_t(1)) | uint64_t(penumbra);
+    for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
+  }
+
+  bool similarNormals(uint32_t page, size_t i, const uint32_t* par, int n) const {
+    const glm::vec3 ni = tris.normal[points[page].triangle[i]];
+    for (int k = 0; k < n; ++k)
+      if (glm::dot(tris.normal[points[page].triangle[par[k]]], ni) < 0.995f) return false;
+    return true;
+  }
+
+  bool spreadSmall(const std::vector<std::vector<glm::vec3>>& v, const uint32_t* par, int n) const {
+    float lo = 1e30f, hi = -1e30f;
+    for (int k = 0; k < n; ++k) {
+      float s = 0;
+      for (size_t g = 0; g < G; ++g) s += luminance(v[g][par[k]]);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+    return hi - lo <= o.interpolationThreshold * std::max(hi, 1e-20f) || hi <= 0;
+  }
+
+  bool interpDirect(uint32_t page, size_t i, const uint32_t* par, int n) {
+    const PageSplat& pg = pages[page];
+    for (int k = 0; k < n; ++k) {
+      const uint32_t j = par[k];
+      if (!done[page][j] || !valid[page][j] || pg.chart[j] != pg.chart[i] ||
+          signature[page][j] != signature[page][par[0]])
+        return false;
+    }
+    if (!similarNormals(page, i, par, n) || !spreadSmall(direct[page], par, n)) return false;
+    for (size_t g = 0; g < G; ++g) {
+      glm::vec3 s(0);
+      for (int k = 0; k < n; ++k) s += direct[page][g][par[k]];
+      direct[page][g][i] = s / float(n);
+    }
+    valid[page][i] = 1;
+    signature[page][i] = signature[page][par[0]];
+    return true;
+  }
+
+  // ---------------------------------------------------------------- pass 2: indirect
+  // Irradiance per group after one more bounce, from rays that read what the surfaces they land
+  // on reflect: albedo * (per-texel direct + the coarse solution's indirect), sky where they escape.
+  void evalIndirect(uint32_t page, size_t i, double& rayCount) {
+    const uint32_t t = points[page].triangle[i];
+    const glm::vec3 p = position(t, points[page].bary[i]), n = tris.normal[t];
+    const glm::vec3 org = p + eps * n;
+    glm::vec3 tx, bx;
+    basis(n, tx, bx);
+    uint64_t h = rng(page, i, 2);
+    const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
+    const uint32_t N = o.indirectRays;
+    std::vector<glm::vec3> sum(G, glm::vec3(0));
+    uint32_t escaped = 0;
+    for (uint32_t k = 0; k < N; ++k) {
+      const glm::vec3 d = cosineDirection(hammersley(k, N, r0, r1), n, tx, bx);
+      const rad::RayScene::Hit hit = rays->intersectHit(org, d, 0.0f, 1e30f);
+      if (hit.id == rad::RayScene::kMiss) {
+        ++escaped;
+        continue;
+      }
+      if (hit.id == rad::RayScene::kBack) continue;
+      const auto [hp, hi] = texelOf(hit.id, glm::vec2(hit.u, hit.v));
+      const glm::vec3 rho = albedo[hit.id];
+      for (size_t g = 0; g < G; ++g)
+        sum[g] += rho * (direct[hp][g][hi] + kPi * pages[hp].indirect[g][hi]);
+    }
+    rayCount += N;
+    for (size_t g = 0; g < G; ++g) {
+      glm::vec3 e = sum[g] / float(N);
+      if (int(g) == skyGroup) e += kPi * scene.sky * (float(escaped) / float(N));
+      indirect[page][g][i] = e;
+    }
+  }
+
+  bool interpIndirect(uint32_t page, size_t i, const uint32_t* par, int n) {
+    const PageSplat& pg = pages[page];
+    for (int k = 0; k < n; ++k) {
+      const uint32_t j = par[k];
+      if (!done[page][j] || !valid[page][j] || pg.chart[j] != pg.chart[i]) return false;
+    }
+    if (!similarNormals(page, i, par, n) || !spreadSmall(indirect[page], par, n)) return false;
+    for (size_t g = 0; g < G; ++g) {
+      glm::vec3 s(0);
+      for (int k = 0; k < n; ++k) s += indirect[page][g][par[k]];
+      indirect[page][g][i] = s / float(n);
+    }
+    return true;
+  }
+
+  // Runs one adaptive pass over every page: level by level, each level's texels in parallel (they
+  // read coarser levels only, so the result does not depend on scheduling).
+  template <class Eval, class Interp, class Skip>
+  void adaptive(const char* stage, double base, double span, Eval eval, Interp interp, Skip skip, size_t& evaluated,
+                size_t& interpolatedCount, double& rayCount, const Progress& progress) {
+    uint32_t step = 1;
+    while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
+    for (uint32_t page = 0; page < pages.size(); ++page) {
+      const PageSplat& pg = pages[page];
+      done[page].assign(size_t(pg.width) * pg.height, 0);
+      const auto levels = latticeLevels(points[page], pg.width, pg.height, step);
+      uint32_t s = step;
+      for (size_t L = 0; L < levels.size(); ++L, s = std::max(1u, s / 2)) {
+        const std::vector<uint32_t>& list = levels[L];
+        const size_t chunk = 256, chunks = (list.size() + chunk - 1) / chunk;
+        std::vector<double> rays(chunks, 0);
+        std::vector<size_t> ev(chunks, 0), ip(chunks, 0);
+        rad::parallelFor(chunks, o.threads, [&](size_t c) {
+          uint32_t par[4];
+          for (size_t k = c * chunk; k < std::min(list.size(), (c + 1) * chunk); ++k) {
+            const uint32_t i = list[k];
+            if (skip(page, i)) continue;
+            if (L > 0) {
+              const int np = parentsOf(i, pg.width, pg.height, s, par);
+              if (np > 0 && interp(page, i, par, np)) {
+                ++ip[c];
+                continue;
+              }
+            }
+            eval(page, i, rays[c]);
+            ++ev[c];
+          }
+        });
+        // Mark this level done only now: its texels never read each other.
+        for (uint32_t i : list)
+          if (!skip(page, i)) done[page][i] = 1;
+        for (size_t c = 0; c < chunks; ++c) rayCount += rays[c], evaluated += ev[c], interpolatedCount += ip[c];
+        report(progress, stage,
+               base + span * (double(page) + double(L + 1) / double(levels.size())) / double(pages.size()));
+      }
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene, const PreparedMesh& mesh,
+                                                             const Atlas& atlas, const RadiosityResult& radiosity,
+                                                             const std::vector<PageSplat>& pages,
+                                                             const GatherOptions& options, LightmapReport& report,
+                                                             const Progress& progress) {
+  const auto t0 = Clock::now();
+  Gather g{scene, mesh, atlas, pages, options};
+  g.setUp(radiosity);
+  const size_t G = g.G, P = pages.size();
+  g.points.resize(P);
+  g.direct.resize(P);
+  g.indirect.resize(P);
+  g.valid.resize(P);
+  g.signature.resize(P);
+  g.done.resize(P);
+  for (uint32_t p = 0; p < P; ++p) {
+    const size_t texels = size_t(pages[p].width) * pages[p].height;
+    g.points[p] = texelPoints(mesh, atlas, pages[p], p);
+    g.direct[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
+    g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
+    g.valid[p].assign(texels, 0);
+    g.signature[p].assign(texels, 0);
+    for (size_t i = 0; i < texels; ++i) report.texels += pages[p].chart[i] != 0;
+  }
+  size_t interpolatedDirect = 0;
+  g.adaptive(
+      "lightmap: direct light", 0.0, 0.3,
+      [&](uint32_t p, size_t i, double& r) { g.evalDirect(p, i, r); },
+      [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpDirect(p, i, par, n); },
+      [](uint32_t, size_t) { return false; }, report.directEvaluated, interpolatedDirect, report.rays, progress);
+  for (uint32_t p = 0; p < P; ++p) {
+    for (size_t i = 0; i < g.valid[p].size(); ++i) report.invalid += pages[p].chart[i] && !g.valid[p][i];
+    fillFromChart(pages[p], g.valid[p], g.direct[p]);
+  }
+  g.adaptive(
+      "lightmap: final gather", 0.3, 0.7,
+      [&](uint32_t p, size_t i, double& r) { g.evalIndirect(p, i, r); },
+      [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpIndirect(p, i, par, n); },
+      [&](uint32_t p, size_t i) { return !g.valid[p][i]; }, report.gathered, report.interpolated, report.rays,
+      progress);
+  std::vector<std::vector<std::vector<glm::vec3>>> out(P);
+  for (uint32_t p = 0; p < P; ++p) {
+    out[p].assign(G, {});
+    for (size_t k = 0; k < G; ++k) {
+      out[p][k] = std::move(g.direct[p][k]);
+      for (size_t i = 0; i < out[p][k].size(); ++i) out[p][k][i] += g.indirect[p][k][i];
+    }
+    report.unfilled += fillFromChart(pages[p], g.valid[p], out[p]);
+  }
+  report.secondsGather += since(t0);
+  return out;
+}
+
+}  // namespace radatlas::lightmap

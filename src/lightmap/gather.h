@@ -1,0 +1,32 @@
+// Per-texel final gather: every lightmap texel's irradiance computed at its own surface point from
+// the solved radiosity (docs/RADIOSITY.md, "Final gather"). Internal to the lightmap stage.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "radatlas/lightmap.h"
+
+namespace radatlas::lightmap {
+
+/// What the splat of one page gave the gather: which chart touches each texel, where each gutter
+/// texel takes its value from, and the coarse solution's indirect irradiance splatted there.
+struct PageSplat {
+  uint32_t width = 0, height = 0;
+  std::vector<uint32_t> chart;                   // per texel: chart id + 1, 0 = no chart touches it
+  std::vector<uint32_t> seed;                    // per texel: dilation source texel + 1, 0 = none
+  std::vector<float> coverage;                   // per texel: covered fraction
+  std::vector<std::vector<glm::vec3>> indirect;  // per group, per texel: lightmap value (H / pi)
+};
+
+/// Irradiance (W/m^2) per group and texel of every page: result[page][group][texel], defined on
+/// texels a chart touches (0 elsewhere). Deterministic for given inputs, options and seed,
+/// whatever the thread count. Cost: docs/RADIOSITY.md (rays per gathered texel).
+std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene, const PreparedMesh& mesh,
+                                                             const Atlas& atlas, const RadiosityResult& radiosity,
+                                                             const std::vector<PageSplat>& pages,
+                                                             const GatherOptions& options, LightmapReport& report,
+                                                             const Progress& progress);
+
+}  // namespace radatlas::lightmap
