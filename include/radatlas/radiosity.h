@@ -18,11 +18,15 @@ namespace radatlas {
 /// Options of solveRadiosity. The defaults are what the tests and the CLI use; docs/RADIOSITY.md
 /// describes every one.
 struct RadiosityOptions {
-  /// Maximum element edge length in scene units; 0 = derived from the lightmap texel size
-  /// (texelSize * elementTexels), or bounding-box diagonal / 8 when that is unknown too.
+  /// Maximum element edge length in scene units; 0 = derived: texelSize * elementTexels when
+  /// both are set, else bounding-box diagonal / 8; then doubled until the uniform level has at
+  /// most elementBudget / 16 units (a warning says so when elementTexels asked for finer).
   float maxElementSize = 0.0f;
   float texelSize = 0.0f;            // scene units per lightmap texel (from the atlas), 0 = unknown
-  float elementTexels = 4.0f;
+  /// Element size in lightmap texels; 0 (default) = from the budget alone. The lightmap's final
+  /// gather computes every texel at its own point, so elements only carry the light between
+  /// surfaces and need not be texel-sized.
+  float elementTexels = 0.0f;
   /// Adaptive subdivision stops at this many elements. When the element size comes from
   /// texelSize (or the default), it is doubled until the uniform subdivision has at most
   /// elementBudget / 16 elements, leaving room for refinement (report.elementSize says what was
@@ -88,6 +92,9 @@ struct LightGroupResult {
 
 struct RadiosityReport {
   size_t elements = 0, iterations = 0;
+  /// Solve units: clusters of elements of triangles smaller than the element size (same material,
+  /// facing the same way, within one element size), every other element alone; one hemicube each.
+  size_t units = 0;
   std::vector<double> residuals;            // unshot / emitted energy after each iteration
   double secondsElements = 0, secondsFormFactors = 0, secondsSolve = 0, secondsDirect = 0, secondsTotal = 0;
   double hemicubePixelsPerSecond = 0;

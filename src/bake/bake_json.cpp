@@ -47,10 +47,14 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                 {"padding", r6(o.atlas.padding)},  {"seed", o.atlas.seed}};
   const RadiosityReport& rr = r.radiosity.report;
   j["radiosity"] = {{"elements", rr.elements},
+                    {"units", rr.units},
+                    {"elementSize", r6(rr.elementSize)},
+                    {"elementSizeCoarsened", rr.elementSizeCoarsened},
                     {"iterations", rr.iterations},
                     {"finalResidual", rr.residuals.empty() ? 0.0 : r6(rr.residuals.back())},
                     {"hemicubes", rr.hemicubes},
-                    {"groups", r.radiosity.groups.size()}};
+                    {"groups", r.radiosity.groups.size()},
+                    {"warnings", rr.warnings}};
   const LightmapReport& lr = r.lightmapReport;
   j["lightmap"] = {{"method", lr.method},
                    {"texels", lr.texels},

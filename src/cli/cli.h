@@ -44,6 +44,10 @@ Scene loadScene(const std::string& path);
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);
 
+/// Writes "warning: <text>" to stderr (also with --quiet: a warning says what changed the
+/// result), with the library's option names followed by the flag that sets them.
+void warn(const Globals& g, const std::string& text);
+
 void registerInfo(CLI::App& app, Globals& g);
 void registerDevices(CLI::App& app, Globals& g);
 void registerAtlas(CLI::App& app, Globals& g);    // cmd_atlas.cpp

@@ -18,6 +18,8 @@ struct BakeArgs {
   uint32_t refineHemicube = RadiosityOptions{}.refineHemicubeResolution;
   float tolerance = RadiosityOptions{}.tolerance, elementTexels = RadiosityOptions{}.elementTexels;
   uint32_t elementBudget = RadiosityOptions{}.elementBudget;
+  bool noGather = false;
+  uint32_t gatherRays = GatherOptions{}.indirectRays;
 };
 
 // "N" or "WxH", each 16..16384.
@@ -62,9 +64,15 @@ void registerBake(CLI::App& app, Globals& g) {
   cmd->add_option("--tolerance", a->tolerance, "Stop when unshot power < tolerance * initial power")
       ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
   cmd->add_option("--bounces", a->bounces, "Exactly this many bounces instead of converging (0 = converge)");
-  cmd->add_option("--element-texels", a->elementTexels, "Largest radiosity element, in lightmap texels")
-      ->check(CLI::Range(0.25, 1024.0))->capture_default_str();
-  cmd->add_option("--element-budget", a->elementBudget, "Most radiosity elements")->capture_default_str();
+  cmd->add_option("--element-texels", a->elementTexels,
+                  "Largest radiosity element, in lightmap texels (0 = from --element-budget alone)")
+      ->check(CLI::Range(0.0, 1024.0))->capture_default_str();
+  cmd->add_option("--element-budget", a->elementBudget, "Most radiosity solve units (clusters of elements)")
+      ->capture_default_str();
+  cmd->add_flag("--no-gather", a->noGather,
+                "Lightmaps from the splat of the element solution only (no per-texel final gather)");
+  cmd->add_option("--gather-rays", a->gatherRays, "Hemisphere rays per gathered texel")
+      ->check(CLI::Range(1u, 4096u))->capture_default_str();
   cmd->add_flag("--cpu-visibility", a->cpuVisibility, "Form factors by Embree ray casting instead of GPU hemicubes");
   cmd->callback([&g, a] {
     BakeOptions o;
@@ -82,6 +90,8 @@ void registerBake(CLI::App& app, Globals& g) {
     o.radiosity.elementTexels = a->elementTexels;
     o.radiosity.elementBudget = a->elementBudget;
     o.radiosity.useGpuVisibility = !a->cpuVisibility;
+    o.lightmap.gather.enabled = !a->noGather;
+    o.lightmap.gather.indirectRays = a->gatherRays;
 
     ProgressPrinter progress(g);
     auto cb = progress.callback();
@@ -93,6 +103,7 @@ void registerBake(CLI::App& app, Globals& g) {
     const double importSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     auto gpu = makeGpu(g);
     BakeResult r = bakeScene(*gpu, scene, o, cb);
+    for (const std::string& w : r.radiosity.report.warnings) warn(g, w);
     report(cb, "write", 0.0);
     writeBakeDirectory(a->out, scene, r, o);
     report(cb, "write", 1.0);
@@ -109,8 +120,13 @@ void registerBake(CLI::App& app, Globals& g) {
       j["triangles"] = r.mesh.triangles.size();
       j["atlas"] = {{"width", r.atlas.width}, {"height", r.atlas.height}, {"charts", ar.charts},
                     {"utilization", ar.utilization}, {"texelsPerUnit", ar.texelsPerUnit}};
-      j["radiosity"] = {{"elements", rr.elements}, {"iterations", rr.iterations},
-                        {"finalResidual", rr.residuals.empty() ? 0.0 : rr.residuals.back()}};
+      j["radiosity"] = {{"elements", rr.elements}, {"units", rr.units}, {"elementSize", rr.elementSize},
+                        {"iterations", rr.iterations},
+                        {"finalResidual", rr.residuals.empty() ? 0.0 : rr.residuals.back()},
+                        {"warnings", rr.warnings}};
+      const LightmapReport& lr = r.lightmapReport;
+      j["lightmap"] = {{"method", lr.method}, {"texels", lr.texels}, {"gathered", lr.gathered},
+                       {"interpolated", lr.interpolated}, {"invalid", lr.invalid}, {"rays", lr.rays}};
       nlohmann::ordered_json groups = nlohmann::ordered_json::array();
       for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
       j["groups"] = groups;
@@ -124,12 +140,15 @@ void registerBake(CLI::App& app, Globals& g) {
                   "baked %s -> %s\n"
                   "  triangles     %zu (of %u input)\n"
                   "  atlas         %ux%u, %zu charts, utilization %.1f%%, %.4g texels/unit\n"
-                  "  radiosity     %zu elements, %zu iterations, residual %.3g\n"
+                  "  radiosity     %zu elements in %zu units of <= %.3g, %zu iterations, residual %.3g\n"
+                  "  lightmap      %s: %zu texels, %zu gathered, %zu interpolated, %zu invalid (filled)\n"
                   "  light groups  %zu\n"
                   "  seconds       import %.2f  prepare %.2f  atlas %.2f  radiosity %.2f  lightmap %.2f  total %.2f\n",
                   scene.source.c_str(), a->out.c_str(), r.mesh.triangles.size(), r.mesh.inputTriangles,
                   r.atlas.width, r.atlas.height, ar.charts, 100.0 * ar.utilization, ar.texelsPerUnit, rr.elements,
-                  rr.iterations, rr.residuals.empty() ? 0.0 : rr.residuals.back(), r.lightmaps.size(), importSeconds,
+                  rr.units, rr.elementSize, rr.iterations, rr.residuals.empty() ? 0.0 : rr.residuals.back(), r.lightmapReport.method.c_str(),
+                  r.lightmapReport.texels, r.lightmapReport.gathered, r.lightmapReport.interpolated,
+                  r.lightmapReport.invalid, r.lightmaps.size(), importSeconds,
                   r.timings.prepare, r.timings.atlas, r.timings.radiosity, r.timings.lightmap, total);
     print(g, buf);
   });

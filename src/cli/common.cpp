@@ -1,3 +1,4 @@
+#include <cctype>
 #include <unistd.h>
 
 #include <cstdio>
@@ -60,6 +61,28 @@ Scene loadScene(const std::string& path) {
 void print(const Globals& g, const std::string& text) {
   if (g.quiet) return;
   std::fwrite(text.data(), 1, text.size(), stdout);
+}
+
+void warn(const Globals&, const std::string& text) {
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"elementBudget", "--element-budget"}, {"elementTexels", "--element-texels"},
+      {"hemicubeResolution", "--hemicube"},  {"refineHemicubeResolution", "--refine-hemicube"}};
+  std::string t = text;
+  for (const auto& [api, flag] : kFlags) {
+    const std::string a = api;
+    for (size_t at = 0; (at = t.find(a, at)) != std::string::npos;) {
+      const bool whole = (at == 0 || !std::isalnum(static_cast<unsigned char>(t[at - 1]))) &&
+                         (at + a.size() >= t.size() || !std::isalnum(static_cast<unsigned char>(t[at + a.size()])));
+      if (!whole) {
+        at += a.size();
+        continue;
+      }
+      const std::string rep = std::string(flag) + " (" + a + ")";
+      t.replace(at, a.size(), rep);
+      at += rep.size();
+    }
+  }
+  std::fprintf(stderr, "warning: %s\n", t.c_str());
 }
 
 }  // namespace radatlas::cli

@@ -149,6 +149,26 @@ class GpuHemicubes {
   std::unique_ptr<Impl> impl_;
 };
 
+// ------------------------------------------------------------------ solve units
+
+/// What the solver works on (units.cpp): clusters of elements of unsplit small triangles (same
+/// material, normal cone and cube of side maxEdge), every other element alone.
+struct Units {
+  std::vector<uint32_t> of;         // per element: its unit
+  std::vector<uint32_t> rep;        // per unit: the element whose hemicube is the unit's row
+  std::vector<float> area;          // per unit: sum of its elements' areas
+  std::vector<uint32_t> material;   // per unit
+  bool trivial = true;              // every unit is one element and of[i] == i
+  size_t size() const { return area.size(); }
+};
+
+/// The units buildElements(mesh, maxEdge) would give, counted without building them. Cost: O(n).
+uint64_t countUnits(const PreparedMesh& mesh, float maxEdge, glm::vec3 bmin);
+/// Units of an element set (order: by first element). Deterministic. Cost: O(n) expected.
+Units buildUnits(const ElementSet& set, float maxEdge, glm::vec3 bmin);
+/// Rows with element columns -> rows with unit columns (entries of one unit summed, ascending).
+FormFactorRows aggregateColumns(const FormFactorRows& rows, const Units& units);
+
 // ------------------------------------------------------------------ solver
 
 /// Per-group inputs of the gathering iteration B = Le + rho * (Hd + F B), per element, RGB.

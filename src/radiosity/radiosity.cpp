@@ -26,7 +26,7 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
   auto bad = [&](const std::string& what) { throw Error(where + what); };
   if (!(o.maxElementSize >= 0) || !std::isfinite(o.maxElementSize)) bad("maxElementSize must be >= 0");
   if (!(o.texelSize >= 0) || !std::isfinite(o.texelSize)) bad("texelSize must be >= 0");
-  if (!(o.elementTexels > 0) || !std::isfinite(o.elementTexels)) bad("elementTexels must be > 0");
+  if (!(o.elementTexels >= 0) || !std::isfinite(o.elementTexels)) bad("elementTexels must be >= 0");
   if (o.elementBudget == 0) bad("elementBudget must be > 0");
   if (!(o.refineThreshold > 0)) bad("refineThreshold must be > 0");
   if (!(o.refineFraction >= 0 && o.refineFraction <= 1)) bad("refineFraction must be in [0, 1]");
@@ -268,18 +268,6 @@ size_t anchorHangingVertices(const ElementSet& set, const CornerClusters& cl, fl
   return changed;
 }
 
-uint64_t countElements(const PreparedMesh& mesh, float maxEdge) {
-  uint64_t n = 0;
-  for (const glm::uvec3& t : mesh.triangles) {
-    const glm::vec3 P0 = mesh.positions[t.x], P1 = mesh.positions[t.y], P2 = mesh.positions[t.z];
-    const float longest = std::max({glm::length(P1 - P0), glm::length(P2 - P1), glm::length(P0 - P2)});
-    int depth = 0;
-    while (depth < 12 && longest / float(1 << depth) > maxEdge * (1.0f + 1e-5f)) ++depth;
-    n += uint64_t(1) << (2 * depth);
-  }
-  return n;
-}
-
 struct Solver {
   gpu::Context& gpu;
   const Scene& scene;
@@ -296,6 +284,8 @@ struct Solver {
   double hemicubePixels = 0;
   RadiosityReport rep;
   ElementSet set;
+  Units units;                      // what the solve works on (units.cpp)
+  float unitSize = 0;
   std::unique_ptr<RayScene> rays;
 
   Solver(gpu::Context& g, const Scene& s, const PreparedMesh& m, const RadiosityOptions& opt, const Progress& p)
@@ -305,15 +295,20 @@ struct Solver {
 
   Punctual punctual() const { return Punctual{scene, *rays, lightGroup, groups(), eps}; }
 
+  // Rows of the units `which` (unit ids; the same as element ids when units are trivial): the
+  // hemicube of each unit's representative element, columns summed per unit.
   FormFactorRows formFactors(const std::vector<uint32_t>& which, const HemicubeParams& p) {
     const auto t0 = Clock::now();
+    std::vector<uint32_t> eyes(which.size());
+    for (size_t k = 0; k < which.size(); ++k) eyes[k] = units.trivial ? which[k] : units.rep[which[k]];
     FormFactorRows r;
     if (gpuVisibility) {
       GpuHemicubes gh(gpu, set, p);
-      r = gh.rows(which);
+      r = gh.rows(eyes);
     } else {
-      r = hemicubeRowsCpu(set, *rays, which, p);
+      r = hemicubeRowsCpu(set, *rays, eyes, p);
     }
+    r = aggregateColumns(r, units);
     rep.secondsFormFactors += since(t0);
     rep.hemicubes += which.size();
     hemicubePixels += double(which.size()) * 3.0 * p.resolution * p.resolution;
@@ -337,13 +332,15 @@ struct Solver {
     return first;
   }
 
-  std::vector<uint8_t> budgetMarks(const std::vector<float>& contrast, float threshold, float fraction = 1.0f) {
+  // total: the units now (splitting an element adds 3 units, 4 when it leaves a cluster).
+  std::vector<uint8_t> budgetMarks(const std::vector<float>& contrast, float threshold, float fraction = 1.0f,
+                                   size_t total = ~size_t(0)) {
     std::vector<uint32_t> cand;
     for (uint32_t i = 0; i < contrast.size(); ++i)
       if (contrast[i] > threshold && set.area[i] > 0) cand.push_back(i);
     std::stable_sort(cand.begin(), cand.end(), [&](uint32_t a, uint32_t b) { return contrast[a] > contrast[b]; });
     std::vector<uint8_t> mark(set.size(), 0);
-    size_t total = set.size();
+    if (total == ~size_t(0)) total = set.size();
     const size_t cap = size_t(std::ceil(double(fraction) * double(set.size())));
     if (cand.size() > cap) cand.resize(cap);
     for (uint32_t i : cand) {
@@ -398,25 +395,33 @@ struct Solver {
 
     float maxEdge = o.maxElementSize;
     if (maxEdge <= 0) {
-      maxEdge = o.texelSize > 0 ? o.texelSize * o.elementTexels : diag / 8.0f;
+      maxEdge = o.texelSize > 0 && o.elementTexels > 0 ? o.texelSize * o.elementTexels : diag / 8.0f;
       // A lightmap texel is far finer than a hemicube per element can afford: keep the uniform
       // level within a sixteenth of the budget, the rest is for refinement where it matters.
+      // Units, not triangles, are counted: triangles smaller than the element size are clustered.
       const uint64_t cap = std::max<uint64_t>(1, o.elementBudget / 16);
+      const float asked = maxEdge;
       for (int guard = 0; guard < 64; ++guard) {
-        const uint64_t count = countElements(mesh, maxEdge);
-        if (count <= cap || count == mesh.triangles.size()) break;   // one element per triangle at least
+        const uint64_t count = countUnits(mesh, maxEdge, bmin);
+        if (count <= cap) break;
         maxEdge *= 2;
         rep.elementSizeCoarsened = true;
       }
+      if (rep.elementSizeCoarsened && o.texelSize > 0 && o.elementTexels > 0)
+        rep.warnings.push_back("radiosity: element size " + std::to_string(maxEdge) + " instead of " +
+                               std::to_string(asked) + " asked by elementTexels, to keep the uniform level within elementBudget / 16 = " +
+                               std::to_string(cap) + " units (raise elementBudget)");
     }
     rep.elementSize = maxEdge;
+    unitSize = maxEdge;
 
     // ---- elements, then hard-shadow refinement (punctual lights only: they are known exactly).
     auto t0 = Clock::now();
     set = buildElements(mesh, maxEdge);
-    if (set.size() > o.elementBudget)
-      throw Error("radiosity: " + std::to_string(set.size()) + " elements before refinement exceed elementBudget " +
-                  std::to_string(o.elementBudget) + " (raise maxElementSize or the budget)");
+    units = buildUnits(set, maxEdge, bmin);
+    if (units.size() > o.elementBudget)
+      throw Error("radiosity: " + std::to_string(units.size()) + " elements before refinement exceed elementBudget " +
+                  std::to_string(o.elementBudget) + " (raise maxElementSize or elementBudget)");
     rep.secondsElements += since(t0);
     rebuildRays();
     report(progress, "radiosity: elements", 0.05);
@@ -430,19 +435,40 @@ struct Solver {
       // corner values and linear interpolation; a visibility change inside an element is not.
       std::vector<float> contrast(set.size(), 0);
       for (size_t i = 0; i < set.size(); ++i) contrast[i] = direct.shadowBorder[i] ? 1.0f : 0.0f;
-      auto mark = budgetMarks(contrast, 0.5f);
+      auto mark = budgetMarks(contrast, 0.5f, 1.0f, units.size());
       if (std::find(mark.begin(), mark.end(), 1) == mark.end()) break;
       split(mark);
+      units = buildUnits(set, maxEdge, bmin);
     }
     report(progress, "radiosity: direct light", 0.15);
 
     // ---- form factors and the solve, then radiosity-driven refinement passes.
-    std::vector<uint32_t> all(set.size());
+    std::vector<uint32_t> all(units.size());
     std::iota(all.begin(), all.end(), 0u);
-    FormFactorRows F = formFactors(all, hp);
-    report(progress, "radiosity: form factors", 0.6);
-    JacobiResult J = solve(F, direct);
-    for (uint32_t pass = 0; pass < o.refinePasses; ++pass) {
+    FormFactorRows F;
+    JacobiResult J;
+    if (dark) {
+      // Nothing emits: every value is 0, no form factor can change that.
+      rep.warnings.push_back("radiosity: the scene has no emitting material, light or sky; the lightmaps are black "
+                             "(form factors skipped)");
+      F.rowStart.assign(units.size() + 1, 0);
+      F.sky.assign(units.size(), 0.0f);
+      J.B.assign(groups(), std::vector<glm::vec3>(units.size(), glm::vec3(0)));
+      J.H = J.B;
+      J.groupResiduals.assign(groups(), {});
+    } else {
+      F = formFactors(all, hp);
+      report(progress, "radiosity: form factors", 0.6);
+      J = solve(F, direct);
+    }
+    // Refinement splits elements and remaps rows element by element: it runs where every unit is
+    // one element. Clusters of small triangles are already finer than the solution needs.
+    const uint32_t passes = units.trivial && !dark ? o.refinePasses : 0;
+    if (!units.trivial && !dark && o.refinePasses > 0)
+      rep.warnings.push_back("radiosity: " + std::to_string(set.size()) + " elements clustered into " +
+                             std::to_string(units.size()) + " units (triangles smaller than the element size); "
+                             "refinePasses skipped, the lightmap's final gather resolves detail at texel size");
+    for (uint32_t pass = 0; pass < passes; ++pass) {
       t0 = Clock::now();
       const CornerClusters cl = clusterCorners(set, 1e-6f * diag, bmin);
       const float cosCrease = std::cos(o.creaseAngleDegrees * float(M_PI) / 180.0f);
@@ -475,6 +501,7 @@ struct Solver {
       if (std::find(mark.begin(), mark.end(), 1) == mark.end()) break;
       const size_t oldN = set.size();
       const std::vector<uint32_t> first = split(mark);
+      units = buildUnits(set, unitSize, bmin);
       t0 = Clock::now();
       direct = computeDirect(set, punctual(), o.threads);
       rep.secondsDirect += since(t0);
@@ -528,32 +555,34 @@ struct Solver {
     res.elements = set.elements;
     const CornerClusters cl = clusterCorners(set, 1e-6f * diag, bmin);
     const float cosCrease = std::cos(o.creaseAngleDegrees * float(M_PI) / 180.0f);
+    const std::vector<std::vector<glm::vec3>> unitPunct = unitDirect(direct);
     for (size_t g = 0; g < groups(); ++g) {
       LightGroupResult gr;
       gr.name = groupNames[g];
       std::vector<glm::vec3> smooth(set.size());
-      for (size_t i = 0; i < set.size(); ++i) smooth[i] = J.H[g][i] - punctualElement(direct, g, i);
+      for (size_t i = 0; i < set.size(); ++i) smooth[i] = J.H[g][units.of[i]] - unitPunct[g][units.of[i]];
       gr.cornerIrradiance = averageCorners(set, cl, cosCrease, smooth, &direct.corner[g]);
       anchorHangingVertices(set, cl, cosCrease, 1e-6f * diag, bmin, gr.cornerIrradiance);
       // Indirect: minus the first gather from emitters (F pi Le), which the final gather
       // samples per texel, as it evaluates punctual lights per texel.
+      std::vector<glm::vec3> firstGather(units.size(), glm::vec3(0));
+      for (size_t u = 0; u < units.size(); ++u)
+        for (uint64_t k = F.rowStart[u]; k < F.rowStart[u + 1]; ++k) firstGather[u] += F.value[k] * exitanceOf(g, F.col[k]);
       std::vector<glm::vec3> indirect(set.size());
-      for (size_t i = 0; i < set.size(); ++i) {
-        glm::vec3 first(0);
-        for (uint64_t k = F.rowStart[i]; k < F.rowStart[i + 1]; ++k) first += F.value[k] * exitanceOf(g, F.col[k]);
-        indirect[i] = glm::max(smooth[i] - first, glm::vec3(0));
-      }
+      for (size_t i = 0; i < set.size(); ++i) indirect[i] = glm::max(smooth[i] - firstGather[units.of[i]], glm::vec3(0));
       gr.cornerIndirect = averageCorners(set, cl, cosCrease, indirect, nullptr);
       anchorHangingVertices(set, cl, cosCrease, 1e-6f * diag, bmin, gr.cornerIndirect);
-      gr.elementRadiosity = J.B[g];
+      gr.elementRadiosity.resize(set.size());
+      for (size_t i = 0; i < set.size(); ++i) gr.elementRadiosity[i] = J.B[g][units.of[i]];
       double power = 0;
-      for (size_t i = 0; i < set.size(); ++i)
-        power += double(set.area[i]) * luminance(exitanceOf(g, i) + directOf(direct, F, g, i));
+      for (size_t u = 0; u < units.size(); ++u)
+        power += double(units.area[u]) * luminance(exitanceOf(g, u) + directOf(unitPunct, F, g, u));
       gr.emittedPower = power;
       gr.residuals = J.groupResiduals[g];
       res.groups.push_back(std::move(gr));
     }
     rep.elements = set.size();
+    rep.units = units.size();
     rep.iterations = J.iterations;
     rep.residuals = J.residuals;
     rep.formFactorEntries = F.col.size();
@@ -568,34 +597,51 @@ struct Solver {
 
   glm::vec3 punctualElement(const DirectLight& d, size_t g, size_t i) const { return d.element[g][i]; }
 
-  glm::vec3 exitanceOf(size_t g, size_t i) const {
-    const Material& m = scene.materials[set.material[i]];
+  // Punctual irradiance per group and unit: the element's own when units are trivial, else the
+  // area-weighted mean over the unit's elements.
+  std::vector<std::vector<glm::vec3>> unitDirect(const DirectLight& d) const {
+    if (units.trivial) return d.element;
+    std::vector<std::vector<glm::vec3>> out(groups(), std::vector<glm::vec3>(units.size(), glm::vec3(0)));
+    for (size_t g = 0; g < groups(); ++g) {
+      std::vector<glm::dvec3> s(units.size(), glm::dvec3(0));
+      for (size_t i = 0; i < set.size(); ++i) s[units.of[i]] += double(set.area[i]) * glm::dvec3(d.element[g][i]);
+      for (size_t u = 0; u < units.size(); ++u)
+        out[g][u] = units.area[u] > 0 ? glm::vec3(s[u] / double(units.area[u])) : glm::vec3(0);
+    }
+    return out;
+  }
+
+  // pi Le of unit u for group g.
+  glm::vec3 exitanceOf(size_t g, size_t u) const {
+    const Material& m = scene.materials[units.material[u]];
     if (groupNames[g] != m.lightGroup) return glm::vec3(0);
     return float(M_PI) * m.emission;
   }
 
-  // Irradiance that enters the solve directly (punctual lights + sky) for group g, element i.
-  glm::vec3 directOf(const DirectLight& d, const FormFactorRows& F, size_t g, size_t i) const {
-    glm::vec3 h = d.element[g][i];
-    if (int(g) == skyGroup) h += float(M_PI) * scene.sky * F.sky[i];
+  // Irradiance that enters the solve directly (punctual lights + sky) for group g, unit u.
+  glm::vec3 directOf(const std::vector<std::vector<glm::vec3>>& punct, const FormFactorRows& F, size_t g,
+                     size_t u) const {
+    glm::vec3 h = punct[g][u];
+    if (int(g) == skyGroup) h += float(M_PI) * scene.sky * F.sky[u];
     return h;
   }
 
   JacobiResult solve(const FormFactorRows& F, const DirectLight& d) {
     const auto t0 = Clock::now();
-    const size_t n = set.size();
+    const size_t n = units.size();
+    const std::vector<std::vector<glm::vec3>> punct = unitDirect(d);
     std::vector<GroupInput> in(groups());
     for (size_t g = 0; g < groups(); ++g) {
       in[g].exitance.resize(n);
       in[g].direct.resize(n);
       for (size_t i = 0; i < n; ++i) {
         in[g].exitance[i] = exitanceOf(g, i);
-        in[g].direct[i] = directOf(d, F, g, i);
+        in[g].direct[i] = directOf(punct, F, g, i);
       }
     }
     std::vector<glm::vec3> rho(n);
-    for (size_t i = 0; i < n; ++i) rho[i] = glm::clamp(scene.materials[set.material[i]].albedo, 0.0f, 1.0f);
-    JacobiResult J = solveJacobi(gpuSolver ? &gpu : nullptr, F, rho, set.area, in, o.tolerance, o.bounces,
+    for (size_t i = 0; i < n; ++i) rho[i] = glm::clamp(scene.materials[units.material[i]].albedo, 0.0f, 1.0f);
+    JacobiResult J = solveJacobi(gpuSolver ? &gpu : nullptr, F, rho, units.area, in, o.tolerance, o.bounces,
                                  o.maxIterations, o.threads);
     if (o.ambient > 0) addAmbient(J, in, rho, F);
     rep.secondsSolve += since(t0);
@@ -610,12 +656,12 @@ struct Solver {
   // bounces H gains E rho^n / (1 - rho) and B reaches E / (1 - rho) exactly.
   void addAmbient(JacobiResult& J, const std::vector<GroupInput>& in, const std::vector<glm::vec3>& rho,
                   const FormFactorRows& F) {
-    const size_t n = set.size();
+    const size_t n = units.size();
     double area = 0;
     glm::dvec3 rhoMean(0);
     for (size_t i = 0; i < n; ++i) {
-      area += set.area[i];
-      rhoMean += double(set.area[i]) * glm::dvec3(rho[i]);
+      area += units.area[i];
+      rhoMean += double(units.area[i]) * glm::dvec3(rho[i]);
     }
     if (area <= 0) return;
     rhoMean /= area;
@@ -625,7 +671,7 @@ struct Solver {
         glm::vec3 s(0);
         for (uint64_t k = F.rowStart[i]; k < F.rowStart[i + 1]; ++k) s += F.value[k] * J.B[g][F.col[k]];
         const glm::vec3 increment = s - (J.H[g][i] - in[g].direct[i]);
-        unshot += double(set.area[i]) * glm::dvec3(glm::max(increment, glm::vec3(0)));
+        unshot += double(units.area[i]) * glm::dvec3(glm::max(increment, glm::vec3(0)));
       }
       const glm::dvec3 amb = unshot / area / (glm::dvec3(1.0) - glm::min(rhoMean, glm::dvec3(0.999))) * double(o.ambient);
       for (size_t i = 0; i < n; ++i) {
