@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "radatlas/bake.h"
+#include "radatlas/io.h"
 #include "support/test_support.h"
 
 using namespace radatlas;
@@ -124,3 +126,110 @@ TEST(BakeDirectory, ADirectoryWithoutBakeJsonIsRefused) {
   EXPECT_THROW(loadBake(dir), Error);
 }
 
+
+namespace {
+
+// A 2 x 2 m floor (one quad) with a closed 0.5 m cube standing on it, open to a uniform sky.
+Scene floorWithCube() {
+  Scene s;
+  s.source = "test:floor-with-cube";
+  Material m;
+  m.name = "grey";
+  m.albedo = glm::vec3(0.5f);
+  s.materials.push_back(m);
+  s.sky = glm::vec3(1.0f);
+  Object floor;
+  floor.name = "floor";
+  floor.positions = {{-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1}};
+  floor.triangles = {{0, 1, 2}, {0, 2, 3}};
+  floor.triangleMaterial = {0, 0};
+  floor.triangleFace = {0, 1};
+  Object cube;
+  cube.name = "cube";
+  const float h = 0.25f;
+  for (int i = 0; i < 8; ++i) cube.positions.push_back({i & 1 ? h : -h, i & 2 ? 2 * h : 0.0f, i & 4 ? h : -h});
+  // Outward faces, counter-clockwise seen from outside.
+  const int q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (auto& f : q) {
+    cube.triangles.push_back({uint32_t(f[0]), uint32_t(f[1]), uint32_t(f[2])});
+    cube.triangles.push_back({uint32_t(f[0]), uint32_t(f[2]), uint32_t(f[3])});
+  }
+  cube.triangleMaterial.assign(cube.triangles.size(), 0);
+  for (uint32_t t = 0; t < cube.triangles.size(); ++t) cube.triangleFace.push_back(t);
+  s.objects = {floor, cube};
+  return s;
+}
+
+}  // namespace
+
+TEST(FinalGather, TexelsUnderGeometryAreInvalidAndFilledFromTheirChart) {
+  const Scene scene = floorWithCube();
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 128;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.indirectRays = 32;
+  BakeResult r = bakeScene(test::gpu(), scene, o);
+  const LightmapReport& lr = r.lightmapReport;
+  EXPECT_EQ(lr.method, "final gather");
+  EXPECT_GT(lr.invalid, 0u);       // the floor under the cube (and the cube's bottom face)
+  EXPECT_EQ(lr.unfilled, 0u);
+  EXPECT_GT(lr.gathered, 0u);
+  EXPECT_EQ(lr.gathered + lr.interpolated + lr.invalid, lr.texels);
+  // The floor's chart is lit by the sky everywhere; without the fill its texels under the cube
+  // would read 0 (they see only the cube's back faces).
+  ASSERT_EQ(r.lightmaps.size(), 1u);
+  const LightmapLevel& l0 = r.lightmaps[0].levels[0];
+  const uint32_t floorChart = r.atlas.triangleChart[0];
+  float lo = 1e30f, hi = 0;
+  for (uint32_t t = 0; t < r.mesh.triangles.size(); ++t) {
+    if (r.atlas.triangleChart[t] != floorChart) continue;
+    for (int k = 0; k < 3; ++k) {
+      // Sample the texels along the triangle from each corner towards the centroid.
+      const glm::vec2 c = (r.atlas.cornerUV[3 * t] + r.atlas.cornerUV[3 * t + 1] + r.atlas.cornerUV[3 * t + 2]) / 3.0f;
+      for (float s = 0.05f; s <= 1.0f; s += 0.05f) {
+        const glm::vec2 uv = glm::mix(r.atlas.cornerUV[3 * t + k], c, s);
+        const uint32_t x = uint32_t(uv.x * l0.width), y = uint32_t(uv.y * l0.height);
+        const float v = l0.texels[size_t(y) * l0.width + x].y;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  EXPECT_GT(lo, 0.05f * hi) << "a floor texel is dark: lo " << lo << " hi " << hi;
+  test::expectNoValidationMessages();
+}
+
+TEST(FinalGather, SameBytesEveryRunAndWithAnyThreadCount) {
+  const Scene scene = cornellBox();
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 96;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.indirectRays = 16;
+  o.lightmap.gather.threads = 1;
+  BakeResult a = bakeScene(test::gpu(), scene, o);
+  o.lightmap.gather.threads = 3;
+  BakeResult b = bakeScene(test::gpu(), scene, o);
+  ASSERT_EQ(a.lightmaps.size(), b.lightmaps.size());
+  const auto& ta = a.lightmaps[0].levels[0].texels;
+  const auto& tb = b.lightmaps[0].levels[0].texels;
+  ASSERT_EQ(ta.size(), tb.size());
+  EXPECT_EQ(0, std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(glm::vec4)));
+  EXPECT_EQ(a.lightmapReport.rays, b.lightmapReport.rays);
+  test::expectNoValidationMessages();
+}
+
+TEST(FinalGather, DisabledGivesTheSplatOfTheElementSolution) {
+  const Scene scene = cornellBox();
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 64;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.enabled = false;
+  BakeResult r = bakeScene(test::gpu(), scene, o);
+  EXPECT_EQ(r.lightmapReport.method, "splat");
+  EXPECT_EQ(r.lightmapReport.rays, 0.0);
+  const std::vector<Lightmap> direct = bakeLightmaps(test::gpu(), r.mesh, r.atlas, r.radiosity, o.lightmap);
+  ASSERT_EQ(direct.size(), r.lightmaps.size());
+  EXPECT_EQ(0, std::memcmp(direct[0].levels[0].texels.data(), r.lightmaps[0].levels[0].texels.data(),
+                           direct[0].levels[0].texels.size() * sizeof(glm::vec4)));
+  test::expectNoValidationMessages();
+}
