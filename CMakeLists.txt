@@ -169,3 +169,19 @@ target_link_libraries(bench-pack PRIVATE radatlas_atlas)
 add_executable(bench-radiosity ${CMAKE_SOURCE_DIR}/tools/bench-radiosity/bench_radiosity.cpp)
 target_include_directories(bench-radiosity PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bench-radiosity PRIVATE radatlas_radiosity radatlas_io radatlas_mesh)
+
+# ---------------------------------------------------------------- reference estimator (issue 12)
+# Independent path-traced irradiance (tools/reference: shares no code with src/radiosity), the
+# bake-vs-reference comparison (tools/compare-reference) and the lit-room scene builder.
+add_library(radatlas_reference STATIC ${CMAKE_SOURCE_DIR}/tools/reference/reference.cpp)
+target_include_directories(radatlas_reference PUBLIC ${CMAKE_SOURCE_DIR}/tools ${CMAKE_SOURCE_DIR}/include)
+target_compile_definitions(radatlas_reference PUBLIC GLM_FORCE_XYZW_ONLY)
+target_link_libraries(radatlas_reference PUBLIC glm::glm Threads::Threads PRIVATE embree)
+add_executable(compare-reference ${CMAKE_SOURCE_DIR}/tools/compare-reference/compare_reference.cpp)
+target_link_libraries(compare-reference PRIVATE radatlas_reference radatlas_bake radatlas_io CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+add_executable(make-lit-room ${CMAKE_SOURCE_DIR}/tools/lit-room/make_lit_room.cpp)
+target_link_libraries(make-lit-room PRIVATE radatlas_io)
+if(TARGET test_radiosity)
+  target_link_libraries(test_radiosity PRIVATE radatlas_reference)
+endif()
