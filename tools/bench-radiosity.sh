@@ -6,7 +6,8 @@
 # Then the end-to-end part: `radatlas bake` at default settings and compare-reference (the
 # independent path tracer, tools/reference) on the built-in Cornell box, the same box from
 # tools/scenes/cornell-box.obj, and the lit room of tools/lit-room (make-lit-room; the detailed
-# object is CORPUS_DIR/bunny00.off when present, else procedural): one table row each with the
+# object is CORPUS_DIR/armadillo.off, else bunny00.off, else procedural; when the room is refused at
+# defaults, a second row with --element-budget BENCH_ROOM_BUDGET (200000)): one table row each with the
 # seconds per stage (bake-timings.json), peak RSS (/usr/bin/time -v), elements, the whole-image
 # relative RMSE against the reference, the worst region, and the load average before/after.
 # BENCH_STAGE=0 skips the bench-radiosity rows, BENCH_COMPARE=0 the end-to-end rows;
@@ -42,7 +43,10 @@ out=${BENCH_OUT:-$(mktemp -d /tmp/bench-radiosity.XXXXXX)}
 mkdir -p "$out"
 spp=${BENCH_SPP:-256}; size=${BENCH_SIZE:-256}
 cornell_cam=0.278,0.273,-0.8,0.278,0.273,-0.799,0,1,0,39.3077
-mesh_arg=(); [ -f "$corpus/bunny00.off" ] && mesh_arg=(--mesh "$corpus/bunny00.off")
+mesh_arg=(); mesh_name=procedural
+for m in armadillo bunny00; do
+  if [ -f "$corpus/$m.off" ]; then mesh_arg=(--mesh "$corpus/$m.off"); mesh_name=$m; break; fi
+done
 "$room" "$out/room.obj" --lights "$out/room-lights.json" "${mesh_arg[@]}" >&2
 room_cam=$("$room" --camera)
 
@@ -82,10 +86,18 @@ run() {
 }
 run "Cornell (built-in)" cornell-builtin --
 run "Cornell (OBJ)" cornell-obj "$here/scenes/cornell-box.obj" -- --camera "$cornell_cam"
-run "lit room ($( [ ${#mesh_arg[@]} -gt 0 ] && echo bunny00 || echo procedural ))" room "$out/room.obj" --lights "$out/room-lights.json" -- \
+run "lit room ($mesh_name), defaults" room "$out/room.obj" --lights "$out/room-lights.json" -- \
   --lights "$out/room-lights.json" --camera "$room_cam"
+names="cornell-builtin cornell-obj room"
+if [ ! -f "$out/room/bake.json" ]; then
+  # Refused at defaults (the element budget): the workaround, so that it is measured too.
+  budget=${BENCH_ROOM_BUDGET:-200000}
+  run "lit room ($mesh_name), --element-budget $budget" room-budget "$out/room.obj" --lights "$out/room-lights.json" \
+    --element-budget "$budget" -- --lights "$out/room-lights.json" --camera "$room_cam"
+  names="$names room-budget"
+fi
 echo
-for name in cornell-builtin cornell-obj room; do
+for name in $names; do
   [ -f "$out/$name.compare.txt" ] || continue
   echo "### $name"; echo; sed -n '/^| region/,/^heat map/p' "$out/$name.compare.txt"; echo
 done

@@ -7,10 +7,14 @@
 //
 // One ray per pixel centre from the camera (bake.json's, else radatlas::defaultCamera; the
 // pinhole of render.h: eye, target, up, vertical field of view, square pixels). At its first hit:
-//   bake      a = albedo * sum_g bilinear(lightmap_g level 0, lightmap UV) + emission
-//   reference b = albedo * E_ref / pi + emission (front side only), E_ref by the path tracer
-// (albedo = Material::albedo; textures are ignored on both sides, the solver ignores them too).
-// Whole-image relative RMSE over the covered pixels, per channel c and for luminance Y (Rec. 709):
+//   bake      a = albedo * sum_g bilinear(lightmap_g level 0, lightmap UV)
+//   reference b = albedo * E_ref / pi, E_ref by the path tracer at the same point
+// i.e. the reflected radiance; emission (the material's L_e, the same number on both sides: the
+// renderer adds it on both faces, the reference on the front only) is left out of every figure,
+// else the Cornell light (17 W/(sr m^2), 100x the walls) would decide the RMSE alone; the
+// --images PNGs include it. Albedo = Material::albedo; textures are ignored on both sides (the
+// solver ignores them too). Whole-image relative RMSE over the covered pixels, per channel c and
+// for luminance Y (Rec. 709):
 //   rmse_c = sqrt(sum_pixels (a_c - b_c)^2) / sqrt(sum_pixels b_c^2)
 // and the reference's own share of it, noise = sqrt(sum se_c^2) / sqrt(sum b_c^2) (se = each
 // pixel's standard error); the noise-corrected value is sqrt(max(0, sum (a-b)^2 - sum se^2)) / ...
@@ -230,6 +234,7 @@ int run(const Options& o) {
   ro.threads = o.threads;
   std::vector<glm::dvec3> bakeTotal(N, glm::dvec3(0.0));
   std::vector<Estimate> refTotal(N);
+  std::vector<glm::dvec3> emissionA(N, glm::dvec3(0.0)), emissionB(N, glm::dvec3(0.0));
   struct GroupFigures { std::string name; glm::dvec3 rmse; double rmseY; };
   std::vector<GroupFigures> perGroup;
   size_t covered = 0, back = 0;
@@ -270,10 +275,20 @@ int run(const Options& o) {
       const glm::vec2* uv = &in.lightmapUVs[h.object][3 * size_t(h.triangle)];
       const glm::vec2 luv = (1.0f - h.bary.x - h.bary.y) * uv[0] + h.bary.x * uv[1] + h.bary.y * uv[2];
       a[p] = glm::dvec3(m.albedo) * glm::dvec3(bilinear(lm.levels[0], luv));
-      if (m.lightGroup == lm.group) a[p] += glm::dvec3(m.emission);   // the renderer adds it on both sides
+      if (m.lightGroup == lm.group) emissionA[p] += glm::dvec3(m.emission);   // the renderer adds it on both sides
     }
     ro.group = lm.group;
-    const std::vector<Estimate> b = rs.radiance(hits, ro);
+    std::vector<Estimate> b = rs.radiance(hits, ro);
+    // The figures compare reflected light: emission is the same number on both sides (the
+    // material's), and the Cornell light's 17 W/(sr m^2) would outweigh everything else.
+    for (size_t p = 0; p < N; ++p) {
+      if (!hits[p].hit) continue;
+      const Material& m = scene.materials[scene.objects[hits[p].object].triangleMaterial[hits[p].triangle]];
+      if (hits[p].front && m.lightGroup == lm.group) {
+        b[p].value -= glm::dvec3(m.emission);
+        emissionB[p] += glm::dvec3(m.emission);
+      }
+    }
     GroupFigures gf{lm.group, {}, 0};
     rmseOf(a, b, gf.rmse, gf.rmseY, nullptr, nullptr, nullptr);
     perGroup.push_back(gf);
@@ -343,7 +358,7 @@ int run(const Options& o) {
       std::vector<uint8_t> px(4 * N, 0);
       for (size_t p = 0; p < N; ++p) {
         if (!hits[p].hit) continue;
-        const glm::dvec3 v = (which == 0 ? bakeTotal[p] : refTotal[p].value) * double(o.exposure);
+        const glm::dvec3 v = (which == 0 ? bakeTotal[p] + emissionA[p] : refTotal[p].value + emissionB[p]) * double(o.exposure);
         px[4 * p] = srgb8(v.x);
         px[4 * p + 1] = srgb8(v.y);
         px[4 * p + 2] = srgb8(v.z);
