@@ -53,8 +53,8 @@ room_cam=$("$room" --camera)
 echo
 echo "End to end: radatlas bake (defaults) vs compare-reference ($spp spp, ${size}x$size, one ray per pixel); outputs in $out"
 echo
-echo "| scene | triangles | elements | bake s | prepare | atlas | radiosity (form factors, solve) | lightmap | write | peak RSS MiB | RMSE lum (R/G/B) | ref noise | worst region | compare s | load before/after |"
-echo "|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---|---:|---|"
+echo "| scene | triangles | elements | bake s | prepare | atlas | radiosity (form factors, solve) | lightmap | write | peak RSS MiB | RMSE lum (R/G/B) | ref noise | worst object | worst part | compare s | load before/after |"
+echo "|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---|---|---:|---|"
 # run LABEL NAME SCENE_ARGS... -- COMPARE_ARGS...
 run() {
   local label=$1 name=$2; shift 2
@@ -74,14 +74,15 @@ run() {
   local rss t j
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.0f", $2 / 1024}' "$out/$name.time")
   t="$dir/bake-timings.json"; j="$out/$name.compare.json"
-  printf '| %s | %s | %s | %.2f | %.3f | %.2f | %.2f (%.2f, %.2f) | %.2f | %.2f | %s | %.2f%% (%.2f/%.2f/%.2f) | %.2f%% | %s %+.2f%% | %.0f | %s / %s |\n' \
+  printf '| %s | %s | %s | %.2f | %.3f | %.2f | %.2f (%.2f, %.2f) | %.2f | %.2f | %s | %.2f%% (%.2f/%.2f/%.2f) | %.2f%% | %s %+.2f%% | %s %+.2f%% | %.0f | %s / %s |\n' \
     "$label" "$(jq '.mesh.triangles' "$dir/bake.json")" "$(jq '.radiosity.elements' "$dir/bake.json")" \
     "$(jq '.seconds.total' "$t")" "$(jq '.seconds.prepare' "$t")" "$(jq '.seconds.atlas' "$t")" \
     "$(jq '.seconds.radiosity' "$t")" "$(jq '.radiosity.formFactors' "$t")" "$(jq '.radiosity.solve' "$t")" \
     "$(jq '.seconds.lightmap' "$t")" "$(jq '.seconds.write' "$t")" "$rss" \
     "$(jq '.rmse.luminance * 100' "$j")" "$(jq '.rmse.rgb[0] * 100' "$j")" "$(jq '.rmse.rgb[1] * 100' "$j")" "$(jq '.rmse.rgb[2] * 100' "$j")" \
     "$(jq '.rmse.referenceNoiseLuminance * 100' "$j")" \
-    "$(jq -r '.worstRegion.name' "$j")" "$(jq --arg w "$(jq -r '.worstRegion.name' "$j")" '[.regions[] | select(.name == $w) | .relative[]] | max_by(fabs) * 100' "$j")" \
+    "$(jq -r '.worstRegion.name' "$j")" "$(jq '.worstRegion.relative | max_by(fabs) * 100' "$j")" \
+    "$(jq -r '.regionSets[1].worstRegion.name' "$j")" "$(jq '.regionSets[1].worstRegion.relative | max_by(fabs) * 100' "$j")" \
     "$(jq '.seconds' "$j")" "$before" "$after"
 }
 run "Cornell (built-in)" cornell-builtin --
@@ -99,6 +100,6 @@ fi
 echo
 for name in $names; do
   [ -f "$out/$name.compare.txt" ] || continue
-  echo "### $name"; echo; sed -n '/^| region/,/^heat map/p' "$out/$name.compare.txt"; echo
+  echo "### $name"; echo; sed -n '/^| region/,/^heat map/p' "$out/$name.compare.txt" | grep -v '^heat map'; echo; echo "heat map: $out/$name-heatmap.png"; echo
 done
 echo "# load after: $(cut -d' ' -f1-3 /proc/loadavg)"

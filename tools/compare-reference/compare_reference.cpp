@@ -2,7 +2,7 @@
 // independent path-traced reference (tools/reference) at the same surface points.
 //
 //   compare-reference BAKE_DIR [--scene SCENE] [--lights FILE] [--spp N] [--width W] [--height H]
-//                     [--seed N] [--threads N] [--regions objects|materials|faces] [--camera ...]
+//                     [--seed N] [--threads N] [--regions objects,parts,...] [--camera ...]
 //                     [--heatmap FILE] [--images PREFIX] [--scale S] [--exposure E] [--json] [--report FILE]
 //
 // One ray per pixel centre from the camera (bake.json's, else radatlas::defaultCamera; the
@@ -126,7 +126,7 @@ Camera parseCamera(const std::string& s) {
 }
 
 struct Options {
-  std::string bake, scene, lights, heatmap, images, report, regions = "objects", camera;
+  std::string bake, scene, lights, heatmap, images, report, regions = "objects,parts", camera;
   uint32_t spp = 256, width = 256, height = 256, minPixels = 16;
   uint64_t seed = 1;
   unsigned threads = 0;
@@ -136,8 +136,17 @@ struct Options {
 
 int run(const Options& o) {
   namespace fs = std::filesystem;
-  if (o.regions != "objects" && o.regions != "materials" && o.regions != "faces")
-    throw Error("--regions: '" + o.regions + "' (objects, materials or faces)");
+  std::vector<std::string> regionModes;
+  {
+    std::stringstream ss(o.regions);
+    std::string m;
+    while (std::getline(ss, m, ',')) {
+      if (m != "objects" && m != "materials" && m != "faces" && m != "parts")
+        throw Error("--regions: '" + m + "' (a comma list of objects, materials, faces, parts)");
+      regionModes.push_back(m);
+    }
+    if (regionModes.empty()) throw Error("--regions: empty");
+  }
   if (o.width == 0 || o.height == 0 || o.width > 8192 || o.height > 8192) throw Error("--width/--height: 1..8192");
   if (o.spp == 0) throw Error("--spp: at least 1");
   if (!(o.scale > 0)) throw Error("--scale: must be > 0");
@@ -303,39 +312,57 @@ int run(const Options& o) {
   double rmseY, noiseY, correctedY;
   rmseOf(bakeTotal, refTotal, rmse, rmseY, &noise, &noiseY, &correctedY);
 
-  // Regions.
-  std::map<std::string, std::vector<size_t>> regionPixels;
-  std::vector<std::string> regionOrder;
-  for (size_t p = 0; p < N; ++p) {
-    const ref::Hit& h = hits[p];
-    if (!h.hit) continue;
-    const Object& obj = scene.objects[h.object];
-    std::string name;
-    if (o.regions == "materials") name = scene.materials[obj.triangleMaterial[h.triangle]].name;
-    else if (o.regions == "faces") name = obj.name + " " + axisLabel(h.normal);
-    else name = obj.name;
-    if (!regionPixels.count(name)) regionOrder.push_back(name);
-    regionPixels[name].push_back(p);
-  }
-  std::sort(regionOrder.begin(), regionOrder.end());
+  // Regions, for every mode asked.
   struct Region { std::string name; size_t pixels; glm::dvec3 bake; Estimate ref; glm::dvec3 rel, relSe; double worst; };
-  std::vector<Region> regions;
-  const Region* worst = nullptr;
-  for (const std::string& name : regionOrder) {
-    const std::vector<size_t>& px = regionPixels[name];
-    Region r{name, px.size(), glm::dvec3(0.0), ref::meanOf(refTotal, px), {}, {}, 0};
-    for (size_t p : px) r.bake += bakeTotal[p];
-    r.bake /= double(px.size());
-    r.worst = 0;
-    for (int c = 0; c < 3; ++c) {
-      r.rel[c] = r.ref.value[c] > 0 ? r.bake[c] / r.ref.value[c] - 1 : NAN;
-      r.relSe[c] = r.ref.value[c] > 0 ? r.ref.standardError[c] / r.ref.value[c] : NAN;
-      if (std::isfinite(r.rel[c])) r.worst = std::max(r.worst, std::abs(r.rel[c]));
+  struct RegionSet { std::string mode; std::vector<Region> regions; int worst = -1; };
+  std::vector<RegionSet> regionSets;
+  for (const std::string& mode : regionModes) {
+    std::map<std::string, std::vector<size_t>> regionPixels;
+    // parts: each face region cut in four at the centre of its visible points, along the two
+    // world axes in its plane ("floor +y x< z<": the floor's pixels below the centre in x and z).
+    std::map<std::string, std::pair<glm::vec3, glm::vec3>> faceBounds;
+    if (mode == "parts")
+      for (const ref::Hit& h : hits) {
+        if (!h.hit) continue;
+        const std::string face = scene.objects[h.object].name + " " + axisLabel(h.normal);
+        auto [it, fresh] = faceBounds.try_emplace(face, h.position, h.position);
+        it->second.first = glm::min(it->second.first, h.position);
+        it->second.second = glm::max(it->second.second, h.position);
+      }
+    for (size_t p = 0; p < N; ++p) {
+      const ref::Hit& h = hits[p];
+      if (!h.hit) continue;
+      const Object& obj = scene.objects[h.object];
+      std::string name;
+      if (mode == "materials") name = scene.materials[obj.triangleMaterial[h.triangle]].name;
+      else if (mode == "faces" || mode == "parts") name = obj.name + " " + axisLabel(h.normal);
+      else name = obj.name;
+      if (mode == "parts") {
+        const auto& [lo, hi] = faceBounds[name];
+        const glm::vec3 c = 0.5f * (lo + hi);
+        const int k = axisLabel(h.normal)[1] - 'x';
+        for (int a = 0; a < 3; ++a)
+          if (a != k) name += std::string(" ") + "xyz"[a] + (h.position[a] < c[a] ? "<" : ">");
+      }
+      regionPixels[name].push_back(p);
     }
-    regions.push_back(r);
+    RegionSet set;
+    set.mode = mode;
+    for (const auto& [name, px] : regionPixels) {   // std::map: sorted by name
+      Region r{name, px.size(), glm::dvec3(0.0), ref::meanOf(refTotal, px), {}, {}, 0};
+      for (size_t p : px) r.bake += bakeTotal[p];
+      r.bake /= double(px.size());
+      for (int c = 0; c < 3; ++c) {
+        r.rel[c] = r.ref.value[c] > 0 ? r.bake[c] / r.ref.value[c] - 1 : NAN;
+        r.relSe[c] = r.ref.value[c] > 0 ? r.ref.standardError[c] / r.ref.value[c] : NAN;
+        if (std::isfinite(r.rel[c])) r.worst = std::max(r.worst, std::abs(r.rel[c]));
+      }
+      if (r.pixels >= o.minPixels && (set.worst < 0 || r.worst > set.regions[size_t(set.worst)].worst))
+        set.worst = int(set.regions.size());
+      set.regions.push_back(r);
+    }
+    regionSets.push_back(std::move(set));
   }
-  for (const Region& r : regions)
-    if (r.pixels >= o.minPixels && (!worst || r.worst > worst->worst)) worst = &r;
 
   // Pictures.
   const std::string heatmap = !o.heatmap.empty() ? o.heatmap : (fs::path(o.bake) / "compare-heatmap.png").string();
@@ -394,14 +421,26 @@ int run(const Options& o) {
     nlohmann::ordered_json gs = nlohmann::ordered_json::array();
     for (const auto& g : perGroup) gs.push_back({{"name", g.name}, {"rmseRgb", v3(g.rmse)}, {"rmseLuminance", g.rmseY}});
     j["groups"] = gs;
-    nlohmann::ordered_json rs_ = nlohmann::ordered_json::array();
-    for (const Region& r : regions)
-      rs_.push_back({{"name", r.name}, {"pixels", r.pixels}, {"bake", v3(r.bake)}, {"reference", v3(r.ref.value)},
-                     {"referenceStandardError", v3(r.ref.standardError)}, {"relative", v3(r.rel)},
-                     {"relativeStandardError", v3(r.relSe)}});
-    j["regions"] = rs_;
-    j["regionsBy"] = o.regions;
-    if (worst) j["worstRegion"] = {{"name", worst->name}, {"relative", worst->worst}};
+    auto regionJson = [&](const Region& r) {
+      nlohmann::ordered_json x = {{"name", r.name}, {"pixels", r.pixels}, {"bake", v3(r.bake)}, {"reference", v3(r.ref.value)},
+                                  {"referenceStandardError", v3(r.ref.standardError)}, {"relative", v3(r.rel)},
+                                  {"relativeStandardError", v3(r.relSe)}};
+      x["worst"] = r.worst;
+      return x;
+    };
+    // "regions" and "worstRegion": the first mode; "regionSets": every mode.
+    nlohmann::ordered_json sets = nlohmann::ordered_json::array();
+    for (const RegionSet& set : regionSets) {
+      nlohmann::ordered_json rs_ = nlohmann::ordered_json::array();
+      for (const Region& r : set.regions) rs_.push_back(regionJson(r));
+      nlohmann::ordered_json x = {{"by", set.mode}, {"regions", rs_}};
+      if (set.worst >= 0) x["worstRegion"] = regionJson(set.regions[size_t(set.worst)]);
+      sets.push_back(x);
+    }
+    j["regions"] = sets[0]["regions"];
+    j["regionsBy"] = regionSets[0].mode;
+    if (sets[0].contains("worstRegion")) j["worstRegion"] = sets[0]["worstRegion"];
+    j["regionSets"] = sets;
     j["heatmap"] = heatmap;
     j["heatmapScale"] = o.scale;
     j["seconds"] = seconds;
@@ -430,15 +469,20 @@ int run(const Options& o) {
     for (const auto& g : perGroup)
       std::printf("  group %s: RMSE R %.2f%% G %.2f%% B %.2f%% luminance %.2f%%\n", g.name.c_str(), 100 * g.rmse.x,
                   100 * g.rmse.y, 100 * g.rmse.z, 100 * g.rmseY);
-  std::printf("\n| region (%s) | pixels | bake RGB | reference RGB | diff R | diff G | diff B | ref s.e. R/G/B |\n",
-              o.regions.c_str());
-  std::printf("|---|---:|---|---|---:|---:|---:|---|\n");
-  for (const Region& r : regions)
-    std::printf("| %s | %zu | %s %s %s | %s %s %s | %s | %s | %s | %.2f/%.2f/%.2f%% |\n", r.name.c_str(), r.pixels,
-                fixed(r.bake.x).c_str(), fixed(r.bake.y).c_str(), fixed(r.bake.z).c_str(), fixed(r.ref.value.x).c_str(),
-                fixed(r.ref.value.y).c_str(), fixed(r.ref.value.z).c_str(), pct(r.rel.x).c_str(), pct(r.rel.y).c_str(),
-                pct(r.rel.z).c_str(), 100 * r.relSe.x, 100 * r.relSe.y, 100 * r.relSe.z);
-  if (worst) std::printf("\nworst region: %s, %.2f%% (regions of at least %u pixels)\n", worst->name.c_str(), 100 * worst->worst, o.minPixels);
+  for (const RegionSet& set : regionSets) {
+    std::printf("\n| region (%s) | pixels | bake RGB | reference RGB | diff R | diff G | diff B | ref s.e. R/G/B |\n",
+                set.mode.c_str());
+    std::printf("|---|---:|---|---|---:|---:|---:|---|\n");
+    for (const Region& r : set.regions)
+      std::printf("| %s | %zu | %s %s %s | %s %s %s | %s | %s | %s | %.2f/%.2f/%.2f%% |\n", r.name.c_str(), r.pixels,
+                  fixed(r.bake.x).c_str(), fixed(r.bake.y).c_str(), fixed(r.bake.z).c_str(), fixed(r.ref.value.x).c_str(),
+                  fixed(r.ref.value.y).c_str(), fixed(r.ref.value.z).c_str(), pct(r.rel.x).c_str(), pct(r.rel.y).c_str(),
+                  pct(r.rel.z).c_str(), 100 * r.relSe.x, 100 * r.relSe.y, 100 * r.relSe.z);
+    if (set.worst >= 0)
+      std::printf("\nworst region (%s): %s, %.2f%% (largest |diff| of a channel; regions of at least %u pixels)\n",
+                  set.mode.c_str(), set.regions[size_t(set.worst)].name.c_str(), 100 * set.regions[size_t(set.worst)].worst,
+                  o.minPixels);
+  }
   std::printf("heat map: %s (luminance (bake - reference) / reference, red +, blue -, saturated at +-%.0f%%)\n",
               heatmap.c_str(), 100 * o.scale);
   return 0;
@@ -458,7 +502,8 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "Image height")->capture_default_str();
   app.add_option("--seed", o.seed, "Reference seed (same seed, same bytes)")->capture_default_str();
   app.add_option("--threads", o.threads, "Threads (0 = all cores; the result does not depend on it)")->capture_default_str();
-  app.add_option("--regions", o.regions, "Region means by objects, materials or faces (object + normal axis)")
+  app.add_option("--regions", o.regions,
+                 "Region means: a comma list of objects, materials, faces (object + normal axis), parts (faces cut in four)")
       ->capture_default_str();
   app.add_option("--min-pixels", o.minPixels, "Smallest region that can be the worst")->capture_default_str();
   app.add_option("--camera", o.camera, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fov instead of the bake's camera");
