@@ -11,14 +11,16 @@
 # seconds per stage (bake-timings.json), peak RSS (/usr/bin/time -v), elements, the whole-image
 # relative RMSE against the reference, the worst region, and the load average before/after.
 # BENCH_STAGE=0 skips the bench-radiosity rows, BENCH_COMPARE=0 the end-to-end rows;
-# BENCH_SPP (256), BENCH_SIZE (256), BENCH_OUT (a fresh mktemp -d) set the comparison.
+# BENCH_SPP (256), BENCH_SIZE (256), BENCH_OUT (a fresh mktemp -d) set the comparison; BENCH_SCENES
+# picks rows (default "cornell-builtin cornell-obj room"; the room with its budget fallback took 18 min
+# under load on 2 cores with today's radiosity).
 set -euo pipefail
 build=${1:?usage: bench-radiosity.sh BUILD_DIR [CORPUS_DIR]}
 corpus=${2:-/work/shared/corpus/meshes}
 bench="$build/bench-radiosity"
-[ -x "$bench" ] || { echo "bench-radiosity.sh: $bench not built (cmake --build $build --target bench-radiosity)" >&2; exit 2; }
 echo "# $(date -u +%FT%TZ), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ "${BENCH_STAGE:-1}" != 0 ]; then
+[ -x "$bench" ] || { echo "bench-radiosity.sh: $bench not built (cmake --build $build --target bench-radiosity)" >&2; exit 2; }
 "$bench" --header --label "cornell (defaults)" --report
 "$bench" --label "cornell, no refinement" --refine 0
 "$bench" --label "cornell, gpu raster + gpu solver" --visibility gpu --solver gpu --refine 0
@@ -53,8 +55,8 @@ room_cam=$("$room" --camera)
 echo
 echo "End to end: radatlas bake (defaults) vs compare-reference ($spp spp, ${size}x$size, one ray per pixel); outputs in $out"
 echo
-echo "| scene | triangles | elements | bake s | prepare | atlas | radiosity (form factors, solve) | lightmap | write | peak RSS MiB | RMSE lum (R/G/B) | ref noise | worst object | worst part | compare s | load before/after |"
-echo "|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---|---|---:|---|"
+echo "| scene | triangles | elements | bake s | prepare | atlas | radiosity (form factors, solve) | lightmap | write | peak RSS MiB | RMSE lum (R/G/B) | ref noise | RMSE lum noise-corrected | worst object | worst part | compare s | load before/after |"
+echo "|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---|---|---:|---|"
 # run LABEL NAME SCENE_ARGS... -- COMPARE_ARGS...
 run() {
   local label=$1 name=$2; shift 2
@@ -74,23 +76,31 @@ run() {
   local rss t j
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.0f", $2 / 1024}' "$out/$name.time")
   t="$dir/bake-timings.json"; j="$out/$name.compare.json"
-  printf '| %s | %s | %s | %.2f | %.3f | %.2f | %.2f (%.2f, %.2f) | %.2f | %.2f | %s | %.2f%% (%.2f/%.2f/%.2f) | %.2f%% | %s %+.2f%% | %s %+.2f%% | %.0f | %s / %s |\n' \
+  printf '| %s | %s | %s | %.2f | %.3f | %.2f | %.2f (%.2f, %.2f) | %.2f | %.2f | %s | %.2f%% (%.2f/%.2f/%.2f) | %.2f%% | %.2f%% | %s %+.2f%% | %s %+.2f%% | %.0f | %s / %s |\n' \
     "$label" "$(jq '.mesh.triangles' "$dir/bake.json")" "$(jq '.radiosity.elements' "$dir/bake.json")" \
     "$(jq '.seconds.total' "$t")" "$(jq '.seconds.prepare' "$t")" "$(jq '.seconds.atlas' "$t")" \
     "$(jq '.seconds.radiosity' "$t")" "$(jq '.radiosity.formFactors' "$t")" "$(jq '.radiosity.solve' "$t")" \
     "$(jq '.seconds.lightmap' "$t")" "$(jq '.seconds.write' "$t")" "$rss" \
     "$(jq '.rmse.luminance * 100' "$j")" "$(jq '.rmse.rgb[0] * 100' "$j")" "$(jq '.rmse.rgb[1] * 100' "$j")" "$(jq '.rmse.rgb[2] * 100' "$j")" \
-    "$(jq '.rmse.referenceNoiseLuminance * 100' "$j")" \
+    "$(jq '.rmse.referenceNoiseLuminance * 100' "$j")" "$(jq '.rmse.noiseCorrectedLuminance * 100' "$j")" \
     "$(jq -r '.worstRegion.name' "$j")" "$(jq '.worstRegion.relative | max_by(fabs) * 100' "$j")" \
     "$(jq -r '.regionSets[1].worstRegion.name' "$j")" "$(jq '.regionSets[1].worstRegion.relative | max_by(fabs) * 100' "$j")" \
     "$(jq '.seconds' "$j")" "$before" "$after"
 }
-run "Cornell (built-in)" cornell-builtin --
-run "Cornell (OBJ)" cornell-obj "$here/scenes/cornell-box.obj" -- --camera "$cornell_cam"
-run "lit room ($mesh_name), defaults" room "$out/room.obj" --lights "$out/room-lights.json" -- \
-  --lights "$out/room-lights.json" --camera "$room_cam"
-names="cornell-builtin cornell-obj room"
-if [ ! -f "$out/room/bake.json" ]; then
+scenes=" ${BENCH_SCENES:-cornell-builtin cornell-obj room} "
+names=""
+if [[ $scenes == *" cornell-builtin "* ]]; then
+  run "Cornell (built-in)" cornell-builtin --; names="$names cornell-builtin"
+fi
+if [[ $scenes == *" cornell-obj "* ]]; then
+  run "Cornell (OBJ)" cornell-obj "$here/scenes/cornell-box.obj" -- --camera "$cornell_cam"; names="$names cornell-obj"
+fi
+if [[ $scenes == *" room "* ]]; then
+  run "lit room ($mesh_name), defaults" room "$out/room.obj" --lights "$out/room-lights.json" -- \
+    --lights "$out/room-lights.json" --camera "$room_cam"
+  names="$names room"
+fi
+if [[ $scenes == *" room "* ]] && [ ! -f "$out/room/bake.json" ]; then
   # Refused at defaults (the element budget): the issue's workaround, so that it is measured too.
   budget=${BENCH_ROOM_BUDGET:-200000}
   run "lit room ($mesh_name), --element-budget $budget" room-budget "$out/room.obj" --lights "$out/room-lights.json" \
