@@ -145,7 +145,8 @@ TEST(RadiosityFormFactor, GpuAndEmbreeItemBuffersAgree) {
   RayScene rays(set);
   std::vector<uint32_t> all(set.size());
   std::iota(all.begin(), all.end(), 0u);
-  const HemicubeParams p = paramsFor(b.mesh);
+  // At 128 pixels a side (at 64 the two differ by 1.03%: more pixels straddle element edges).
+  const HemicubeParams p = paramsFor(b.mesh, 128);
   GpuHemicubes gh(test::gpu(), set, p);
   const FormFactorRows g = gh.rows(all), c = hemicubeRowsCpu(set, rays, all, p);
   ASSERT_EQ(g.rows(), c.rows());

@@ -34,7 +34,10 @@ struct RadiosityOptions {
   uint32_t elementBudget = 20000;
   uint32_t refinePasses = 2;         // adaptive refinement rounds
   float refineThreshold = 0.1f;      // relative radiosity change across an element that refines it
-  uint32_t hemicubeResolution = 128; // pixels per side of the hemicube top face
+  /// Pixels per side of the hemicube top face. 64: the lightmap's final gather reads the element
+  /// solution only where its rays land, and the Cornell box is as close to the reference at 64 as
+  /// at 128 (docs/BENCHMARKS.md) for a third of the form-factor time.
+  uint32_t hemicubeResolution = 64;
   /// Hemicube resolution for the children made by radiosity refinement passes (in a refined bake
   /// their rows are most of the hemicubes); 0 = hemicubeResolution / 2 rounded to even, at least 8.
   /// A child's row gathers the same total (delta form factors sum to 1 at any resolution); a lower
