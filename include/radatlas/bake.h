@@ -25,7 +25,9 @@ namespace radatlas {
 struct BakeOptions {
   PrepareOptions prepare;
   AtlasOptions atlas;            // width/height: one page (a bake directory holds one page)
-  RadiosityOptions radiosity;    // texelSize is set from the atlas density when 0
+  /// texelSize is set from the atlas density when 0. Defaults: finalGatherRadiosityOptions()
+  /// (no shadow or radiosity refinement: the final gather resolves both at texel size).
+  RadiosityOptions radiosity = finalGatherRadiosityOptions();
   LightmapOptions lightmap;      // dilation 0: ceil(atlas.padding)
   float exposure = 1.0f;         // PNG previews (and the GLB's lightmap images): rgb * exposure
   bool writeObj = false;         // also scene.obj (+ scene.mtl)

@@ -70,6 +70,17 @@ struct RadiosityOptions {
   unsigned threads = 0;              // CPU threads for Embree work; 0 = hardware concurrency
 };
 
+/// RadiosityOptions for a bake whose lightmaps come from the per-texel final gather (what
+/// BakeOptions uses): no shadow-border refinement and no refinement passes, since the gather
+/// evaluates direct light and indirect detail at every texel itself; the element solution only
+/// carries light between surfaces (docs/RADIOSITY.md, "Final gather").
+inline RadiosityOptions finalGatherRadiosityOptions() {
+  RadiosityOptions o;
+  o.shadowRefineLevels = 0;
+  o.refinePasses = 0;
+  return o;
+}
+
 /// A radiosity element: a sub-triangle of a prepared-mesh triangle, its corners given in the
 /// triangle's own barycentric (parametric) coordinates.
 struct Element {

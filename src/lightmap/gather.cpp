@@ -22,6 +22,9 @@ namespace radatlas::lightmap {
 namespace {
 
 constexpr float kPi = 3.14159265358979323846f;
+// Neighbours whose normals differ by more than about 14 degrees are not interpolated (a crease
+// inside a chart); on a curved mesh adjacent triangles differ by a few degrees.
+constexpr float kSmoothNormalCos = 0.97f;
 
 uint64_t mix64(uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -383,7 +386,7 @@ struct Gather {
   bool similarNormals(uint32_t page, size_t i, const uint32_t* par, int n) const {
     const glm::vec3 ni = tris.normal[points[page].triangle[i]];
     for (int k = 0; k < n; ++k)
-      if (glm::dot(tris.normal[points[page].triangle[par[k]]], ni) < 0.995f) return false;
+      if (glm::dot(tris.normal[points[page].triangle[par[k]]], ni) < kSmoothNormalCos) return false;
     return true;
   }
 
