@@ -152,6 +152,12 @@ if(RADATLAS_FUZZ)
     target_include_directories(${fn} PRIVATE ${CMAKE_SOURCE_DIR}/src)
     target_link_libraries(${fn} PRIVATE radatlas_io)
   endforeach()
+  # The lights parser is one file of the radiosity stage: compiled into its target (and so
+  # instrumented) rather than linking the whole stage with Embree and Vulkan.
+  if(TARGET fuzz_lights)
+    target_sources(fuzz_lights PRIVATE ${CMAKE_SOURCE_DIR}/src/radiosity/lights.cpp)
+    target_link_libraries(fuzz_lights PRIVATE nlohmann_json::nlohmann_json)
+  endif()
 endif()
 
 # ---------------------------------------------------------------- bench-pack (atlas packer)

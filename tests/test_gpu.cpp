@@ -1,6 +1,8 @@
 // GPU core: device listing and selection, buffers, images, compute, validation, timestamps.
 #include <gtest/gtest.h>
 
+#include <mutex>
+
 #include <algorithm>
 #include <cctype>
 #include <numeric>
@@ -263,6 +265,35 @@ TEST(GpuValidation, CountsMessagesOfAWrongUsage) {
   for (const std::string& m : msgs) mentionsUsage |= m.find("STORAGE_BUFFER") != std::string::npos;
   EXPECT_TRUE(mentionsUsage) << msgs[0];
   EXPECT_TRUE(ctx->takeValidationMessages().empty());
+}
+
+TEST(GpuValidation, SinkSeesEachMessageAndErrorsAreCounted) {
+  // The CLI prints every message through the sink and exits 3 when errors were reported.
+  std::vector<std::pair<bool, std::string>> seen;
+  std::mutex m;
+  gpu::ContextOptions o;
+  o.validation = true;
+  o.validationSink = [&](bool error, const std::string& message) {
+    std::lock_guard<std::mutex> l(m);
+    seen.emplace_back(error, message);
+  };
+  auto ctx = gpu::createContext(o);
+  {
+    gpu::Buffer wrong(*ctx, 256, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    gpu::Buffer ok(*ctx, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    gpu::ComputePipeline add(*ctx, "gpu_add.comp", {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 4);
+    const uint32_t n = 0;
+    ctx->submit([&](VkCommandBuffer cmd) {
+      add.dispatch(cmd, {gpu::Binding::storage(wrong), gpu::Binding::storage(ok), gpu::Binding::storage(ok)}, &n, 0);
+    });
+  }
+  std::lock_guard<std::mutex> l(m);
+  EXPECT_EQ(seen.size(), gpu::validationMessageCount(*ctx));
+  size_t errors = 0;
+  for (const auto& [error, message] : seen) errors += error;
+  EXPECT_GT(errors, 0u);
+  EXPECT_EQ(errors, gpu::validationErrorCount(*ctx));
+  ctx->takeValidationMessages();
 }
 
 TEST(GpuTimer, DurationsAreNonNegative) {

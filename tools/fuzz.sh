@@ -9,7 +9,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SECONDS_PER=${1:-20}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(obj ply off stl gltf)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(obj ply off stl gltf lights)
 BUILD=$ROOT/build/fuzz
 JOBS=${JOBS:-2}
 
@@ -30,6 +30,7 @@ seeds() {  # the fixtures each parser understands
     off) echo "$ROOT"/tests/data/io/*.off ;;
     stl) echo "$ROOT"/tests/data/io/*.stl ;;
     gltf) echo "$ROOT"/tests/data/io/*.gltf "$ROOT"/tests/data/io/*.glb ;;
+    lights) echo "$ROOT"/tests/data/lights/*.json ;;
   esac
 }
 

@@ -50,4 +50,9 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
 /// Throws Error. Cost: linear in the scene size.
 void writeGltf(const std::string& path, const Scene& scene, const ExportOptions& options);
 
+/// The files writeObj (for a .obj path) or writeGltf (otherwise) may write for `path` with these
+/// options: the mesh file first, then the MTL, .bin and lightmap images beside it. A caller
+/// checks them against its inputs before the work (an output must never replace an input).
+std::vector<std::string> exportFiles(const std::string& path, const ExportOptions& options);
+
 }  // namespace radatlas

@@ -2,6 +2,7 @@
 // every stage that uses the GPU; never global. The full type lives in src/gpu/context.h.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ struct ContextOptions {
   /// Enables VK_LAYER_KHRONOS_validation and counts its messages. Also enabled when the
   /// environment variable RADATLAS_VALIDATION=1 is set (the tests set it).
   bool validation = false;
+  /// With validation: also called with each message (warnings and errors; `error` is true for
+  /// error severity), from whichever thread the layer reports on, including during the
+  /// context's destruction. The CLI prints them on stderr.
+  std::function<void(bool error, const std::string& message)> validationSink;
 };
 
 class Context;
@@ -49,5 +54,7 @@ std::shared_ptr<Context> createContext(const ContextOptions& options = {});
 /// errors) it has seen so far (0 when validation is off).
 std::string deviceName(const Context& context);
 uint64_t validationMessageCount(const Context& context);
+/// The validation messages of error severity among them.
+uint64_t validationErrorCount(const Context& context);
 
 }  // namespace radatlas::gpu

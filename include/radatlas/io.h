@@ -14,6 +14,10 @@ struct ImportOptions {
   /// false: only the given bytes are used (fuzzing, untrusted input); references are warnings
   /// (glTF external buffers are then an error, since the geometry is missing).
   bool readExternalFiles = true;
+  /// References (glTF buffer and image URIs) resolve inside the folder of the file that names
+  /// them, after percent-decoding, `..` and symlinks; absolute paths and escapes are refused
+  /// (Error naming the file) unless this is true (the CLI's --allow-outside-paths).
+  bool allowOutsidePaths = false;
 };
 
 /// Formats importScene understands.

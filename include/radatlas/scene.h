@@ -77,6 +77,9 @@ struct Scene {
   /// Import warnings, one line each, in file order (skipped points/lines, missing material
   /// libraries or textures, ...): things that were tolerated rather than refused.
   std::vector<std::string> warnings;
+  /// Files the import read besides `source` (MTL libraries, glTF external buffers and images),
+  /// so that a command can refuse to write over one of its inputs.
+  std::vector<std::string> inputFiles;
 
   size_t triangleCount() const {
     size_t n = 0;

@@ -18,7 +18,11 @@ struct Globals {
   bool json = false;         // machine-readable output on stdout (one JSON document)
   bool validation = false;   // Vulkan validation layers
   std::string device;        // --device index or name substring
+  bool allowOutsidePaths = false;  // --allow-outside-paths (on the commands that read scenes)
 };
+
+/// Registers --allow-outside-paths on a command that reads scene files (or bake directories).
+void addInputFlags(CLI::App* cmd, Globals& g);
 
 /// Progress on stderr when it is a terminal and not --quiet/--json: "stage  42%  3.1 s", redrawn in
 /// place at most 10 times a second; one final line per stage. Otherwise silent.
@@ -35,11 +39,30 @@ class ProgressPrinter {
   std::chrono::steady_clock::time_point start_, stageStart_, lastDraw_;
 };
 
-/// The GPU context for a subcommand, from --device / --validation.
+/// The GPU context for a subcommand, from --device / --validation. Each validation message is
+/// printed on stderr as it comes ("radatlas: Vulkan validation error: ...").
 std::shared_ptr<gpu::Context> makeGpu(const Globals& g);
 
+/// Validation messages of error severity printed so far by any context makeGpu made; main
+/// turns a nonzero count into exit status 3.
+uint64_t validationErrorsReported();
+
 /// Imports `path`; "" or "cornell" (or "builtin:cornell") gives the built-in Cornell box.
-Scene loadScene(const std::string& path);
+/// --allow-outside-paths decides whether references may leave the file's folder.
+Scene loadScene(const std::string& path, const Globals& g);
+
+/// The files a scene was read from: its source file, MTL libraries, glTF buffers, textures.
+std::vector<std::string> sceneInputs(const Scene& scene);
+
+/// One file a command will write, with the option that names it (for the message).
+struct Output {
+  std::string flag, path;
+};
+
+/// Refuses (Error Input, exit 2) outputs that would replace one of the command's inputs or each
+/// other: compared by device and inode when both exist (hard links, symlinks), else by
+/// canonical path. Called before the work starts.
+void refuseOutputsOverInputs(const std::vector<std::string>& inputs, const std::vector<Output>& outputs);
 
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);

@@ -2,10 +2,10 @@
 // segmentation, packing), written as OBJ (vt = lightmap UVs) or glTF (TEXCOORD_1).
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <future>
 
 #include "cli/cli.h"
+#include "core/file.h"
 
 namespace radatlas::cli {
 
@@ -16,7 +16,7 @@ struct AtlasArgs {
   float padding = 2.0f;
   double texelsPerUnit = 0.0;
   uint32_t maxRes = 4096;
-  uint64_t seed = 1;
+  int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
 };
@@ -30,16 +30,37 @@ bool endsWith(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
-/// "W" or "WxH", each a positive integer.
+/// "W" or "WxH", each in 1..16384 (the largest image side Vulkan devices must support for
+/// the validation raster, and 16384^2 texels is already 1 GiB of float lightmap per group).
 void parseRes(const std::string& text, uint32_t& w, uint32_t& h) {
   auto num = [&](const std::string& t) -> uint32_t {
     if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
       throw Error("atlas: --res '" + text + "' is not W or WxH (positive integers)");
-    return uint32_t(std::stoul(t));
+    const unsigned long v = std::stoul(t);
+    if (v < 1 || v > 16384) throw Error("atlas: --res " + t + " is outside 1..16384");
+    return uint32_t(v);
   };
   const size_t x = lower(text).find('x');
   if (x == std::string::npos) w = h = num(text);
   else w = num(text.substr(0, x)), h = num(text.substr(x + 1));
+}
+
+/// The pages of atlasDebugImages as PNG, named as writeAtlasDebugPngs names them (page p > 0
+/// gets "-p" before the extension), written by the output rules (writePng -> writeFileAtomic).
+std::vector<std::string> writeDebugPngs(const std::string& path, const PreparedMesh& mesh, const Atlas& atlas) {
+  const std::vector<std::vector<uint8_t>> pages = atlasDebugImages(mesh, atlas);
+  std::vector<std::string> written;
+  for (size_t p = 0; p < pages.size(); ++p) {
+    std::string name = path;
+    if (p > 0) {
+      const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+      const size_t at = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? dot : path.size();
+      name = path.substr(0, at) + "-" + std::to_string(p) + path.substr(at);
+    }
+    writePng(name, atlas.width, atlas.height, pages[p]);
+    written.push_back(name);
+  }
+  return written;
 }
 
 }  // namespace
@@ -61,6 +82,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--min-fill", a->minFill, "Minimal fill ratio of a chart's minimal rectangle, in [0, 1)");
   cmd->add_option("--debug-png", a->debugPng, "Write a picture of the atlas (charts in distinct colours)");
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
+  addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
     if (hasRes && hasTpu) throw Error("atlas: --res and --texels-per-unit exclude each other");
@@ -73,8 +95,10 @@ void registerAtlas(CLI::App& app, Globals& g) {
     } else if (hasRes) {
       parseRes(a->res, o.width, o.height);
     }
+    if (!(a->padding >= 0 && a->padding <= 64)) throw Error("atlas: --padding must be in 0..64 texels");
     o.padding = a->padding;
-    o.seed = a->seed;
+    if (a->seed < 0) throw Error("atlas: --seed must be >= 0");
+    o.seed = uint64_t(a->seed);
     auto optional = [](double v, const char* name, float& dst) {
       if (v == -1) return;
       if (!std::isfinite(v) || v < 0) throw Error(std::string("atlas: ") + name + " must be a non-negative number");
@@ -95,28 +119,38 @@ void registerAtlas(CLI::App& app, Globals& g) {
     // first charts are parameterised. A file error still comes first: import runs on this thread.
     std::shared_future<std::shared_ptr<gpu::Context>> gpu = std::async(std::launch::async, [&g] { return makeGpu(g); });
     report(cb, "import", 0.0);
-    Scene scene = loadScene(a->mesh);
+    Scene scene = loadScene(a->mesh, g);
     report(cb, "import", 1.0);
+    ExportOptions eo;
+    {
+      std::vector<Output> outs;
+      for (const std::string& f : exportFiles(a->out, eo)) outs.push_back({"-o", f});
+      if (!a->reportPath.empty()) outs.push_back({"--report", a->reportPath});
+      if (!a->debugPng.empty()) outs.push_back({"--debug-png", a->debugPng});
+      refuseOutputsOverInputs(sceneInputs(scene), outs);
+      for (const Output& o : outs) outputTarget(o.path);  // a device, FIFO or directory: refused before the work
+    }
     report(cb, "prepare", 0.0);
     PreparedMesh mesh = prepareMesh(scene);
     report(cb, "prepare", 1.0);
+    // As bake refuses it: an atlas of no area would put every UV at (0, 0).
+    if (mesh.triangles.empty())
+      throw Error((scene.source.empty() ? a->mesh : scene.source) + ": no triangle with an area is left to build an atlas for");
     Atlas atlas = buildAtlas([&gpu]() -> gpu::Context& { return *gpu.get(); }, scene, mesh, o, cb);
     report(cb, "export", 0.0);
     const std::vector<std::vector<glm::vec2>> uvs = inputLightmapUVs(scene, mesh, atlas);
-    ExportOptions eo;
     eo.lightmapUVs = &uvs;
     if (obj) writeObj(a->out, scene, eo);
     else writeGltf(a->out, scene, eo);
     report(cb, "export", 1.0);
     std::vector<std::string> pngs;
-    if (!a->debugPng.empty()) pngs = writeAtlasDebugPngs(a->debugPng, mesh, atlas);
+    if (!a->debugPng.empty()) pngs = writeDebugPngs(a->debugPng, mesh, atlas);
     progress.finish();
 
     const std::string json = atlasReportJson(atlas);
     if (!a->reportPath.empty()) {
-      std::ofstream f(a->reportPath, std::ios::binary);
-      f << json << "\n";
-      if (!f) throw Error(a->reportPath + ": cannot write the report");
+      const std::string text = json + "\n";
+      writeFileAtomic(a->reportPath, text.data(), text.size());
     }
     if (g.json) {
       std::printf("%s\n", json.c_str());

@@ -2,6 +2,7 @@
 // bake directory (docs/LIGHTMAPS.md).
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 #include "cli/cli.h"
 
@@ -12,7 +13,7 @@ namespace {
 struct BakeArgs {
   std::string scene, out, lights, res = "1024";
   float padding = 2.0f, exposure = 1.0f;
-  uint64_t seed = 1;
+  int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   bool obj = false, noMips = false, cpuVisibility = false;
   uint32_t dilation = 0, hemicube = RadiosityOptions{}.hemicubeResolution, bounces = 0;
   uint32_t refineHemicube = RadiosityOptions{}.refineHemicubeResolution;
@@ -20,13 +21,27 @@ struct BakeArgs {
   uint32_t elementBudget = RadiosityOptions{}.elementBudget;
 };
 
-// "N" or "WxH", each 16..16384.
-void parseRes(const std::string& s, uint32_t& w, uint32_t& h) {
+// Upper bounds of the bake's options, from what a bake can use (docs/CLI.md):
+// - --res 8192: a lightmap group holds 16-byte float texels, 1 GiB at 8192^2 before mips,
+//   dilation and the EXR/PNG encodings (several times that at the peak); beyond it one group
+//   alone exceeds the memory of the machines this runs on.
+// - --bounces 10000: the light left after n bounces is at most rho^n; float radiosity cannot
+//   resolve less than 2^-24 of the total, which takes 1650 bounces at rho 0.99 and 10000 at
+//   rho 0.9983. More only repeats the same numbers (and a million ran for minutes).
+// - --hemicube 1024: 3 * 1024^2 = 3.1 million delta form factors per element, 150 per element
+//   of the default budget of 20000; finer cubes change nothing measurable, and every step up
+//   multiplies the visibility time by 4 (4096 ran for minutes).
+// - --element-budget 1048576: each element is one hemicube render and one row of form
+//   factors; a million is already minutes of visibility and gigabytes of rows.
+constexpr uint32_t kMaxBakeRes = 8192, kMaxBounces = 10000, kMaxHemicube = 1024, kMaxElementBudget = 1u << 20;
+
+// "N" or "WxH", each 16..kMaxBakeRes.
+void parseBakeRes(const std::string& s, uint32_t& w, uint32_t& h) {
   auto num = [&](const std::string& t) -> uint32_t {
     if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
       throw Error("--res: '" + s + "' is not N or WxH");
     unsigned long v = std::stoul(t);
-    if (v < 16 || v > 16384) throw Error("--res: " + t + " is outside 16..16384");
+    if (v < 16 || v > kMaxBakeRes) throw Error("--res: " + t + " is outside 16.." + std::to_string(kMaxBakeRes));
     return uint32_t(v);
   };
   auto x = s.find('x');
@@ -35,6 +50,25 @@ void parseRes(const std::string& s, uint32_t& w, uint32_t& h) {
   } else {
     w = num(s.substr(0, x));
     h = num(s.substr(x + 1));
+  }
+}
+
+// Refuses an output directory that holds one of the inputs: the bake writes its files there
+// (scene.glb, bake.json, lightmap_*, ...), and replaces the directory as a whole.
+void refuseInputsInside(const std::string& outDir, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(fs::absolute(outDir), ec);
+  if (ec) return;
+  for (const std::string& in : inputs) {
+    const fs::path p = fs::weakly_canonical(fs::absolute(in), ec);
+    if (ec) continue;
+    auto o = out.begin(), i = p.begin();
+    for (; o != out.end() && i != p.end(); ++o, ++i)
+      if (*o != *i) break;
+    if (o == out.end())
+      throw Error("-o: " + outDir + " holds an input of this command (" + in +
+                  "); the bake writes its files there, choose another output directory");
   }
 }
 
@@ -55,7 +89,7 @@ void registerBake(CLI::App& app, Globals& g) {
   cmd->add_option("--dilation", a->dilation, "Texels to grow charts into the gutter; 0 = ceil(padding)");
   cmd->add_flag("--no-mips", a->noMips, "Write only level 0 to the EXR");
   cmd->add_option("--hemicube", a->hemicube, "Hemicube resolution (pixels per side of the top face)")
-      ->check(CLI::Range(8, 4096))->capture_default_str();
+      ->check(CLI::Range(8u, kMaxHemicube))->capture_default_str();
   cmd->add_option("--refine-hemicube", a->refineHemicube,
                   "Hemicube resolution for elements made by refinement (even; 0 = half of --hemicube)")
       ->capture_default_str();
@@ -66,11 +100,21 @@ void registerBake(CLI::App& app, Globals& g) {
       ->check(CLI::Range(0.25, 1024.0))->capture_default_str();
   cmd->add_option("--element-budget", a->elementBudget, "Most radiosity elements")->capture_default_str();
   cmd->add_flag("--cpu-visibility", a->cpuVisibility, "Form factors by Embree ray casting instead of GPU hemicubes");
+  addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     BakeOptions o;
-    parseRes(a->res, o.atlas.width, o.atlas.height);
+    parseBakeRes(a->res, o.atlas.width, o.atlas.height);
     o.atlas.padding = a->padding;
-    o.atlas.seed = a->seed;
+    if (a->seed < 0) throw Error("--seed must be >= 0");
+    o.atlas.seed = uint64_t(a->seed);
+    if (a->bounces > kMaxBounces)
+      throw Error("--bounces " + std::to_string(a->bounces) + " is more than " + std::to_string(kMaxBounces) +
+                  " (0 = converge to --tolerance)");
+    if (a->hemicube % 2) throw Error("--hemicube must be even");
+    if (a->refineHemicube != 0 && (a->refineHemicube < 8 || a->refineHemicube > kMaxHemicube || a->refineHemicube % 2))
+      throw Error("--refine-hemicube must be 0 or even in 8.." + std::to_string(kMaxHemicube));
+    if (a->elementBudget < 1 || a->elementBudget > kMaxElementBudget)
+      throw Error("--element-budget must be in 1.." + std::to_string(kMaxElementBudget));
     o.exposure = a->exposure;
     o.writeObj = a->obj;
     o.lightmap.dilation = a->dilation;
@@ -87,7 +131,12 @@ void registerBake(CLI::App& app, Globals& g) {
     auto cb = progress.callback();
     const auto t0 = std::chrono::steady_clock::now();
     report(cb, "import", 0.0);
-    Scene scene = loadScene(a->scene);
+    Scene scene = loadScene(a->scene, g);
+    {
+      std::vector<std::string> inputs = sceneInputs(scene);
+      if (!a->lights.empty()) inputs.push_back(a->lights);
+      refuseInputsInside(a->out, inputs);
+    }
     if (!a->lights.empty()) loadLightsFile(a->lights, scene);
     report(cb, "import", 1.0);
     const double importSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -16,11 +16,12 @@ void registerInfo(CLI::App& app, Globals& g) {
   cmd->add_option("FILE", *file, "OBJ, PLY, OFF, STL, glTF or GLB file; omitted or 'cornell' = built-in scene");
   cmd->add_option("--weld", *weld, "Weld tolerance, relative to the bounding-box diagonal")
       ->check(CLI::Range(0.0, 0.1));
+  addInputFlags(cmd, g);
   cmd->callback([&g, file, weld] {
     ProgressPrinter progress(g);
     auto cb = progress.callback();
     report(cb, "import", 0.0);
-    Scene scene = loadScene(*file);
+    Scene scene = loadScene(*file, g);
     report(cb, "import", 1.0);
     PrepareOptions po;
     po.weldTolerance = *weld;

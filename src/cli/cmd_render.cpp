@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/cli.h"
+#include "core/file.h"
 
 namespace radatlas::cli {
 
@@ -35,6 +36,12 @@ float number(const std::string& what, const std::string& s) {
   }
 }
 
+// A file of a bake directory (docs/LIGHTMAPS.md): render reads these, so -o must not be one.
+bool isBakeFileName(const std::string& name) {
+  return name == "bake.json" || name.rfind("scene.", 0) == 0 || name.rfind("lightmap_", 0) == 0 ||
+         name.rfind("vertex_", 0) == 0;
+}
+
 }  // namespace
 
 void registerRender(CLI::App& app, Globals& g) {
@@ -52,6 +59,7 @@ void registerRender(CLI::App& app, Globals& g) {
   cmd->add_option("--res", a->res, "When given a scene: lightmap size of the quick bake")->capture_default_str();
   cmd->add_option("--element-texels", a->elementTexels, "When given a scene: radiosity element size in texels")
       ->check(CLI::Range(0.25, 1024.0))->capture_default_str();
+  addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     RenderOptions o;
     o.exposure = a->exposure;
@@ -73,19 +81,32 @@ void registerRender(CLI::App& app, Globals& g) {
         o.weights.emplace_back(item.substr(0, eq), number("--weights", item.substr(eq + 1)));
       }
 
+    outputTarget(a->out);  // a device, FIFO or directory at -o: refused before the work
+    const bool bakeDir = std::filesystem::is_directory(a->input);
+    if (bakeDir) {
+      std::error_code ec;
+      const auto parent = std::filesystem::path(a->out).parent_path();
+      if (isBakeFileName(std::filesystem::path(a->out).filename().string()) &&
+          std::filesystem::equivalent(parent.empty() ? "." : parent, a->input, ec))
+        throw Error("-o: " + a->out + " is a file of the bake directory " + a->input +
+                    " that render reads; refusing to overwrite it, choose another output");
+    }
     ProgressPrinter progress(g);
     auto cb = progress.callback();
     auto gpu = makeGpu(g);
     RenderInput in;
-    if (std::filesystem::is_directory(a->input)) {
+    if (bakeDir) {
       report(cb, "load", 0.0);
       in = loadBake(a->input);
       report(cb, "load", 1.0);
     } else {
-      Scene scene = loadScene(a->input);
+      Scene scene = loadScene(a->input, g);
+      refuseOutputsOverInputs(sceneInputs(scene), {{"-o", a->out}});
       BakeOptions bo;
-      uint32_t r = uint32_t(number("--res", a->res));
-      if (r < 16 || r > 16384) throw Error("--res: " + a->res + " is outside 16..16384");
+      const float rf = number("--res", a->res);
+      // As bake --res: one lightmap group of 8192^2 float texels is already 1 GiB.
+      if (!(rf >= 16 && rf <= 8192) || rf != std::floor(rf)) throw Error("--res: " + a->res + " is outside 16..8192");
+      uint32_t r = uint32_t(rf);
       bo.atlas.width = bo.atlas.height = r;
       bo.radiosity.elementTexels = a->elementTexels;
       BakeResult b = bakeScene(*gpu, scene, bo, cb);

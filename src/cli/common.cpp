@@ -1,5 +1,7 @@
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 
@@ -43,18 +45,73 @@ void ProgressPrinter::finish() {
   stage_.clear();
 }
 
+namespace {
+std::atomic<uint64_t> validationErrors{0};
+}
+
+uint64_t validationErrorsReported() { return validationErrors.load(); }
+
 std::shared_ptr<gpu::Context> makeGpu(const Globals& g) {
   gpu::ContextOptions o;
   o.device = g.device;
   o.validation = g.validation;
+  o.validationSink = [](bool error, const std::string& message) {
+    if (error) ++validationErrors;
+    std::string line = message;
+    std::replace(line.begin(), line.end(), '\n', ' ');
+    std::fprintf(stderr, "radatlas: Vulkan validation %s: %s\n", error ? "error" : "warning", line.c_str());
+  };
   return gpu::createContext(o);
 }
 
-Scene loadScene(const std::string& path) {
+void addInputFlags(CLI::App* cmd, Globals& g) {
+  cmd->add_flag("--allow-outside-paths", g.allowOutsidePaths,
+                "Follow references (glTF buffer and image URIs, bake.json paths) that leave the folder of the file "
+                "naming them");
+}
+
+Scene loadScene(const std::string& path, const Globals& g) {
   if (path.empty() || path == "cornell" || path == "builtin:cornell") return cornellBox();
-  if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
-  if (std::filesystem::is_directory(path)) throw Error(path + ": is a directory, not a mesh file");
-  return importScene(path);
+  ImportOptions o;
+  o.allowOutsidePaths = g.allowOutsidePaths;
+  return importScene(path, o);  // names the file: missing, a directory, a FIFO, ...
+}
+
+std::vector<std::string> sceneInputs(const Scene& scene) {
+  std::vector<std::string> in;
+  if (!scene.source.empty() && scene.source.rfind("builtin:", 0) != 0) in.push_back(scene.source);
+  in.insert(in.end(), scene.inputFiles.begin(), scene.inputFiles.end());
+  for (const Texture& t : scene.textures)
+    if (!t.uri.empty()) in.push_back(t.uri);
+  return in;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec) && !ec;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a), ec);
+  if (ec) return false;
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b), ec);
+  return !ec && ca == cb;
+}
+
+}  // namespace
+
+void refuseOutputsOverInputs(const std::vector<std::string>& inputs, const std::vector<Output>& outputs) {
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const Output& o = outputs[i];
+    for (const std::string& in : inputs)
+      if (sameFile(o.path, in))
+        throw Error(o.flag + ": " + o.path + " is an input of this command (" + in +
+                    "); refusing to overwrite it, choose another output");
+    for (size_t k = 0; k < i; ++k)
+      if (sameFile(o.path, outputs[k].path))
+        throw Error(o.flag + ": " + o.path + " is also the output of " + outputs[k].flag + " (" + outputs[k].path + ")");
+  }
 }
 
 void print(const Globals& g, const std::string& text) {

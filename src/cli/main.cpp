@@ -23,6 +23,12 @@ int main(int argc, char** argv) {
   cli::registerRender(app, g);
   try {
     app.parse(argc, argv);
+    // Every context is gone by now, so messages from their teardown are counted too.
+    if (const uint64_t errors = cli::validationErrorsReported()) {
+      std::fprintf(stderr, "radatlas: %llu Vulkan validation error%s reported (printed above)\n",
+                   (unsigned long long)errors, errors == 1 ? "" : "s");
+      return 3;
+    }
     if (!g.validation) {
       // Done: every output file is closed and renamed, the GPU context is destroyed. Skipping the
       // static destructors and library unloading that remain (the Vulkan driver's LLVM on

@@ -1,28 +1,226 @@
 #include "core/file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
 
 #include "radatlas/common.h"
 
 namespace radatlas {
 
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string reason(int err) { return std::strerror(err); }
+
+// "a directory", "a FIFO", ... for messages about what sits at a path.
+const char* kindOf(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+std::string tempPathFor(const std::string& target) {
+  // pid in the name: two processes writing the same target never share a temporary.
+  return target + ".tmp" + std::to_string(::getpid());
+}
+
+// Permission bits of an existing regular target, or -1 when there is none.
+int existingMode(const std::string& target) {
+  struct stat st;
+  if (::stat(target.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return -1;
+  return int(st.st_mode & 07777);
+}
+
+void commit(const std::string& path, const std::string& tmp, const std::string& target) {
+  if (::rename(tmp.c_str(), target.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw Error(path + ": cannot rename the temporary file into place: " + reason(e), Error::System);
+  }
+}
+
+}  // namespace
+
+std::string outputTarget(const std::string& path) {
+  if (path.empty()) throw Error("output path is empty");
+  std::string p = path;
+  // 40 links, as the kernel's own limit: a loop of links is refused rather than followed forever.
+  for (int hops = 0; hops <= 40; ++hops) {
+    struct stat st;
+    if (::lstat(p.c_str(), &st) != 0) return p;  // nothing there yet (or unreachable: create reports it)
+    if (S_ISREG(st.st_mode)) return p;
+    if (!S_ISLNK(st.st_mode))
+      throw Error(path + (p == path ? "" : " (a link to " + p + ")") + ": exists and is " + kindOf(st.st_mode) +
+                  "; refusing to replace it with a file");
+    std::error_code ec;
+    fs::path to = fs::read_symlink(p, ec);
+    if (ec) throw Error(path + ": cannot read the symbolic link: " + ec.message(), Error::System);
+    p = (to.is_absolute() ? to : fs::path(p).parent_path() / to).string();
+  }
+  throw Error(path + ": too many levels of symbolic links");
+}
+
 void writeFileAtomic(const std::string& path, const void* data, size_t size) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw Error(path + ": cannot create file", Error::System);
-  bool ok = size == 0 || std::fwrite(data, 1, size, f) == size;
-  ok = (std::fflush(f) == 0) && ok;
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": write failed", Error::System);
+  const std::string target = outputTarget(path);
+  const std::string tmp = tempPathFor(target);
+  const int mode = existingMode(target);
+  ::unlink(tmp.c_str());  // a stale temporary of an earlier process with our pid
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) throw Error(path + ": cannot create file: " + reason(errno), Error::System);
+  int err = 0;
+  const char* p = static_cast<const char*>(data);
+  size_t left = size;
+  while (left > 0 && !err) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno != EINTR) err = errno;
+      continue;
+    }
+    if (n == 0) err = EIO;
+    p += n;
+    left -= size_t(n);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot rename temporary file into place", Error::System);
+  if (!err && mode >= 0 && ::fchmod(fd, mode_t(mode)) != 0) err = errno;
+  if (::close(fd) != 0 && !err) err = errno;
+  if (err) {
+    ::unlink(tmp.c_str());
+    throw Error(path + ": write failed: " + reason(err), Error::System);
   }
+  commit(path, tmp, target);
+}
+
+void writeFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
+  const std::string target = outputTarget(path);
+  const std::string tmp = tempPathFor(target);
+  const int mode = existingMode(target);
+  ::unlink(tmp.c_str());
+  try {
+    write(tmp);
+  } catch (const Error& e) {
+    ::unlink(tmp.c_str());
+    if (e.kind() == Error::Input) throw;
+    throw Error(path + ": write failed: " + e.what(), Error::System);
+  } catch (const std::exception& e) {
+    ::unlink(tmp.c_str());
+    throw Error(path + ": write failed: " + e.what(), Error::System);
+  }
+  struct stat st;
+  if (::lstat(tmp.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::unlink(tmp.c_str());
+    throw Error(path + ": write failed: the temporary file is missing", Error::System);
+  }
+  if (mode >= 0 && ::chmod(tmp.c_str(), mode_t(mode)) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw Error(path + ": cannot set permissions: " + reason(e), Error::System);
+  }
+  commit(path, tmp, target);
+}
+
+bool isRegularFile(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string readRegularFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    const int e = errno;
+    if (e == ENOENT || e == ENOTDIR) throw Error(path + ": no such file");
+    throw Error(path + ": cannot read file: " + reason(e), e == EACCES ? Error::Input : Error::System);
+  }
+  if (!S_ISREG(st.st_mode)) throw Error(path + ": is " + std::string(kindOf(st.st_mode)) + ", not a file");
+  // Non-blocking, and checked again after opening: the path may have been swapped for a FIFO
+  // between stat and open, and opening a FIFO for reading would otherwise wait for a writer.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int e = errno;
+    throw Error(path + ": cannot read file: " + reason(e), e == EACCES ? Error::Input : Error::System);
+  }
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error(path + ": is not a regular file");
+  }
+  std::string data;
+  data.reserve(size_t(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw Error(path + ": read failed: " + reason(e), Error::System);
+    }
+    if (n == 0) break;
+    data.append(buf, size_t(n));
+  }
+  ::close(fd);
+  return data;
+}
+
+std::string resolveInside(const std::string& referrer, const std::string& ref, const std::string& what,
+                          bool allowOutside) {
+  const std::string quoted = what + " '" + (ref.size() > 200 ? ref.substr(0, 200) + "..." : ref) + "'";
+  if (ref.empty()) throw Error(referrer + ": " + what + " is an empty path");
+  if (ref.find('\0') != std::string::npos) throw Error(referrer + ": " + quoted + " contains a NUL byte");
+  const fs::path folder = fs::path(referrer).parent_path();
+  const fs::path r(ref);
+  if (r.is_absolute()) {
+    if (allowOutside) return ref;
+    throw Error(referrer + ": " + quoted + " is an absolute path (only paths inside the file's folder are read; "
+                "--allow-outside-paths allows it)");
+  }
+  const fs::path joined = folder.empty() ? r : folder / r;
+  if (allowOutside) return joined.string();
+  // Both sides with symlinks followed, so neither `..` nor a link leads out of the folder.
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(fs::absolute(folder.empty() ? fs::path(".") : folder), ec);
+  const fs::path full = ec ? fs::path() : fs::weakly_canonical(fs::absolute(joined), ec);
+  bool inside = !ec;
+  if (inside) {
+    auto b = base.begin(), f = full.begin();
+    for (; b != base.end() && f != full.end(); ++b, ++f)
+      if (*b != *f) break;
+    inside = b == base.end() && f != full.end();
+  }
+  if (!inside)
+    throw Error(referrer + ": " + quoted + " lies outside the file's folder (only paths inside it are read; "
+                "--allow-outside-paths allows it)");
+  return joined.string();
+}
+
+std::string percentDecode(const std::string& s) {
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  std::string out;
+  out.reserve(s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    const int hi = s[i] == '%' && i + 2 < s.size() ? hex(s[i + 1]) : -1;
+    const int lo = hi >= 0 ? hex(s[i + 2]) : -1;
+    if (lo >= 0) {
+      out.push_back(char(hi * 16 + lo));
+      i += 2;
+    } else {
+      out.push_back(s[i]);
+    }
+  }
+  return out;
 }
 
 }  // namespace radatlas

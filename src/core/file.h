@@ -1,13 +1,49 @@
-// Atomic file output shared by every writer: no reader ever sees a partial file under the final name.
+// File access rules shared by every stage: how outputs are written (atomically, never over
+// something that is not a regular file) and how inputs are opened (regular files only, and
+// references confined to the folder of the file that names them).
 #pragma once
 #include <cstddef>
+#include <functional>
 #include <string>
 
 namespace radatlas {
 
-/// Writes `size` bytes to `path` through a temporary in the same directory (its name carries the pid,
-/// so two processes never share one) and a rename. On failure the temporary is removed and
-/// Error(System) names `path`. Cost: one write of `size` bytes.
+/// Where a write to `path` lands. An existing symlink is followed to its final target (the link
+/// is kept and the file it names is replaced); an existing target that is not a regular file
+/// (directory, device, FIFO, socket) is refused with Error(Input), so it is never replaced.
+/// Returns the path to replace: `path` itself, or the symlink's target.
+std::string outputTarget(const std::string& path);
+
+/// Writes `size` bytes to `path` by the output rules (outputTarget): through a temporary in the
+/// target's directory (its name carries the pid, so two processes never share one), checked
+/// write and close, then a rename. An existing target keeps its permission bits. On failure
+/// the temporary is removed, the old file is untouched, and Error(System) names `path` and the
+/// reason. Cost: one write of `size` bytes.
 void writeFileAtomic(const std::string& path, const void* data, size_t size);
+
+/// The same rules for writers that insist on opening a file by name (OpenEXR): `write` fills
+/// the temporary whose path it is given and throws on failure. Error(Input) from `write`
+/// passes through; any other exception becomes Error(System) naming `path`.
+void writeFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp)>& write);
+
+/// Reads a whole regular file. A directory, FIFO, device or socket is refused with Error(Input)
+/// naming `path` (checked before opening, and the file is opened non-blocking and checked again,
+/// so a FIFO never blocks); a missing file is Error(Input) "no such file"; a read failure is
+/// Error(System).
+std::string readRegularFile(const std::string& path);
+
+/// True when `path` is an existing regular file (after following symlinks).
+bool isRegularFile(const std::string& path);
+
+/// Resolves `ref`, a relative reference found in file `referrer` (already percent-decoded when
+/// it came from a URI), against the folder of `referrer`. Unless `allowOutside`, refuses with
+/// Error(Input) "<referrer>: <what> '<ref>' ...": an absolute path, an empty one, a NUL byte,
+/// and any path that leaves the folder, after `..` resolution and with symlinks followed.
+/// Returns the path to open (folder + ref). Cost: a few stat calls.
+std::string resolveInside(const std::string& referrer, const std::string& ref, const std::string& what,
+                          bool allowOutside);
+
+/// Decodes %XX escapes (URI references); other characters are kept as they are.
+std::string percentDecode(const std::string& s);
 
 }  // namespace radatlas

@@ -9,7 +9,7 @@
 
 namespace radatlas::gpu {
 
-void onValidationMessage(Context* ctx, const char* message);
+void onValidationMessage(Context* ctx, bool error, const char* message);
 
 namespace {
 
@@ -238,7 +238,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBits
                                              VkDebugUtilsMessageTypeFlagsEXT,
                                              const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   if (severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT))
-    onValidationMessage(static_cast<Context*>(user), data && data->pMessage ? data->pMessage : "(no message)");
+    onValidationMessage(static_cast<Context*>(user), (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) != 0,
+                        data && data->pMessage ? data->pMessage : "(no message)");
   return VK_FALSE;
 }
 
@@ -249,11 +250,15 @@ void check(VkResult r, const char* what) {
   throw Error(std::string(what) + " failed: " + resultName(r) + " (" + std::to_string(int(r)) + ")", Error::System);
 }
 
-void onValidationMessage(Context* ctx, const char* message) {
-  std::lock_guard<std::mutex> l(ctx->logMutex_);
-  ++ctx->validationCount_;
-  // Keep a bounded log: a runaway loop must not eat memory; the count stays exact.
-  if (ctx->validationLog_.size() < 1000) ctx->validationLog_.emplace_back(message);
+void onValidationMessage(Context* ctx, bool error, const char* message) {
+  {
+    std::lock_guard<std::mutex> l(ctx->logMutex_);
+    ++ctx->validationCount_;
+    ctx->validationErrors_ += error;
+    // Keep a bounded log: a runaway loop must not eat memory; the count stays exact.
+    if (ctx->validationLog_.size() < 1000) ctx->validationLog_.emplace_back(message);
+  }
+  if (ctx->validationSink_) ctx->validationSink_(error, message);
 }
 
 std::vector<DeviceInfo> listDevices() {
@@ -308,6 +313,7 @@ uint32_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string&
 
 Context::Context(const ContextOptions& options) {
   validation_ = options.validation || envValidation();
+  validationSink_ = options.validationSink;
   VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
   mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
@@ -523,5 +529,7 @@ std::shared_ptr<Context> createContext(const ContextOptions& options) {
 std::string deviceName(const Context& context) { return context.info().name; }
 
 uint64_t validationMessageCount(const Context& context) { return context.validationMessages(); }
+
+uint64_t validationErrorCount(const Context& context) { return context.validationErrors(); }
 
 }  // namespace radatlas::gpu

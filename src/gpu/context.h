@@ -56,6 +56,8 @@ class Context {
   bool validationEnabled() const { return validation_; }
   /// Validation warnings and errors seen since the context was created (never decreases).
   uint64_t validationMessages() const { std::lock_guard<std::mutex> l(logMutex_); return validationCount_; }
+  /// Those of error severity.
+  uint64_t validationErrors() const { std::lock_guard<std::mutex> l(logMutex_); return validationErrors_; }
   /// The messages seen since the last call (cleared by the call).
   std::vector<std::string> takeValidationMessages();
 
@@ -103,7 +105,7 @@ class Context {
   const std::vector<std::string>& enabledExtensions() const { return extensions_; }
 
  private:
-  friend void onValidationMessage(Context*, const char*);
+  friend void onValidationMessage(Context*, bool, const char*);
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
@@ -115,7 +117,8 @@ class Context {
   VkPhysicalDeviceProperties properties_{};
   DeviceInfo info_;
   bool timestamps_ = false, validation_ = false;
-  uint64_t validationCount_ = 0;
+  uint64_t validationCount_ = 0, validationErrors_ = 0;
+  std::function<void(bool, const std::string&)> validationSink_;
   std::vector<std::string> validationLog_;
   mutable std::mutex logMutex_;
   std::mutex submitMutex_;

@@ -244,6 +244,21 @@ std::string base64(const uint8_t* d, size_t n) {
 
 }  // namespace
 
+std::vector<std::string> exportFiles(const std::string& path, const ExportOptions& options) {
+  // The names below are the ones writeObj and writeGltf build.
+  const std::filesystem::path p(path), dir = p.parent_path();
+  std::vector<std::string> files{path};
+  const std::string ext = lowerExt(path);
+  if (ext == ".obj") {
+    if (options.objWriteMtl) files.push_back(std::filesystem::path(p).replace_filename(p.stem().string() + ".mtl").string());
+  } else if (ext != ".glb") {
+    if (!options.gltfEmbedBuffers) files.push_back((dir / (p.stem().string() + ".bin")).string());
+    for (const ExportLightmap& l : options.lightmaps)
+      if (!l.uri.empty()) files.push_back((dir / l.uri).string());
+  }
+  return files;
+}
+
 void writeGltf(const std::string& path, const Scene& scene, const ExportOptions& options) {
   checkScene(path, scene);
   const auto* lm = checkedLightmapUVs(path, scene, options);

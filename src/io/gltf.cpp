@@ -13,6 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <sys/stat.h>
+
+#include <optional>
+
+#include "core/file.h"
 #include "io/io_internal.h"
 
 namespace radatlas::io {
@@ -27,6 +32,80 @@ bool keepImageBytes(tinygltf::Image* image, const int, std::string*, std::string
   if (size > 0) image->image.assign(bytes, bytes + size);
   image->as_is = true;
   return true;
+}
+
+// External files (buffers, images), read by the rules of core/file.h: a reference resolves
+// inside the glTF file's folder (unless ImportOptions::allowOutsidePaths), only regular files
+// are opened, and a buffer file must have the size its byteLength declares. tinygltf calls
+// these with its base directory joined to the percent-decoded URI, and tries "./" + URI
+// second; that second guess (the process's working directory) is never taken. A refusal is
+// kept here and reported after tinygltf returns, since its own messages would name the
+// file's real size.
+struct ExternalFiles {
+  const Input* in = nullptr;
+  std::string dir;                                 // directoryOf(in->name): "" or ends in '/'
+  std::map<std::string, uint64_t> bufferLength;    // decoded buffer URI -> declared byteLength
+  std::string error;                               // first refusal
+  std::vector<std::string> read;                   // files read, in order
+
+  // The decoded URI tinygltf asks for, or nullopt for its working-directory guess.
+  std::optional<std::string> reference(const std::string& joined) const {
+    if (!dir.empty()) {
+      if (joined.compare(0, dir.size(), dir) != 0) return std::nullopt;
+      return joined.substr(dir.size());
+    }
+    if (joined.rfind("./", 0) == 0) return std::nullopt;
+    return joined;
+  }
+  // The path to open, or "" after recording why not.
+  std::string resolve(const std::string& joined) {
+    const std::optional<std::string> ref = reference(joined);
+    if (!ref) return "";
+    try {
+      const std::string path = resolveInside(in->name, *ref, "referenced file", in->options->allowOutsidePaths);
+      struct stat st;
+      if (::stat(path.c_str(), &st) != 0) return "";  // missing: tinygltf says "File not found"
+      if (!S_ISREG(st.st_mode)) throw Error(in->name + ": referenced file '" + *ref + "' is not a regular file");
+      auto len = bufferLength.find(*ref);
+      if (len != bufferLength.end() && uint64_t(st.st_size) != len->second)
+        throw Error(in->name + ": buffer file '" + *ref + "' does not have the " + std::to_string(len->second) +
+                    " bytes its byteLength declares");
+      return path;
+    } catch (const Error& e) {
+      if (error.empty()) error = e.what();
+      return "";
+    }
+  }
+};
+
+bool externalExists(const std::string& joined, void* user) {
+  return !static_cast<ExternalFiles*>(user)->resolve(joined).empty();
+}
+bool externalRead(std::vector<unsigned char>* out, std::string* err, const std::string& joined, void* user) {
+  ExternalFiles& x = *static_cast<ExternalFiles*>(user);
+  const std::string path = x.resolve(joined);
+  if (path.empty()) {
+    if (err) *err += "refused\n";
+    return false;
+  }
+  try {
+    const std::string bytes = readRegularFile(path);
+    out->assign(bytes.begin(), bytes.end());
+    x.read.push_back(path);
+    return true;
+  } catch (const Error& e) {
+    if (x.error.empty()) x.error = e.what();
+    if (err) *err += "refused\n";
+    return false;
+  }
+}
+
+// Decodes a URI the way tinygltf does before it asks for the file ('+' is a space).
+std::string tinygltfDecode(const std::string& uri) {
+  std::string plus = uri;
+  for (char& c : plus)
+    if (c == '+') c = ' ';
+  return percentDecode(plus);
 }
 
 bool noFileExists(const std::string&, void*) { return false; }
@@ -54,10 +133,10 @@ class Reader {
     const tinygltf::Accessor& acc = accessor(a, what);
     if (tinygltf::GetNumComponentsInType(acc.type) != comps)
       fail(in_, std::string(what) + " accessor " + std::to_string(a) + " has the wrong type");
-    std::vector<float> out(acc.count * size_t(comps));
     const uint8_t* base;
     size_t stride, csize;
-    view(acc, a, what, base, stride, csize);
+    view(acc, a, what, base, stride, csize);  // before allocating: count is checked against the bytes
+    std::vector<float> out(acc.count * size_t(comps));
     for (size_t i = 0; i < acc.count; ++i) {
       const uint8_t* e = base + i * stride;
       for (int c = 0; c < comps; ++c) {
@@ -158,23 +237,12 @@ glm::dmat4 localMatrix(const tinygltf::Node& n) {
   return m;
 }
 
-std::string percentDecode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit((unsigned char)s[i + 1]) && std::isxdigit((unsigned char)s[i + 2])) {
-      out.push_back(char(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
-      i += 2;
-    } else {
-      out.push_back(s[i]);
-    }
-  }
-  return out;
-}
-
 // tinygltf hands image bufferViews to the image callback without checking that the view lies
 // inside its buffer (a read past the end on a hostile file), so those are checked here first,
 // against the buffers' declared byteLength (tinygltf checks the loaded data matches that).
-void checkImageViews(const Input& in, std::string_view jsonText) {
+// Also collects the declared byteLength of every external buffer, which the file-reading
+// callbacks check before reading.
+void checkImageViews(const Input& in, std::string_view jsonText, ExternalFiles& external) {
   using nlohmann::json;
   json doc = json::parse(jsonText.begin(), jsonText.end(), nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return;  // tinygltf reports the parse error
@@ -184,6 +252,15 @@ void checkImageViews(const Input& in, std::string_view jsonText) {
     if (!it->is_number_integer() && !it->is_number_unsigned()) return -1;
     return it->get<int64_t>();
   };
+  if (auto bufs = doc.find("buffers"); bufs != doc.end() && bufs->is_array())
+    for (const json& b : *bufs) {
+      if (!b.is_object()) continue;
+      auto uri = b.find("uri");
+      if (uri == b.end() || !uri->is_string()) continue;
+      const std::string u = uri->get<std::string>();
+      const int64_t len = num(b, "byteLength", UINT64_MAX);
+      if (u.rfind("data:", 0) != 0 && len >= 0) external.bufferLength[tinygltfDecode(u)] = uint64_t(len);
+    }
   auto images = doc.find("images");
   if (images == doc.end() || !images->is_array()) return;
   const json empty = json::array();
@@ -207,32 +284,64 @@ void checkImageViews(const Input& in, std::string_view jsonText) {
   }
 }
 
+// The GLB container (glTF 2.0 spec, "Binary glTF Layout"): version 2, a total length that is
+// the file's, a JSON chunk first, and a BIN chunk (when there is one) inside the file.
+// tinygltf does not check all of these.
+void checkGlbChunks(const Input& in) {
+  const std::string_view b = in.bytes;
+  if (b.size() < 20) fail(in, "too short for a GLB file");
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+  };
+  if (u32(4) != 2) fail(in, "GLB version " + std::to_string(u32(4)) + " is not supported (only glTF 2.0)");
+  if (u32(8) > b.size())
+    fail(in, "GLB header declares " + std::to_string(u32(8)) + " bytes, the file has " + std::to_string(b.size()) +
+                 " (truncated)");
+  const uint64_t jsonLen = u32(12);
+  if (u32(16) != 0x4E4F534Au) fail(in, "GLB: the first chunk is not JSON");
+  if (jsonLen + 20 > b.size()) fail(in, "GLB JSON chunk runs past the end of the file");
+  const uint64_t next = 20 + jsonLen;
+  if (next == b.size()) return;
+  if (next + 8 > b.size()) fail(in, "GLB: truncated chunk header after the JSON chunk");
+  const uint64_t binLen = u32(size_t(next));
+  if (next + 8 + binLen > b.size())
+    fail(in, "GLB BIN chunk declares " + std::to_string(binLen) + " bytes, past the end of the file");
+}
+
 }  // namespace
 
 Scene importGltf(const Input& in, bool binary) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepImageBytes, nullptr);
+  ExternalFiles external;
+  external.in = &in;
+  // "./" rather than "": tinygltf's working-directory guess is then the same path, not another.
+  external.dir = directoryOf(in.name).empty() ? "./" : directoryOf(in.name);
   if (!in.options->readExternalFiles) loader.SetFsCallbacks({noFileExists, noExpand, noRead, noWrite, nullptr});
+  else loader.SetFsCallbacks({externalExists, noExpand, externalRead, noWrite, &external});
   tinygltf::Model model;
   std::string err, warn;
-  const std::string dir = directoryOf(in.name);
+  const std::string& dir = external.dir;
   if (in.bytes.size() > 0xFFFFFFFFu) fail(in, "file larger than 4 GiB");
   bool ok;
   if (binary) {
-    if (in.bytes.size() < 20) fail(in, "too short for a GLB file");
+    checkGlbChunks(in);
     uint32_t jsonLen;
     std::memcpy(&jsonLen, in.bytes.data() + 12, 4);
-    if (uint64_t(jsonLen) + 20 > in.bytes.size()) fail(in, "GLB JSON chunk runs past the end of the file");
-    checkImageViews(in, in.bytes.substr(20, jsonLen));
+    checkImageViews(in, in.bytes.substr(20, jsonLen), external);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(in.bytes.data()),
                                      unsigned(in.bytes.size()), dir);
   } else {
     std::string_view text = checkText(in);
-    checkImageViews(in, text);
+    checkImageViews(in, text, external);
     ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), dir);
   }
+  if (!external.error.empty()) throw Error(external.error);
   if (!ok) fail(in, "invalid glTF: " + oneLine(err.empty() ? std::string("unknown error") : err));
   Scene scene;
+  scene.inputFiles = external.read;
   if (!warn.empty()) scene.warnings.push_back(in.name + ": " + oneLine(warn));
   scene.unit = "m";
 
@@ -242,7 +351,7 @@ Scene importGltf(const Input& in, bool binary) {
     const tinygltf::Image& im = model.images[i];
     Texture t;
     bool external = !im.uri.empty() && im.uri.rfind("data:", 0) != 0;
-    if (external) t.uri = dir + percentDecode(im.uri);
+    if (external) t.uri = directoryOf(in.name) + tinygltfDecode(im.uri);
     if (in.options->loadTextures) t.encoded = im.image;
     t.mimeType = im.mimeType.empty() ? sniffImageMime(im.image.data(), im.image.size()) : im.mimeType;
     if (external && im.image.empty())
@@ -381,8 +490,13 @@ Scene importGltf(const Input& in, bool binary) {
           warnedMaterial = true;
         }
         const uint32_t base = uint32_t(o.positions.size());
-        for (size_t i = 0; i < nv; ++i)
-          o.positions.push_back(glm::vec3(world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0)));
+        for (size_t i = 0; i < nv; ++i) {
+          const glm::dvec4 w = world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0);
+          if (!coordinateInRange(w.x) || !coordinateInRange(w.y) || !coordinateInRange(w.z))
+            fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + " vertex " +
+                         std::to_string(i) + " (node " + std::to_string(ni) + "): " + coordinateRangeMessage());
+          o.positions.push_back(glm::vec3(w));
+        }
         triStart.push_back(o.triangles.size());
         primHasNormals.push_back(!n.empty());
         for (glm::uvec3 t : tris) {

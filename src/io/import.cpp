@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 
+#include "core/file.h"
 #include "io/io_internal.h"
 
 namespace radatlas {
@@ -31,28 +32,17 @@ std::string_view checkText(const Input& in) {
 }
 
 bool tryReadFile(const std::string& path, std::string& out) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return false;
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  std::string data;
-  char buf[1 << 16];
-  size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, got);
-  bool ok = !std::ferror(f);
-  std::fclose(f);
-  if (ok) out = std::move(data);
-  return ok;
+  // Regular files only, opened non-blocking: a reference naming a FIFO or device never blocks.
+  if (!isRegularFile(path)) return false;
+  try {
+    out = readRegularFile(path);
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
 }
 
-std::string readFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory");
-  if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-  std::string data;
-  if (!tryReadFile(path, data)) throw Error(path + ": cannot read file");
-  return data;
-}
+std::string readFile(const std::string& path) { return readRegularFile(path); }
 
 std::string directoryOf(const std::string& path) {
   size_t s = path.find_last_of('/');

@@ -173,6 +173,13 @@ inline NumberResult parseFloat(Cursor& c, float& v) {
   return NumberResult::Ok;
 }
 
+/// Largest vertex coordinate magnitude accepted at import. Beyond it, squared lengths and areas
+/// overflow float (3.4e38) in the geometry stages, so such a file is refused where it is read,
+/// with its file and line, rather than failing later with a message about charts or UVs.
+constexpr double kMaxCoordinate = 1e30;
+inline bool coordinateInRange(double v) { return std::fabs(v) <= kMaxCoordinate; }
+inline const char* coordinateRangeMessage() { return "vertex coordinate beyond the supported range (|x| <= 1e30)"; }
+
 /// Parses a signed integer (leading '+' allowed) from [p, end); advances p past it.
 inline bool parseInt(const char*& p, const char* end, int64_t& v) {
   const char* s = p;

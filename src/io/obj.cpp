@@ -5,6 +5,7 @@
 // meaningful objects). Statements with the same name go to the same Object. Faces before the
 // first o/g go to an Object named after the file.
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -90,6 +91,7 @@ int addTexture(const Input& in, Scene& scene, MtlState& st, const std::string& p
 void parseMtl(const Input& obj, const std::string& mtlPath, std::string_view text, Scene& scene, MtlState& st) {
   Input in{mtlPath, text, obj.options};
   text = checkText(in);
+  scene.inputFiles.push_back(mtlPath);
   const std::string dir = directoryOf(mtlPath);
   LineReader lr(text, true);
   std::string_view line;
@@ -138,6 +140,15 @@ void parseMtl(const Input& obj, const std::string& mtlPath, std::string_view tex
     std::string where = mtlPath + ": line " + std::to_string(lr.lineNumber());
     if (key == "Kd") {
       color(c, m->albedo);
+      // A reflectance outside [0, 1] is not physical (above 1 the surface would create light).
+      const glm::vec3 clamped = glm::clamp(m->albedo, 0.0f, 1.0f);
+      if (clamped != m->albedo) {
+        char b[160];
+        std::snprintf(b, sizeof b, ": Kd %g %g %g clamped to [0, 1] (material '%.40s')", m->albedo.x, m->albedo.y,
+                      m->albedo.z, m->name.c_str());
+        scene.warnings.push_back(where + b);
+        m->albedo = clamped;
+      }
     } else if (key == "Ke") {
       color(c, m->emission);
     } else if (key == "d" || key == "Tr") {
@@ -244,6 +255,7 @@ Scene importObj(const Input& in) {
           Cursor t(std::string_view(at, size_t(c.end - at)));
           failLine(in, ln, "bad or non-finite vertex coordinate " + quoteToken(t.token()));
         }
+        if (!coordinateInRange(f)) failLine(in, ln, coordinateRangeMessage());
       }
       pos.emplace_back(x[0], x[1], x[2]);
     } else if (key == "vt") {

@@ -69,9 +69,10 @@ Scene importOff(const Input& in) {
   for (int64_t i = 0; i < counts[0]; ++i) {
     if (!nextLine(c)) fail(in, "file ends after " + std::to_string(i) + " of " + std::to_string(counts[0]) + " vertices");
     float v[3];
-    for (float& x : v)
-      if (parseFloat(c, x) != NumberResult::Ok)
-        failLine(in, lr.lineNumber(), "vertex needs 3 finite coordinates");
+    for (float& x : v) {
+      if (parseFloat(c, x) != NumberResult::Ok) failLine(in, lr.lineNumber(), "vertex needs 3 finite coordinates");
+      if (!coordinateInRange(x)) failLine(in, lr.lineNumber(), coordinateRangeMessage());
+    }
     o.positions[size_t(i)] = glm::vec3(v[0], v[1], v[2]);
     if (hasN) {
       float n[3];

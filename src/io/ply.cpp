@@ -259,6 +259,8 @@ Scene importPly(const Input& in) {
         glm::vec3 p(row[px], row[py], row[pz]);
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
           fail(in, "vertex " + std::to_string(k) + " has a non-finite coordinate");
+        if (!coordinateInRange(p.x) || !coordinateInRange(p.y) || !coordinateInRange(p.z))
+          fail(in, "vertex " + std::to_string(k) + ": " + coordinateRangeMessage());
         positions[k] = p;
         if (haveNormals) normals[k] = glm::vec3(row[pnx], row[pny], row[pnz]);
         if (haveUVs) uvs[k] = glm::vec2(row[pu], row[pv]);

@@ -47,8 +47,10 @@ Scene binaryStl(const Input& in) {
     const char* rec = b.data() + 84 + size_t(50) * t;
     float f[9];
     std::memcpy(f, rec + 12, sizeof f);
-    for (int k = 0; k < 9; ++k)
+    for (int k = 0; k < 9; ++k) {
       if (!std::isfinite(f[k])) fail(in, "triangle " + std::to_string(t) + " has a non-finite coordinate");
+      if (!coordinateInRange(f[k])) fail(in, "triangle " + std::to_string(t) + ": " + coordinateRangeMessage());
+    }
     for (int k = 0; k < 3; ++k) o.positions[3 * size_t(t) + k] = glm::vec3(f[3 * k], f[3 * k + 1], f[3 * k + 2]);
     o.triangles[t] = glm::uvec3(3 * t, 3 * t + 1, 3 * t + 2);
     o.triangleFace[t] = t;
@@ -92,8 +94,10 @@ Scene asciiStl(const Input& in) {
     } else if (key == "vertex") {
       if (!inLoop) failLine(in, ln, "vertex outside 'outer loop'");
       float v[3];
-      for (float& x : v)
+      for (float& x : v) {
         if (parseFloat(c, x) != NumberResult::Ok) failLine(in, ln, "vertex needs 3 finite coordinates");
+        if (!coordinateInRange(x)) failLine(in, ln, coordinateRangeMessage());
+      }
       loop.emplace_back(v[0], v[1], v[2]);
       // A loop is a facet: more than a few thousand vertices means garbage, not geometry.
       if (loop.size() > 65536) failLine(in, ln, "facet with more than 65536 vertices");

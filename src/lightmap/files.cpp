@@ -1,6 +1,6 @@
 // Lightmap files: half-float RGBA OpenEXR with every mip level (tiled, MIPMAP_LEVELS,
-// ROUND_DOWN), and an 8-bit sRGB PNG preview. Both are written to a temporary file beside the
-// target and renamed, so a reader never sees a partial file.
+// ROUND_DOWN), and an 8-bit sRGB PNG preview. Both are written by the output rules of
+// core/file.h (a temporary beside the target, renamed), so a reader never sees a partial file.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,20 +25,6 @@
 namespace radatlas {
 
 namespace {
-
-std::string tempPathFor(const std::string& path) {
-  // pid in the name: two processes writing the same target never share a temporary.
-  return path + ".tmp" + std::to_string(::getpid());
-}
-
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path + ": cannot rename temporary file into place", Error::System);
-  }
-}
 
 uint8_t srgb8(float linear) {
   if (!(linear > 0.0f)) return 0;  // also NaN
@@ -79,31 +65,34 @@ void writeLightmapExr(const std::string& path, const Lightmap& lm) {
   if (mips && lm.levels.size() != fullChain)
     throw Error(path + ": lightmap has " + std::to_string(lm.levels.size()) + " levels, a full chain has " +
                 std::to_string(fullChain));
-  std::string tmp = tempPathFor(path);
-  try {
-    Imf::Header header{int(w), int(h)};
-    header.compression() = Imf::ZIP_COMPRESSION;
-    const uint32_t tile = 64;
-    // No worker threads: the file's bytes must not depend on the machine.
-    Imf::TiledRgbaOutputFile out(tmp.c_str(), header, Imf::WRITE_RGBA, tile, tile,
-                                 mips ? Imf::MIPMAP_LEVELS : Imf::ONE_LEVEL, Imf::ROUND_DOWN, 0);
-    for (size_t k = 0; k < lm.levels.size(); ++k) {
-      const LightmapLevel& l = lm.levels[k];
-      Imf::Array2D<Imf::Rgba> px;
-      fill(px, l);
-      out.setFrameBuffer(&px[0][0], 1, l.width);
-      out.writeTiles(0, out.numXTiles(int(k)) - 1, 0, out.numYTiles(int(k)) - 1, int(k));
+  // OpenEXR opens the file by name itself: the output rules (core/file.h) hand it a temporary.
+  writeFileAtomicWith(path, [&](const std::string& tmp) {
+    try {
+      {
+        Imf::Header header{int(w), int(h)};
+        header.compression() = Imf::ZIP_COMPRESSION;
+        const uint32_t tile = 64;
+        // No worker threads: the file's bytes must not depend on the machine.
+        Imf::TiledRgbaOutputFile out(tmp.c_str(), header, Imf::WRITE_RGBA, tile, tile,
+                                     mips ? Imf::MIPMAP_LEVELS : Imf::ONE_LEVEL, Imf::ROUND_DOWN, 0);
+        for (size_t k = 0; k < lm.levels.size(); ++k) {
+          const LightmapLevel& l = lm.levels[k];
+          Imf::Array2D<Imf::Rgba> px;
+          fill(px, l);
+          out.setFrameBuffer(&px[0][0], 1, l.width);
+          out.writeTiles(0, out.numXTiles(int(k)) - 1, 0, out.numYTiles(int(k)) - 1, int(k));
+        }
+      }
+      // OpenEXR writes the tile offset table in the file's destructor and swallows errors there
+      // (a full disk): read the table back, so that a truncated file is never renamed into place.
+      Imf::TiledRgbaInputFile check(tmp.c_str(), 0);
+      if (!check.isComplete()) throw Error("cannot write EXR: the file is incomplete after writing", Error::System);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(std::string("cannot write EXR: ") + e.what(), Error::System);
     }
-  } catch (const Error&) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(path + ": cannot write EXR: " + e.what(), Error::System);
-  }
-  commit(tmp, path);
+  });
 }
 
 Lightmap readLightmapExr(const std::string& path) {

@@ -1,18 +1,22 @@
 // The lights file (JSON, docs/LIGHTS.md) and the list of light groups of a scene.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "core/file.h"
 #include "radatlas/radiosity.h"
 
 namespace radatlas {
 
 namespace {
 using nlohmann::json;
+
+// Each light is one more direct-lighting pass over every element (about 20 ms on the Cornell
+// box at the default element size, so 1024 lights cost some 20 s); ten thousand lights took
+// minutes and gigabytes. Scenes with more lights than this need clustering first.
+constexpr size_t kMaxLights = 1024;
 
 [[noreturn]] void fail(const std::string& name, const std::string& where, const std::string& what) {
   throw Error(name + ": " + where + (where.empty() ? "" : ": ") + what);
@@ -120,6 +124,21 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
     std::string msg = e.what();
     std::replace(msg.begin(), msg.end(), '\n', ' ');
     fail(name, "", "invalid JSON (" + msg + ")");
+  } catch (const json::out_of_range& e) {
+    // A number beyond double (1e400): nlohmann names the token, not where it is.
+    std::string msg = e.what();
+    std::string where;
+    const size_t q = msg.find('\'');
+    if (q != std::string::npos && msg.size() > q + 2) {
+      const std::string token = msg.substr(q + 1, msg.size() - q - 2);
+      const size_t at = text.find(token);
+      if (!token.empty() && at != std::string::npos)
+        where = "line " + std::to_string(1 + std::count(text.begin(), text.begin() + ptrdiff_t(at), '\n'));
+      fail(name, where, "number " + token + " out of range");
+    }
+    fail(name, where, "number out of range");
+  } catch (const json::exception& e) {
+    fail(name, "", std::string("invalid JSON (") + e.what() + ")");
   }
   const json* list = &doc;
   glm::vec3 sky = scene.sky;
@@ -138,6 +157,9 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
     list = &doc["lights"];
   }
   if (!list->is_array()) fail(name, "", "'lights' must be an array");
+  if (list->size() > kMaxLights)
+    fail(name, "", std::to_string(list->size()) + " lights, more than the " + std::to_string(kMaxLights) +
+                       " supported (each light is one more direct-lighting pass over every element)");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
     lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i]));
@@ -146,12 +168,7 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
 }
 
 void loadLightsFile(const std::string& path, Scene& scene) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open lights file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(path + ": read error");
-  loadLightsJson(path, ss.str(), scene);
+  loadLightsJson(path, readRegularFile(path), scene);  // regular files only: a FIFO never blocks
 }
 
 std::vector<std::string> lightGroups(const Scene& scene) {
