@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -311,6 +312,11 @@ TEST(CliRobust, MtlReflectanceOutsideZeroOneIsClampedWithAWarning) {
   CliResult r = run("info " + d + "/m.obj");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(has(r.out, "m.mtl: line 2: Kd 5 -1 0.5 clamped to [0, 1]")) << r.out;
+  // Radiance that would overflow the bake is refused at import, with the line.
+  put(d + "/m.mtl", "newmtl hot\nKe 3e38 0 0\n");
+  r = run("info " + d + "/m.obj");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "m.mtl: line 2: Ke beyond")) << r.err;
 }
 
 TEST(CliRobust, OptionsBeyondTheirRangeNameTheFlag) {
@@ -334,6 +340,157 @@ TEST(CliRobust, OptionsBeyondTheirRangeNameTheFlag) {
     EXPECT_TRUE(has(r.err, flag)) << args << ": " << r.err;
   }
   EXPECT_FALSE(fs::exists(d + "/b"));
+}
+
+}  // namespace
+
+namespace {
+
+// ------------------------------------------------------------------ bake directories
+
+// A quick bake of the built-in Cornell box (about a second on lavapipe).
+const char* kQuick = "--res 32 --element-texels 16 --hemicube 16 --bounces 1";
+
+std::vector<std::string> listing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Entries of `parent` that are bake temporaries (".<name>.tmp<pid>...").
+size_t bakeTemporaries(const std::string& parent) {
+  size_t n = 0;
+  for (const auto& e : fs::directory_iterator(parent)) n += e.path().filename().string().rfind(".", 0) == 0;
+  return n;
+}
+
+TEST(CliRobust, RebakeReplacesTheDirectoryAsAWhole) {
+  const std::string d = radatlas::test::tempDir(), out = d + "/bake";
+  put(d + "/lights.json", R"({"sky": [0.2, 0.2, 0.2], "lights": []})");
+  CliResult r = run("--quiet bake cornell -o " + out + " " + kQuick + " --lights " + d + "/lights.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out + "/lightmap_sky.exr"));
+  // Fewer groups: no stale lightmap_sky.* is left beside the new bake.
+  r = run("--quiet bake cornell -o " + out + " " + kQuick);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/lightmap_sky.exr"));
+  EXPECT_FALSE(fs::exists(out + "/lightmap_sky.png"));
+  EXPECT_FALSE(fs::exists(out + "/vertex_sky.bin"));
+  EXPECT_TRUE(fs::exists(out + "/lightmap_default.exr"));
+  EXPECT_EQ(bakeTemporaries(d), 0u);
+  // A directory with other files in it is never replaced.
+  fs::create_directory(d + "/mine");
+  put(d + "/mine/notes.txt", "keep");
+  r = run("--quiet bake cornell -o " + d + "/mine " + kQuick);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "notes.txt")) << r.err;
+  EXPECT_EQ(slurp(d + "/mine/notes.txt"), "keep");
+  // A file where the directory should be.
+  put(d + "/file", "x");
+  EXPECT_EQ(run("--quiet bake cornell -o " + d + "/file " + kQuick).status, 2);
+  EXPECT_EQ(slurp(d + "/file"), "x");
+}
+
+TEST(CliRobust, KilledRebakeLeavesTheOldBakeOrTheNewOneAndNoTemporaries) {
+  const std::string d = radatlas::test::tempDir(), out = d + "/bake";
+  ASSERT_EQ(run("--quiet bake cornell -o " + out + " " + kQuick).status, 0);
+  const std::vector<std::string> files = listing(out);
+  // SIGTERM and SIGINT at several moments of a re-bake (the bake itself, the writing, after):
+  // whenever it lands, the directory is complete and nothing temporary is left.
+  const std::pair<int, const char*> kills[] = {{15, "0.3"}, {2, "0.6"}, {15, "0.9"}, {15, "1.2"}, {2, "1.6"}};
+  for (const auto& [sig, delay] : kills) {
+    const std::string cmd = std::string(RADATLAS_CLI_PATH) + " --quiet bake cornell -o " + out + " " + kQuick +
+                            " --seed 2 & p=$!; sleep " + delay + "; kill -" + std::to_string(sig) +
+                            " $p 2>/dev/null; wait $p; echo $? >" + d + "/status";
+    std::system(("bash -c '" + cmd + "' >/dev/null 2>&1").c_str());
+    const int status = std::stoi(slurp(d + "/status"));
+    EXPECT_TRUE(status == 0 || status == 128 + sig) << "signal " << sig << " after " << delay << " s: " << status;
+    EXPECT_EQ(listing(out), files) << "after " << delay << " s";
+    EXPECT_TRUE(has(slurp(out + "/bake.json"), "radatlas-bake"));
+    EXPECT_EQ(bakeTemporaries(d), 0u) << "after " << delay << " s";
+    EXPECT_EQ(temporaries(out), 0u);
+  }
+  // A kill while the new bake is being written: wait for its temporary directory to appear (a
+  // larger lightmap makes the writing last), then SIGTERM. The old bake stays, whole.
+  const std::string before = slurp(out + "/bake.json");
+  const std::string cmd = std::string(RADATLAS_CLI_PATH) + " --quiet bake cornell -o " + out +
+                          " --res 512 --element-texels 16 --hemicube 16 --bounces 1 --seed 3 & p=$!; "
+                          "for i in $(seq 2000); do ls -A " + d + " | grep -q \"^[.]bake[.]tmp\" && break; sleep 0.005; done; "
+                          "kill -TERM $p 2>/dev/null; wait $p; echo $? >" + d + "/status";
+  std::system(("bash -c '" + cmd + "' >/dev/null 2>&1").c_str());
+  const int status = std::stoi(slurp(d + "/status"));
+  EXPECT_TRUE(status == 143 || status == 0) << status;
+  if (status == 143) EXPECT_EQ(slurp(out + "/bake.json"), before);
+  EXPECT_EQ(listing(out), files);
+  EXPECT_EQ(bakeTemporaries(d), 0u);
+}
+
+TEST(CliRobust, GroupFileNamesAreCheckedBeforeTheBake) {
+  const std::string d = radatlas::test::tempDir();
+  const std::string longName(5000, 'g');
+  put(d + "/long.json", R"({"lights": [{"type": "point", "position": [0, 0.5, 0], "intensity": 1, "group": ")" +
+                            longName + "\"}]}");
+  CliResult r = run("--quiet bake cornell -o " + d + "/bake " + kQuick + " --lights " + d + "/long.json");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "5000 bytes")) << r.err;
+  put(d + "/same.json", R"({"lights": [{"type": "point", "position": [0, 0.5, 0], "intensity": 1, "group": "a b"},
+                                       {"type": "point", "position": [0, 0.4, 0], "intensity": 1, "group": "a_b"}]})");
+  r = run("--quiet bake cornell -o " + d + "/bake " + kQuick + " --lights " + d + "/same.json");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "'a b'") && has(r.err, "'a_b'")) << r.err;
+  EXPECT_FALSE(fs::exists(d + "/bake"));
+}
+
+TEST(CliRobust, BakeJsonPathsAreConfinedAndCountsBounded) {
+  const std::string d = radatlas::test::tempDir(), good = d + "/good";
+  ASSERT_EQ(run("--quiet bake cornell -o " + good + " " + kQuick).status, 0);
+  const std::string json = slurp(good + "/bake.json");
+  // Each case: a copy of the bake with bake.json edited (`from` replaced by `to`), and what
+  // render must say.
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    const std::string v = d + "/" + name;
+    fs::copy(good, v, fs::copy_options::recursive);
+    std::string js = json;
+    const size_t at = js.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) js.replace(at, from.size(), to);
+    put(v + "/bake.json", js);
+    return v;
+  };
+  fs::copy_file(good + "/lightmap_default.exr", d + "/outside.exr");
+  const std::string escape = variant("escape", "\"lightmap_default.exr\"", "\"../outside.exr\"");
+  CliResult r = run("render " + escape + " -o " + d + "/a.png");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "bake.json") && has(r.err, "groups[0].exr") && has(r.err, "outside")) << r.err;
+  r = run("render --allow-outside-paths " + escape + " -o " + d + "/a.png");
+  EXPECT_EQ(r.status, 0) << r.err;
+  const std::string absolute = variant("absolute", "\"lightmap_default.exr\"", "\"" + d + "/outside.exr\"");
+  EXPECT_EQ(run("render " + absolute + " -o " + d + "/b.png").status, 2);
+  // A FIFO as the vertex file: refused at once, not a hang.
+  const std::string fifo = variant("fifo", "\"vertex_default.bin\"", "\"pipe.bin\"");
+  ASSERT_EQ(::mkfifo((fifo + "/pipe.bin").c_str(), 0644), 0);
+  r = run("render " + fifo + " -o " + d + "/c.png --mode vertex");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "not a regular file")) << r.err;
+  // A 12-byte vertex file announcing 2^28 vertices.
+  const std::string huge = variant("huge", "\"vertex_default.bin\"", "\"vertex_default.bin\"");
+  const uint32_t head[3] = {0x58564152u, 1u, 1u << 28};
+  put(huge + "/vertex_default.bin", std::string(reinterpret_cast<const char*>(head), 12));
+  r = run("render " + huge + " -o " + d + "/d.png", "ulimit -v 3000000;");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "vertex_default.bin") && has(r.err, "announces 268435456 vertices")) << r.err;
+  // A group listed twice.
+  const size_t g0 = json.find("\"groups\": [") + 11, g1 = json.find("]", json.find("\"gltfLightmap\"", g0));
+  ASSERT_NE(g1, std::string::npos);
+  const std::string group = json.substr(g0, g1 - g0);
+  const std::string dup = variant("dup", group, group + "," + group);
+  r = run("render " + dup + " -o " + d + "/e.png");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "groups[1]") && has(r.err, "listed twice")) << r.err;
+  // -o onto a file of the bake it reads.
+  r = run("render " + good + " -o " + good + "/lightmap_default.png");
+  EXPECT_EQ(r.status, 2) << r.err;
 }
 
 }  // namespace

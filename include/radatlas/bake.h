@@ -56,10 +56,21 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
 /// [A-Za-z0-9_-] replaced by '_' ("default" -> "default"); "lightmap_<stem>.exr".
 std::string groupFileStem(const std::string& group);
 
-/// Writes a bake directory (created if missing): lightmap_<g>.exr/.png, vertex_<g>.bin,
-/// scene.glb (TEXCOORD_1 + MOZ_lightmap), scene.obj when asked, bake.json (deterministic: same
-/// inputs, same bytes) and bake-timings.json (wall-clock seconds: the only file that differs
-/// between two identical bakes). Formats: docs/LIGHTMAPS.md. Throws Error.
+/// Checks, before the work, that a bake directory of these light groups can be written at
+/// `directory`: every group's file stem at most 200 bytes and no two groups on one stem; the
+/// directory absent, or a directory holding only files of a bake (so replacing it loses
+/// nothing else). Throws Error(Input) naming the groups or the foreign file.
+void checkBakeDirectory(const std::string& directory, const std::vector<std::string>& groups);
+
+/// Writes a bake directory: lightmap_<g>.exr/.png, vertex_<g>.bin, scene.glb (TEXCOORD_1 +
+/// MOZ_lightmap), scene.obj when asked, bake.json (deterministic: same inputs, same bytes) and
+/// bake-timings.json (wall-clock seconds: the only file that differs between two identical
+/// bakes). Formats: docs/LIGHTMAPS.md. Checks checkBakeDirectory first. The files go into a
+/// sibling temporary directory (".<name>.tmp<pid>") that replaces the old directory as a whole
+/// at the end (atomically where the file system supports RENAME_EXCHANGE), so the directory
+/// holds the complete old bake or the complete new one, never a mix and never files of groups
+/// the new bake lacks. A symlink to a directory is followed. Throws Error; on failure the old
+/// directory is untouched and the temporary removed.
 void writeBakeDirectory(const std::string& directory, const Scene& scene, const BakeResult& result,
                         const BakeOptions& options);
 
@@ -71,11 +82,20 @@ std::string bakeJson(const Scene& scene, const BakeResult& result, const BakeOpt
 /// vertices each), for vertex_<group>.bin. Objects without triangles have no node there.
 std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values);
 
+struct BakeLoadOptions {
+  /// Paths in bake.json (and references in scene.glb) resolve inside the bake directory, after
+  /// `..` and symlinks; absolute ones and escapes are refused unless this is true (the CLI's
+  /// --allow-outside-paths).
+  bool allowOutsidePaths = false;
+};
+
 /// Loads a bake directory (bake.json + scene.glb + lightmap_*.exr + vertex_*.bin) as the
 /// renderer's input. The scene is scene.glb as importScene reads it (objects and triangles in
-/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Throws Error
-/// naming the file that is missing or bad.
-RenderInput loadBake(const std::string& directory);
+/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Only regular
+/// files are opened; a group listed twice is refused, and a vertex file's count is checked
+/// against its size before anything is allocated. Throws Error naming the file (and the JSON
+/// path in bake.json) that is missing or bad.
+RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options = {});
 
 /// A RenderInput straight from an in-memory bake (radatlas render SCENE), without files.
 RenderInput renderInputFromBake(const Scene& scene, const BakeResult& bake);

@@ -1,4 +1,9 @@
 // writeBakeDirectory: lightmaps, vertex colours, scene.glb (+ OBJ), bake.json and timings.
+#include <fcntl.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -32,19 +37,119 @@ std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::ve
   return out;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// A stem this long keeps "lightmap_<stem>.exr.tmp<pid>" within NAME_MAX (255 bytes).
+constexpr size_t kMaxStem = 200;
+
+// The directory a bake replaces: a symlink to a directory is followed (the link stays), and a
+// trailing '/' does not count.
+fs::path bakeTarget(const std::string& directory) {
+  fs::path p = fs::path(directory).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  std::error_code ec;
+  if (fs::is_symlink(p, ec)) {
+    const fs::path to = fs::canonical(p, ec);
+    if (!ec) p = to;
+  }
+  return p;
+}
+
+// Files in `d` other than those of a bake directory (docs/LIGHTMAPS.md), the first one found.
+std::string foreignFile(const fs::path& d) {
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(d, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    const bool ours = n == "bake.json" || n == "bake-timings.json" || n == "scene.glb" || n == "scene.obj" ||
+                      n == "scene.mtl" || n.rfind("lightmap_", 0) == 0 || n.rfind("vertex_", 0) == 0;
+    if (!ours || !it->is_regular_file(ec)) return n;
+  }
+  return "";
+}
+
+// Swaps the finished temporary directory in for `target`: atomically with RENAME_EXCHANGE where
+// the file system has it, else by two renames (the old bake is then briefly beside it).
+void swapIn(const std::string& shown, const fs::path& tmp, const fs::path& target) {
+  std::error_code ec;
+  if (!fs::exists(target, ec)) {
+    if (::rename(tmp.c_str(), target.c_str()) != 0)
+      throw Error(shown + ": cannot move the new bake into place: " + std::strerror(errno), Error::System);
+    return;
+  }
+  if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
+    fs::remove_all(tmp, ec);  // now the old bake
+    return;
+  }
+  const fs::path old = tmp.string() + ".old";
+  fs::remove_all(old, ec);
+  if (::rename(target.c_str(), old.c_str()) != 0 || ::rename(tmp.c_str(), target.c_str()) != 0)
+    throw Error(shown + ": cannot move the new bake into place: " + std::strerror(errno), Error::System);
+  fs::remove_all(old, ec);
+}
+
+}  // namespace
+
+// The files of a bake into `d`; `t` is when writing began (bake-timings.json).
+static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& r, const BakeOptions& o,
+                       Clock::time_point t);
+
+void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& groups) {
+  std::map<std::string, std::string> seen;
+  for (const std::string& g : groups) {
+    const std::string stem = groupFileStem(g);
+    if (stem.size() > kMaxStem)
+      throw Error(dir + ": light group '" + g.substr(0, 40) + "...' has a name of " + std::to_string(g.size()) +
+                  " bytes; file names allow " + std::to_string(kMaxStem));
+    if (seen.count(stem))
+      throw Error(dir + ": light groups '" + seen[stem] + "' and '" + g + "' map to the same file name lightmap_" +
+                  stem + ".exr");
+    seen[stem] = g;
+  }
+  const fs::path target = bakeTarget(dir);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(target, ec);
+  if (!fs::exists(st)) return;
+  if (!fs::is_directory(st)) throw Error(dir + ": exists and is not a directory; refusing to replace it");
+  // The whole directory is replaced: only ever a bake directory, never one holding other files.
+  const std::string other = foreignFile(target);
+  if (!other.empty())
+    throw Error(dir + ": holds '" + other + "', which is not a file of a bake directory; refusing to replace it "
+                "(choose an empty or new directory)");
+}
+
 void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeResult& r, const BakeOptions& o) {
   const auto t = Clock::now();
+  std::vector<std::string> groups;
+  for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
+  checkBakeDirectory(dir, groups);
+  // The new bake goes into a sibling temporary directory that replaces the old one as a whole at
+  // the end: after a kill the directory holds the complete old bake or the complete new one, and
+  // no file of a group the new bake does not have.
+  const fs::path target = bakeTarget(dir);
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (!std::filesystem::is_directory(dir)) throw Error(dir + ": cannot create the output directory", Error::System);
-  const std::filesystem::path d(dir);
-  std::map<std::string, std::string> seen;
-  for (const Lightmap& lm : r.lightmaps) {
-    std::string stem = groupFileStem(lm.group);
-    if (seen.count(stem))
-      throw Error(dir + ": light groups '" + seen[stem] + "' and '" + lm.group + "' map to the same file name");
-    seen[stem] = lm.group;
+  fs::create_directories(parent, ec);
+  // Built by append: GCC 12 warns falsely (-Wrestrict) on "." + std::string(...).
+  std::string tmpName(1, '.');
+  tmpName.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  const fs::path tmp = parent / tmpName;
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directory(tmp, ec))
+    throw Error(dir + ": cannot create a directory beside it (" + tmp.string() + "): " + ec.message(), Error::System);
+  const TemporaryGuard guard(tmp.string(), true);
+  try {
+    writeFiles(tmp, scene, r, o, t);
+    swapIn(dir, tmp, target);
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
   }
+}
+
+static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& r, const BakeOptions& o,
+                       Clock::time_point t) {
   ExportOptions eo;
   eo.lightmapUVs = &r.lightmapUVs;
   for (size_t g = 0; g < r.lightmaps.size(); ++g) {

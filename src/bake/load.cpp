@@ -3,10 +3,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
+#include <set>
+
+#include "core/file.h"
 #include "radatlas/io.h"
 #include "radatlas/bake.h"
 
@@ -14,32 +18,46 @@ namespace radatlas {
 
 namespace {
 
+// vertex_<g>.bin: "RAVX", u32 version 1, u32 count, count float32 rgb. The count is checked
+// against the file's size before anything is allocated.
 std::vector<glm::vec3> readVertexBin(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open");
+  const std::string bytes = readRegularFile(path);
   uint32_t head[3] = {0, 0, 0};
-  f.read(reinterpret_cast<char*>(head), 12);
-  if (!f || head[0] != 0x58564152u) throw Error(path + ": not a radatlas vertex file (magic RAVX)");
+  if (bytes.size() >= 12) std::memcpy(head, bytes.data(), 12);
+  if (bytes.size() < 12 || head[0] != 0x58564152u) throw Error(path + ": not a radatlas vertex file (magic RAVX)");
   if (head[1] != 1) throw Error(path + ": unsupported vertex file version " + std::to_string(head[1]));
-  if (head[2] > (1u << 28)) throw Error(path + ": vertex count " + std::to_string(head[2]) + " is absurd");
+  if (bytes.size() != 12 + uint64_t(head[2]) * 12)
+    throw Error(path + ": announces " + std::to_string(head[2]) + " vertices (" + std::to_string(12 + uint64_t(head[2]) * 12) +
+                " bytes) but has " + std::to_string(bytes.size()) + " bytes");
   std::vector<glm::vec3> v(head[2]);
-  f.read(reinterpret_cast<char*>(v.data()), std::streamsize(v.size() * 12));
-  if (!f) throw Error(path + ": truncated (" + std::to_string(head[2]) + " vertices announced)");
+  if (!v.empty()) std::memcpy(v.data(), bytes.data() + 12, v.size() * 12);
   return v;
+}
+
+// A file named in bake.json at `key` (a JSON path, for messages): inside the bake directory
+// unless allowOutsidePaths, and a regular file (OpenEXR would block on a FIFO).
+std::string bakeFile(const std::string& jsonPath, const nlohmann::json& name, const std::string& key,
+                     const BakeLoadOptions& options) {
+  if (!name.is_string()) throw Error(jsonPath + ": " + key + " must be a string");
+  const std::string path = resolveInside(jsonPath, name.get<std::string>(), key, options.allowOutsidePaths);
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(jsonPath + ": " + key + ": " + path + ": no such file");
+  if (!S_ISREG(st.st_mode)) throw Error(jsonPath + ": " + key + ": " + path + " is not a regular file");
+  return path;
 }
 
 }  // namespace
 
-RenderInput loadBake(const std::string& directory) {
+RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(directory);
   const std::string jsonPath = (dir / "bake.json").string();
   if (!fs::is_directory(dir)) throw Error(directory + ": not a bake directory");
-  std::ifstream jf(jsonPath);
-  if (!jf) throw Error(jsonPath + ": missing (not a bake directory?)");
+  if (!fs::exists(fs::symlink_status(jsonPath))) throw Error(jsonPath + ": missing (not a bake directory?)");
+  const std::string text = readRegularFile(jsonPath);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(jf);
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     std::string m = e.what();
     if (auto nl = m.find('\n'); nl != std::string::npos) m.resize(nl);
@@ -49,8 +67,12 @@ RenderInput loadBake(const std::string& directory) {
   if (j.value("formatVersion", 0) != 1) throw Error(jsonPath + ": unsupported formatVersion");
 
   RenderInput in;
-  const std::string glb = (dir / j["files"].value("scene", "scene.glb")).string();
-  in.scene = importScene(glb);
+  const nlohmann::json files = j.contains("files") && j["files"].is_object() ? j["files"] : nlohmann::json::object();
+  const std::string glb = bakeFile(jsonPath, files.contains("scene") ? files["scene"] : nlohmann::json("scene.glb"),
+                                   "files.scene", options);
+  ImportOptions io;
+  io.allowOutsidePaths = options.allowOutsidePaths;
+  in.scene = importScene(glb, io);
   for (size_t o = 0; o < in.scene.objects.size(); ++o) {
     Object& obj = in.scene.objects[o];
     if (obj.cornerLightmapUVs.empty() && !obj.triangles.empty())
@@ -81,15 +103,25 @@ RenderInput loadBake(const std::string& directory) {
   }
   if (!j.contains("groups") || !j["groups"].is_array() || j["groups"].empty())
     throw Error(jsonPath + ": no light groups");
-  for (const auto& g : j["groups"]) {
-    if (!g.is_object() || !g.contains("name") || !g.contains("exr") || !g["exr"].is_string())
-      throw Error(jsonPath + ": a group lacks name or exr");
-    Lightmap lm = readLightmapExr((dir / g["exr"].get<std::string>()).string());
+  std::set<std::string> names;
+  for (size_t gi = 0; gi < j["groups"].size(); ++gi) {
+    const auto& g = j["groups"][gi];
+    const std::string at = "groups[" + std::to_string(gi) + "]";
+    if (!g.is_object() || !g.contains("name") || !g["name"].is_string() || !g.contains("exr") || !g["exr"].is_string())
+      throw Error(jsonPath + ": " + at + " lacks name or exr");
+    // Before any lightmap is read: a thousand copies of one group took a thousand lightmaps' memory.
+    if (!names.insert(g["name"].get<std::string>()).second)
+      throw Error(jsonPath + ": " + at + ": group '" + g["name"].get<std::string>() + "' is listed twice");
+  }
+  for (size_t gi = 0; gi < j["groups"].size(); ++gi) {
+    const auto& g = j["groups"][gi];
+    const std::string at = "groups[" + std::to_string(gi) + "]";
+    Lightmap lm = readLightmapExr(bakeFile(jsonPath, g["exr"], at + ".exr", options));
     lm.group = g["name"].get<std::string>();
     in.lightmaps.push_back(std::move(lm));
     std::vector<std::vector<glm::vec3>> perObject;
     if (g.contains("vertex") && g["vertex"].is_string()) {
-      const std::string vp = (dir / g["vertex"].get<std::string>()).string();
+      const std::string vp = bakeFile(jsonPath, g["vertex"], at + ".vertex", options);
       std::vector<glm::vec3> flat = readVertexBin(vp);
       if (flat.size() != vertices)
         throw Error(vp + ": " + std::to_string(flat.size()) + " vertices, scene.glb has " + std::to_string(vertices));

@@ -138,6 +138,8 @@ void registerBake(CLI::App& app, Globals& g) {
       refuseInputsInside(a->out, inputs);
     }
     if (!a->lights.empty()) loadLightsFile(a->lights, scene);
+    // File names and the directory to replace, checked before the work rather than after it.
+    checkBakeDirectory(a->out, lightGroups(scene));
     report(cb, "import", 1.0);
     const double importSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     auto gpu = makeGpu(g);

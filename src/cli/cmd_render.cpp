@@ -97,7 +97,9 @@ void registerRender(CLI::App& app, Globals& g) {
     RenderInput in;
     if (bakeDir) {
       report(cb, "load", 0.0);
-      in = loadBake(a->input);
+      BakeLoadOptions lo;
+      lo.allowOutsidePaths = g.allowOutsidePaths;
+      in = loadBake(a->input, lo);
       report(cb, "load", 1.0);
     } else {
       Scene scene = loadScene(a->input, g);

@@ -3,10 +3,31 @@
 #include <cstdlib>
 #include <exception>
 
+#include <csignal>
+#include <unistd.h>
+
 #include "cli/cli.h"
+#include "core/file.h"
+
+namespace {
+
+// SIGINT / SIGTERM: remove the temporaries being written (a half-written file, a bake
+// directory not yet swapped in), so that what is left is the old output or the new one, never
+// a mix; then exit 128 + signal as shells do (130, 143).
+void onTerminate(int sig) {
+  radatlas::removeTemporariesNow();
+  ::_exit(128 + sig);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace radatlas;
+  struct sigaction sa = {};
+  sa.sa_handler = onTerminate;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   CLI::App app{"radatlas: bakes radiosity into lightmap texture atlases (Vulkan, headless)", "radatlas"};
   app.set_version_flag("--version", std::string("radatlas ") + version());
   cli::Globals g;

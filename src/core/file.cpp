@@ -1,8 +1,13 @@
 #include "core/file.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
+
+#include <atomic>
 
 #include <cerrno>
 #include <cstdio>
@@ -50,7 +55,55 @@ void commit(const std::string& path, const std::string& tmp, const std::string& 
   }
 }
 
+// The registry of TemporaryGuard: fixed storage, so that the signal handler needs no allocation.
+constexpr int kSlots = 64;
+enum : int { kFree = 0, kClaimed = 1, kFile = 2, kDirectory = 3 };
+std::atomic<int> slotState[kSlots];
+char slotPath[kSlots][PATH_MAX];
+
 }  // namespace
+
+TemporaryGuard::TemporaryGuard(const std::string& path, bool directory) : slot_(-1) {
+  if (path.size() >= PATH_MAX) return;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (!slotState[i].compare_exchange_strong(expected, kClaimed)) continue;
+    std::memcpy(slotPath[i], path.c_str(), path.size() + 1);
+    slotState[i].store(directory ? kDirectory : kFile);
+    slot_ = i;
+    return;
+  }
+}
+
+TemporaryGuard::~TemporaryGuard() {
+  if (slot_ >= 0) slotState[slot_].store(kFree);
+}
+
+void removeTemporariesNow() {
+  for (int i = 0; i < kSlots; ++i)
+    if (slotState[i].load() == kFile) ::unlink(slotPath[i]);
+  for (int i = 0; i < kSlots; ++i) {
+    if (slotState[i].load() != kDirectory) continue;
+    const int fd = ::open(slotPath[i], O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+      // getdents64 straight from the kernel: readdir may allocate, which a handler must not.
+      alignas(8) static char buf[8192];
+      for (;;) {
+        const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+        if (n <= 0) break;
+        for (long at = 0; at < n;) {
+          struct Entry { uint64_t ino; int64_t off; unsigned short reclen; unsigned char type; char name[1]; };
+          const Entry* e = reinterpret_cast<const Entry*>(buf + at);
+          if (!(e->name[0] == '.' && (e->name[1] == 0 || (e->name[1] == '.' && e->name[2] == 0))))
+            ::unlinkat(fd, e->name, 0);
+          at += e->reclen;
+        }
+      }
+      ::close(fd);
+    }
+    ::rmdir(slotPath[i]);
+  }
+}
 
 std::string outputTarget(const std::string& path) {
   if (path.empty()) throw Error("output path is empty");
@@ -76,6 +129,7 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
   const std::string tmp = tempPathFor(target);
   const int mode = existingMode(target);
   ::unlink(tmp.c_str());  // a stale temporary of an earlier process with our pid
+  const TemporaryGuard guard(tmp, false);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw Error(path + ": cannot create file: " + reason(errno), Error::System);
   int err = 0;
@@ -105,6 +159,7 @@ void writeFileAtomicWith(const std::string& path, const std::function<void(const
   const std::string tmp = tempPathFor(target);
   const int mode = existingMode(target);
   ::unlink(tmp.c_str());
+  const TemporaryGuard guard(tmp, false);
   try {
     write(tmp);
   } catch (const Error& e) {

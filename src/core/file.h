@@ -43,6 +43,23 @@ bool isRegularFile(const std::string& path);
 std::string resolveInside(const std::string& referrer, const std::string& ref, const std::string& what,
                           bool allowOutside);
 
+/// Temporaries a signal must not leave behind. A writer registers a temporary file or directory
+/// while it exists (writeFileAtomic does so for its own), and removeTemporariesNow() removes
+/// whatever is registered: a directory with the files directly in it. At most 64 at once (more
+/// are simply not registered). removeTemporariesNow is async-signal-safe (no allocation, only
+/// unlink/unlinkat/rmdir/getdents), for the CLI's SIGINT/SIGTERM handler.
+class TemporaryGuard {
+ public:
+  TemporaryGuard(const std::string& path, bool directory);
+  ~TemporaryGuard();
+  TemporaryGuard(const TemporaryGuard&) = delete;
+  TemporaryGuard& operator=(const TemporaryGuard&) = delete;
+
+ private:
+  int slot_;
+};
+void removeTemporariesNow();
+
 /// Decodes %XX escapes (URI references); other characters are kept as they are.
 std::string percentDecode(const std::string& s);
 

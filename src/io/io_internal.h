@@ -178,6 +178,8 @@ inline NumberResult parseFloat(Cursor& c, float& v) {
 /// with its file and line, rather than failing later with a message about charts or UVs.
 constexpr double kMaxCoordinate = 1e30;
 inline bool coordinateInRange(double v) { return std::fabs(v) <= kMaxCoordinate; }
+/// Largest emitted radiance accepted at import (MTL Ke), for the same reason.
+constexpr float kMaxEmission = 1e20f;
 inline const char* coordinateRangeMessage() { return "vertex coordinate beyond the supported range (|x| <= 1e30)"; }
 
 /// Parses a signed integer (leading '+' allowed) from [p, end); advances p past it.

@@ -151,6 +151,15 @@ void parseMtl(const Input& obj, const std::string& mtlPath, std::string_view tex
       }
     } else if (key == "Ke") {
       color(c, m->emission);
+      // Radiance this large overflows float once multiplied by areas and form factors, after
+      // seconds of work; refused here, where the file and line are known.
+      if (std::max({m->emission.x, m->emission.y, m->emission.z}) > kMaxEmission)
+        failLine(in, lr.lineNumber(), "Ke beyond the supported range (<= 1e20)");
+      const glm::vec3 clamped = glm::max(m->emission, glm::vec3(0.0f));
+      if (clamped != m->emission) {
+        scene.warnings.push_back(where + ": negative Ke clamped to 0 (material '" + m->name.substr(0, 40) + "')");
+        m->emission = clamped;
+      }
     } else if (key == "d" || key == "Tr") {
       c.skipSpace();
       if (key == "d" && c.p < c.end && *c.p == '-') c.token();  // "-halo"

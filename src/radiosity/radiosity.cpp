@@ -477,7 +477,8 @@ struct Solver {
     set = buildElements(mesh, maxEdge);
     if (set.size() > o.elementBudget)
       throw Error("radiosity: " + std::to_string(set.size()) + " elements before refinement exceed elementBudget " +
-                  std::to_string(o.elementBudget) + " (raise maxElementSize or the budget)");
+                  std::to_string(o.elementBudget) +
+                  " (raise --element-texels / maxElementSize, or --element-budget / elementBudget)");
     rep.secondsElements += since(t0);
     rebuildRays();
     report(progress, "radiosity: elements", 0.05);
