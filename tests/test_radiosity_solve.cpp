@@ -463,7 +463,7 @@ TEST(RadiosityLights, FileParsesAndErrorsNameTheProblem) {
     loadLightsFile(dir + "/missing.json", t);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.json: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("missing.json: no such file"), std::string::npos);
   }
 }
 

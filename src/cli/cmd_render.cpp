@@ -84,12 +84,13 @@ void registerRender(CLI::App& app, Globals& g) {
     outputTarget(a->out);  // a device, FIFO or directory at -o: refused before the work
     const bool bakeDir = std::filesystem::is_directory(a->input);
     if (bakeDir) {
+      // The files of the bake are the inputs (compared by inode: links to them count too).
+      std::vector<std::string> inputs;
       std::error_code ec;
-      const auto parent = std::filesystem::path(a->out).parent_path();
-      if (isBakeFileName(std::filesystem::path(a->out).filename().string()) &&
-          std::filesystem::equivalent(parent.empty() ? "." : parent, a->input, ec))
-        throw Error("-o: " + a->out + " is a file of the bake directory " + a->input +
-                    " that render reads; refusing to overwrite it, choose another output");
+      for (auto it = std::filesystem::directory_iterator(a->input, ec); !ec && it != std::filesystem::directory_iterator();
+           it.increment(ec))
+        if (isBakeFileName(it->path().filename().string())) inputs.push_back(it->path().string());
+      refuseOutputsOverInputs(inputs, {{"-o", a->out}});
     }
     ProgressPrinter progress(g);
     auto cb = progress.callback();
