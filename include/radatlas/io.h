@@ -53,7 +53,10 @@ SceneFormat detectSceneFormat(const std::string& name, const void* data, size_t 
 /// Throws Error (one line, "<name>: [line N: ]problem") on malformed, truncated, empty,
 /// UTF-16, or unsupported input, on out-of-range indices and non-finite coordinates, and when
 /// no triangle is left. Counts in headers are checked against the bytes present before
-/// anything is allocated. Cost: linear in file size (about 1 s per million OBJ triangles on
+/// anything is allocated. Only regular files are opened (the scene file, MTL libraries,
+/// textures, glTF buffers and images): a FIFO or device is refused, never waited on; glTF
+/// references stay inside the file's folder (ImportOptions::allowOutsidePaths). Coordinates
+/// beyond 1e30 in magnitude are refused with the file and line. Cost: linear in file size (about 1 s per million OBJ triangles on
 /// one core); polygons of n corners cost O(n^2) at worst, bounded (see triangulatePolygon).
 Scene importScene(const std::string& path, const ImportOptions& options = {});
 
