@@ -32,6 +32,9 @@ struct AtlasOptions {
   /// Per-chart L2 stretch bound (area-normalised, >= 1; it measures angle distortion only):
   /// charts above it are split like charts over maxDistortion. <0: default.
   float maxStretch = -1;
+  /// Threads for the parameterisation of charts (0: the machine's, at most 4) and for the
+  /// packer's trial packings (0: at most 2). The atlas is the same for any value.
+  unsigned threads = 0;
 };
 
 struct AtlasChart {

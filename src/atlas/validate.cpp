@@ -1,12 +1,39 @@
-// GPU validation raster: many charts per submission, each in its own tile of one counter image.
+// GPU validation: the set-up thread, and the raster of many charts per submission, each in its
+// own tile of one counter image.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
+#include "atlas/build.h"
 #include "atlas/chart.h"
 #include "gpu/raster_count.h"
 
 namespace radatlas::atlas {
+
+GpuSetup::GpuSetup(const GpuSource& source) {
+  thread_ = std::thread([this, &source] {
+    try {
+      ctx_ = &source();
+      raster_.emplace(*ctx_);
+      raster_->warmUp(gpu::Coverage::Centre);
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  });
+}
+
+GpuSetup::~GpuSetup() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void GpuSetup::wait() {
+  if (thread_.joinable()) {
+    const auto t = Clock::now();
+    thread_.join();
+    waited_ = since(t);
+  }
+  if (error_) std::rethrow_exception(error_);
+}
 
 std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t imageSize,
                                           const std::vector<const RasterChart*>& charts, double density,

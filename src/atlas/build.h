@@ -1,0 +1,116 @@
+// The steps of buildAtlas (src/atlas/atlas.cpp runs them in this order):
+//   augment  (augment.cpp)  removed triangles that need texels become extra triangles;
+//   segment  (segment.cpp)  initial charts, then rounds of parameterise + CPU checks + GPU
+//                           validation (validate), splitting what fails, until all charts pass;
+//   pack     (place.cpp)    the accepted charts are packed into pages;
+//   place    (place.cpp)    the placements become UVs of prepared and removed triangles;
+//   measure  (measure.cpp)  utilization, overlap texels and stretch of the result.
+// Data flows one way through these structs; nothing here is public API.
+#pragma once
+#include <cstdint>
+#include <exception>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "atlas/chart.h"
+#include "core/timer.h"
+#include "atlas/pack.h"
+#include "gpu/raster_count.h"
+#include "radatlas/atlas.h"
+
+namespace radatlas::atlas {
+
+/// AtlasOptions with every default resolved (the values the steps use).
+struct Settings {
+  bool fixed = true;              // width x height page (else texelsPerUnit and maxResolution)
+  float crease = kDefaultCreaseAngle;
+  double maxDistortion = kDefaultMaxDistortion, minFill = kDefaultMinFill, maxStretch = kDefaultMaxStretch;
+  double stretchShare = kStretchShare;
+  unsigned threads = 1;           // parameterisation threads
+};
+Settings resolve(const AtlasOptions& options);
+
+/// The prepared mesh plus, as triangles nt.., the removed triangles that get charts of their
+/// own: duplicates over their twin's vertices in their own corner order, and non-degenerate
+/// zero-area triangles over three new vertices. Only the fields the atlas reads are filled.
+struct Augmented {
+  PreparedMesh mesh;
+  std::vector<uint32_t> removedOf;   // per extra triangle: index in PreparedMesh::removed
+};
+/// Fills `out` and returns true when some removed triangle of `scene` needs a chart.
+bool augment(const Scene& scene, const PreparedMesh& pm, Augmented& out);
+
+/// The GPU context and validation raster, set up on a thread of their own (driver loading and
+/// shader compiling take tens of milliseconds on lavapipe) while the CPU makes the first charts.
+class GpuSetup {
+ public:
+  explicit GpuSetup(const GpuSource& source);
+  ~GpuSetup();
+  GpuSetup(const GpuSetup&) = delete;
+  GpuSetup& operator=(const GpuSetup&) = delete;
+  /// Waits for the set-up; rethrows its exception. Later calls return at once.
+  void wait();
+  gpu::Context& context() { return wait(), *ctx_; }
+  gpu::CounterRaster& raster() { return wait(), *raster_; }
+  double secondsWaited() const { return waited_; }
+
+ private:
+  std::thread thread_;
+  gpu::Context* ctx_ = nullptr;
+  std::optional<gpu::CounterRaster> raster_;
+  std::exception_ptr error_;
+  double waited_ = 0;
+};
+
+/// A chart that passed validation, in chart units, aligned to its minimal rectangle.
+struct Accepted {
+  std::vector<uint32_t> triangles;
+  std::vector<glm::uvec3> tri;     // local vertex indices
+  std::vector<glm::dvec2> uv;      // per local vertex
+  uint32_t depth = 0;
+};
+
+/// What segment() needs besides the mesh.
+struct SegmentInput {
+  const PreparedMesh* mesh = nullptr;   // augmented when there are extra triangles
+  double totalArea = 0;                 // 3D area of every triangle of *mesh
+  double density = 1;                   // validation density, texels per unit
+  double maxChartTexels = 1e300;        // longest side a chart may have at `density` ("size")
+  uint64_t seed = 1;
+  bool splitMaterials = true;
+};
+
+/// Initial charts, then rounds of parameterisation, CPU checks and one GPU validation each, with
+/// failing charts split (docs/ATLAS.md, pipeline steps 1-4), until every chart passes or is one
+/// triangle. Returns the accepted charts ordered by their smallest triangle. Fills the report's
+/// chart counts, split counts, validation submits and the charts / parameterise / validate seconds.
+std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, GpuSetup& gpu,
+                              AtlasReport& report, const Progress& progress, Clock::time_point start);
+
+/// Packs the accepted charts (fixed page or fixed density, see AtlasOptions). `density` is the
+/// scale of an empty atlas.
+struct Packed {
+  std::vector<PackChart> charts;   // per accepted chart: 3 UVs per triangle, chart units
+  PackResult result;
+};
+Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density);
+
+/// Turns the placements into UVs: atlas.cornerUV / trianglePage / triangleChart / charts for
+/// prepared triangles, removedUV / removedPage / removedHasChart for extra ones (with the sliver
+/// lift), and allUV (3 per triangle of the augmented mesh, normalised). Returns the texel-space
+/// corners of each page, for measure().
+std::vector<std::vector<glm::vec2>> place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPrepared,
+                                          const std::vector<uint32_t>& removedOf, Atlas& atlas,
+                                          std::vector<glm::vec2>& allUV);
+
+/// Utilization and overlap texels (exact CPU centre counts per page) and the L2 / Linf stretch of
+/// the final UVs, into atlas.report.
+void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
+             const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas);
+
+double triangleArea(const PreparedMesh& m, uint32_t t);
+
+}  // namespace radatlas::atlas

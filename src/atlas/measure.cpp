@@ -1,0 +1,69 @@
+// measure(): figures of the final atlas: utilization, overlap texels (charts never share a texel,
+// so a texel covered twice is a fold inside one chart) and stretch.
+#include <algorithm>
+#include <cmath>
+
+#include "atlas/build.h"
+
+namespace radatlas::atlas {
+
+double triangleArea(const PreparedMesh& m, uint32_t t) {
+  const glm::uvec3 f = m.triangles[t];
+  const glm::dvec3 a(m.positions[f.x]), b(m.positions[f.y]), c(m.positions[f.z]);
+  return 0.5 * glm::length(glm::cross(b - a, c - a));
+}
+
+namespace {
+
+/// Exact CPU centre counts (the same rule as the GPU raster); cheaper than a GPU pass plus
+/// readback for one image on lavapipe, and independent of the device.
+void countTexels(const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas) {
+  size_t usedTexels = 0;
+  for (uint32_t p = 0; p < atlas.pages; ++p) {
+    if (pageCorners[p].empty()) continue;
+    const std::vector<uint32_t> counts =
+        gpu::countTrianglesCpu(pageCorners[p], atlas.width, atlas.height, gpu::Coverage::Centre);
+    for (uint32_t c : counts) usedTexels += c != 0, atlas.report.overlapTexels += c > 1;
+  }
+  atlas.report.utilization = double(usedTexels) / (double(atlas.width) * double(atlas.height) * double(atlas.pages));
+}
+
+/// L2 and Linf stretch of the final UVs, normalised so that the UV area equals the 3D area.
+void stretch(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, Atlas& atlas) {
+  const size_t nt = mesh.triangles.size();
+  double a3Sum = 0, auvSum = 0, l2 = 0;
+  std::vector<double> s1s(nt, 0), s2s(nt, 0), a3s(nt, 0);
+  const glm::dvec2 texel(atlas.width, atlas.height);
+  for (size_t t = 0; t < nt; ++t) {
+    const glm::uvec3 f = mesh.triangles[t];
+    const glm::dvec2 q0 = glm::dvec2(allUV[3 * t]) * texel, q1 = glm::dvec2(allUV[3 * t + 1]) * texel,
+                     q2 = glm::dvec2(allUV[3 * t + 2]) * texel;
+    double s1, s2, det;
+    triangleSingularValues(glm::dvec3(mesh.positions[f.x]), glm::dvec3(mesh.positions[f.y]),
+                           glm::dvec3(mesh.positions[f.z]), q0, q1, q2, s1, s2, det);
+    if (det == 0) continue;
+    a3s[t] = triangleArea(mesh, uint32_t(t));
+    s1s[t] = s1, s2s[t] = s2;
+    a3Sum += a3s[t];
+    auvSum += std::abs(det) * a3s[t];
+  }
+  const double k2 = auvSum > 0 ? a3Sum / auvSum : 1.0, k = std::sqrt(k2);
+  double linf = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    if (a3s[t] == 0) continue;
+    l2 += a3s[t] * 0.5 * (s1s[t] * s1s[t] + s2s[t] * s2s[t]) * k2;
+    if (a3s[t] >= 1e-6 * a3Sum) linf = std::max(linf, s1s[t] * k);
+  }
+  atlas.report.l2Stretch = a3Sum > 0 ? std::sqrt(l2 / a3Sum) : 1.0;
+  atlas.report.linfStretch = a3Sum > 0 ? linf : 1.0;
+}
+
+}  // namespace
+
+void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
+             const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas) {
+  countTexels(pageCorners, atlas);
+  stretch(mesh, allUV, atlas);
+}
+
+}  // namespace radatlas::atlas

@@ -1,0 +1,232 @@
+// The packer's page and first-fit search (pack_search.h).
+#include "atlas/pack_search.h"
+
+#include <algorithm>
+#include <bit>
+
+namespace radatlas::atlas::packing {
+
+void Page::init(int width, int height, int padding) {
+  W = width;
+  H = height;
+  pad = padding;
+  PW = W + 2 * pad;
+  PH = H + 2 * pad;
+  // Levels cost one page bitmap each: keep them under about 64 MiB in all.
+  const double levelBytes = double(PH) * ((PW + 63) / 64 + 1) * 8.0;
+  levels = 1;
+  while (levels < kLevels && (1 << levels) <= PH && (levels + 1) * levelBytes <= 64.0 * 1024 * 1024) ++levels;
+  for (int k = 0; k < levels; ++k) {
+    blk[k].reset(PW, PH - (1 << k) + 1, 1);
+    maxFree[k].assign(PH - (1 << k) + 1, PW);
+    maxFreeAt[k].assign(PH - (1 << k) + 1, 0);
+  }
+  usedW = usedH = 0;
+  resume.clear();
+}
+
+const uint64_t* Page::freeStarts(const uint64_t* occRow, int len) const {
+  const int words = blk[0].wpr;
+  // Twice the words: the words past the row stay zero, so shifted reads need no bounds tests
+  // (only the first `words` are ever written, so the zeros are set once).
+  if (eroded.size() != size_t(2 * words)) {
+    eroded.assign(2 * words, 0);
+    erodeTmp.assign(2 * words, 0);
+  }
+  const int full = PW >> 6;
+  for (int q = 0; q < full; ++q) eroded[q] = ~occRow[q];
+  for (int q = full; q < words; ++q) eroded[q] = 0;
+  if (PW & 63) eroded[full] = ~occRow[full] & ~(~uint64_t(0) << (PW & 63));  // past PW: not free
+  if (len <= 0) {
+    // No core to place (only empty dilated rows): every X is a candidate.
+    for (int q = 0; q < full; ++q) eroded[q] = ~uint64_t(0);
+    if (PW & 63) eroded[full] = ~(~uint64_t(0) << (PW & 63));
+    return eroded.data();
+  }
+  // eroded holds "a run of >= have free texels starts here"; extend to len.
+  int have = 1;
+  while (have < len) {
+    const int sh = std::min(have, len - have);  // runs of have+sh = AND with itself shifted by sh
+    const int ws = sh >> 6, bs = sh & 63;
+    const uint64_t* e = eroded.data();
+    uint64_t* o = erodeTmp.data();
+    uint64_t any = 0;
+    if (bs == 0) {
+      for (int q = 0; q < words; ++q) any |= o[q] = e[q] & e[q + ws];
+    } else {
+      for (int q = 0; q < words; ++q) any |= o[q] = e[q] & ((e[q + ws] >> bs) | (e[q + ws + 1] << (64 - bs)));
+    }
+    eroded.swap(erodeTmp);
+    if (!any) break;  // no run that long: nothing to erode further
+    have += sh;
+  }
+  return eroded.data();
+}
+
+bool Page::rowFits(const Shape& s, int r, int X, int Y, int& nextX) const {
+  const int dw = s.dil.wpr, sh = X & 63, q0 = X >> 6;
+  const uint64_t* a = blk[0].row(Y + r);
+  const uint64_t* d = s.dil.row(r);
+  for (int k = 0; k < dw; ++k) {
+    uint64_t dv = d[k];
+    if (!dv) continue;
+    int q = q0 + k;
+    uint64_t win = sh ? (a[q] >> sh) | (a[q + 1] << (64 - sh)) : a[q];
+    uint64_t hit = dv & win;
+    if (!hit) continue;
+    int kb = k * 64 + std::countr_zero(hit);
+    nextX = nextClearBit(a, blk[0].wpr, X + kb) - kb;
+    return false;
+  }
+  return true;
+}
+
+bool Page::fits(const Shape& s, int X, int Y, int& nextX, int& hint) const {
+  if (!rowFits(s, hint, X, Y, nextX)) return false;
+  for (int r : s.probe) {
+    if (r == hint) continue;
+    if (!rowFits(s, r, X, Y, nextX)) {
+      hint = r;
+      return false;
+    }
+  }
+  return true;
+}
+
+bool Page::find(const Shape& s, int yMax, int& outX, int& outY) {
+  const int wd = s.dil.w, hd = s.dil.h;
+  if (wd > PW || hd > PH) return false;
+  yMax = std::min(yMax, PH - hd);
+  Resume* rs = nullptr;
+  int startY = 0, startX = 0;
+  if (s.dil.bits.size() <= kResumeMaxWords) {
+    rs = &resume[s.hash];
+    if (rs->w == wd && rs->h == hd && rs->bits == s.dil.bits) {
+      startY = rs->Y;
+      startX = rs->X;
+    } else {
+      rs->w = wd;
+      rs->h = hd;
+      rs->bits = s.dil.bits;
+      rs->Y = rs->X = 0;
+    }
+  }
+  bool found = exhaustive ? scanAll(s, yMax, outX, outY) : scan(s, startY, startX, yMax, outX, outY);
+  if (rs) {
+    if (found) {
+      rs->Y = outY;
+      rs->X = outX;
+    } else if (yMax + 1 > rs->Y) {
+      rs->Y = yMax + 1;
+      rs->X = 0;
+    }
+  }
+  return found;
+}
+
+bool Page::scanAll(const Shape& s, int yMax, int& outX, int& outY) const {
+  int nx = 0, hint = s.probe[0];
+  for (int Y = 0; Y <= yMax; ++Y)
+    for (int X = 0; X <= PW - s.dil.w; ++X)
+      if (fits(s, X, Y, nx, hint)) {
+        outX = X;
+        outY = Y;
+        return true;
+      }
+  return false;
+}
+
+bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int& outY) const {
+  const int wd = s.dil.w;
+  if (startY > yMax) return false;
+  const int lastX = PW - wd;
+  const int top = std::min(levels, s.levels) - 1;
+  // X candidates come from the band whose core is the largest rectangle (core length x band
+  // height): the most selective. A sparse or slanted chart can have an empty core at the top
+  // level: then a lower level decides.
+  int kc = top, rc = 0;
+  for (int k = top; k >= 0; --k)
+    for (int r : s.ticks[k])
+      if ((long(s.core[k][r]) << k) > (long(s.core[kc][rc]) << kc)) kc = k, rc = r;
+  const int lenc = s.core[kc][rc], atc = s.coreAt[kc][rc];
+  const Bitmap& cb = blk[kc];
+  int Y = startY, hint = s.probe[0];
+  while (Y <= yMax) {
+    // Filter, coarse bands first: a page band whose longest free run is shorter than the
+    // chart's core there rules out this Y, and the Ys just above whose bands of chart rows
+    // have cores as long.
+    int skip = 0;
+    for (int k = top; k >= std::max(0, top - 2) && !skip; --k) {
+      const std::vector<int>& mf = maxFree[k];
+      const std::vector<int>& core = s.core[k];
+      for (int r : s.ticks[k]) {
+        const int m = mf[Y + r];
+        if (m < core[r]) {
+          int j0 = r;
+          while (j0 > 0 && core[j0 - 1] > m) --j0;
+          skip = r - j0 + 1;
+          break;
+        }
+      }
+    }
+    if (skip) {
+      Y += skip;
+      continue;
+    }
+    // Candidates: X where the core of band rc lies in free texels of the page band at Y + rc,
+    // i.e. the set bits of the free row eroded by the core length, shifted by its start.
+    const uint64_t* starts = freeStarts(cb.row(Y + rc), lenc);
+    int X = Y == startY ? startX : 0, nx = 0;  // every X' < X fails at this Y
+    while (X <= lastX) {
+      const int c = nextSetBit(starts, cb.wpr, X + atc);
+      if (c >= PW) break;
+      X = c - atc;
+      if (X > lastX) break;
+      if (fits(s, X, Y, nx, hint)) {
+        outX = X;
+        outY = Y;
+        return true;
+      }
+      X = nx;
+    }
+    ++Y;
+  }
+  return false;
+}
+
+void Page::updateFree(int k, int R, const uint64_t* row, int cx0, int cx1) {
+  const int at = maxFreeAt[k][R], len = maxFree[k][R];
+  if (len == 0 || at > cx1 || at + len - 1 < cx0) return;
+  maxFree[k][R] = longestFreeRun(row, PW, &maxFreeAt[k][R]);
+}
+
+void Page::place(const Shape& s, int X, int Y) {
+  const int px = X + pad, sh = px & 63, q0 = px >> 6;
+  const int y0 = Y + pad, y1 = Y + pad + s.h - 1;
+  const int cx0 = px, cx1 = px + s.w - 1;
+  for (int j = 0; j < s.h; ++j) {
+    uint64_t* a = blk[0].row(y0 + j);
+    const uint64_t* f = s.fp.row(j);
+    for (int k = 0; k < s.fp.wpr; ++k) {
+      uint64_t v = f[k];
+      if (!v) continue;
+      a[q0 + k] |= v << sh;
+      if (sh) a[q0 + k + 1] |= v >> (64 - sh);
+    }
+    updateFree(0, y0 + j, a, cx0, cx1);
+  }
+  const int qa = q0, qb = std::min(blk[0].wpr - 1, q0 + s.fp.wpr);
+  for (int k = 1; k < levels; ++k) {
+    const int half = 1 << (k - 1), rows = blk[k].h;
+    for (int R = std::max(0, y0 - (1 << k) + 1); R <= std::min(rows - 1, y1); ++R) {
+      uint64_t* o = blk[k].row(R);
+      const uint64_t *l0 = blk[k - 1].row(R), *l1 = blk[k - 1].row(R + half);
+      for (int q = qa; q <= qb; ++q) o[q] = l0[q] | l1[q];
+      updateFree(k, R, o, cx0, cx1);
+    }
+  }
+  usedW = std::max(usedW, X + s.w);
+  usedH = std::max(usedH, Y + s.h);
+}
+
+}  // namespace radatlas::atlas::packing

@@ -1,0 +1,200 @@
+// segment(): the paper's loop between parameterisation and segmentation (section 2): initial
+// charts, then rounds that parameterise, check on the CPU, validate on the GPU and split.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "atlas/build.h"
+#include "atlas/parallel.h"
+
+namespace radatlas::atlas {
+
+namespace {
+
+struct Pending {
+  std::vector<uint32_t> triangles;
+  uint32_t depth = 0;
+};
+
+enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size };
+
+/// What the CPU part of one round produced for one pending chart.
+struct Work {
+  ChartMesh mesh;
+  std::vector<glm::dvec2> uv;
+  RasterChart raster;
+  Verdict verdict = Verdict::Accept;
+};
+
+/// The CPU checks of one chart: chart mesh, parameterisation, flips, distortion, size. Sets
+/// w.verdict; an accepted chart leaves aligned to its minimal rectangle with its raster corners.
+void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pending& p, Work& w) {
+  w.mesh = extractChart(*in.mesh, p.triangles);
+  if (w.mesh.tri.size() > 1 && w.mesh.boundaryEdges == 0) {
+    w.verdict = Verdict::Closed;
+    return;
+  }
+  ChartParam cp = parameterizeChart(w.mesh);
+  if (!cp.solved) {
+    w.verdict = Verdict::Distortion;
+    return;
+  }
+  w.uv = std::move(cp.uv);
+  if (w.mesh.tri.size() > 1) {
+    const ChartMeasure m = measureChart(w.mesh, w.uv);
+    if (m.flipped > 0 || m.uvDegenerate > 0) {
+      w.verdict = Verdict::Overlap;
+      return;
+    }
+    // Angle distortion: a per-chart bound, and a share of the whole mesh's L2 excess
+    // (L2^2 - 1 = sum over charts of A_c e_c / A_total with e_c = the chart's own L2^2 - 1),
+    // so that big charts are split until each adds little. Charts of few triangles are
+    // exempt: their excess comes from coarse faceting, which splitting hardly reduces.
+    const double excess = std::max(0.0, m.l2Sum / std::max(m.area3, 1e-300) - 1.0);
+    if (m.areaDistortion > st.maxDistortion || excess > st.maxStretch * st.maxStretch - 1.0 ||
+        (w.mesh.tri.size() >= kStretchShareMinTriangles && excess * m.area3 > st.stretchShare * in.totalArea)) {
+      w.verdict = Verdict::Distortion;
+      return;
+    }
+  }
+  const MinRect r = minimalRectangle(w.uv);
+  w.raster.size = alignToRectangle(w.uv, r.angle);
+  if (w.mesh.tri.size() > 1 && std::max(w.raster.size.x, w.raster.size.y) * in.density > in.maxChartTexels) {
+    w.verdict = Verdict::Size;
+    return;
+  }
+  w.raster.corners.reserve(w.mesh.tri.size() * 3);
+  for (const glm::uvec3& f : w.mesh.tri)
+    for (int k = 0; k < 3; ++k) w.raster.corners.push_back(glm::vec2(w.uv[f[k]]));
+}
+
+/// GPU validation of every accepted multi-triangle chart of `work`: overlap and fill.
+void validate(std::vector<Work>& work, const SegmentInput& in, const Settings& st, GpuSetup& gpu, uint32_t& counterSize,
+              AtlasReport& rep) {
+  if (!counterSize)
+    counterSize = std::min<uint32_t>(4096, std::max<uint32_t>(256, gpu.context().properties().limits.maxImageDimension2D));
+  std::vector<const RasterChart*> toRaster;
+  std::vector<size_t> rasterOf;
+  for (size_t i = 0; i < work.size(); ++i)
+    if (work[i].verdict == Verdict::Accept && work[i].mesh.tri.size() > 1)
+      toRaster.push_back(&work[i].raster), rasterOf.push_back(i);
+  const std::vector<RasterResult> rr = rasterizeCharts(gpu.raster(), counterSize, toRaster, in.density, rep.validationSubmits);
+  for (size_t k = 0; k < rr.size(); ++k) {
+    Work& w = work[rasterOf[k]];
+    if (rr[k].overlap > 0) w.verdict = Verdict::Overlap;
+    else if (rr[k].rectTexels >= kFillMinRectTexels && double(rr[k].used) < st.minFill * rr[k].rectTexels)
+      w.verdict = Verdict::Fill;
+  }
+}
+
+/// Splits an invalid chart in two (counted by reason); the halves go into `out`.
+void split(Work& w, const Pending& p, uint64_t seedOption, AtlasReport& rep, std::vector<Pending>& out) {
+  switch (w.verdict) {
+    case Verdict::Closed: ++rep.splitsClosed; break;
+    case Verdict::Overlap: ++rep.splitsOverlap; break;
+    case Verdict::Distortion: ++rep.splitsDistortion; break;
+    case Verdict::Fill: ++rep.splitsFill; break;
+    case Verdict::Size: ++rep.splitsSize; break;
+    default: break;
+  }
+  // The seed depends on the chart (its smallest triangle) and the option, not on the order
+  // of processing.
+  const uint64_t seed = mix64(seedOption ^ mix64(uint64_t(w.mesh.triangles.front()) + 1));
+  auto halves = splitChart(w.mesh, seed);
+  if (halves.first.empty() || halves.second.empty()) {
+    // Never expected; guarantees progress: halves of the triangle list.
+    std::vector<uint32_t> all = w.mesh.triangles;
+    halves.first.assign(all.begin(), all.begin() + all.size() / 2);
+    halves.second.assign(all.begin() + all.size() / 2, all.end());
+  }
+  if (!halves.first.empty()) out.push_back({std::move(halves.first), p.depth + 1});
+  if (!halves.second.empty()) out.push_back({std::move(halves.second), p.depth + 1});
+}
+
+/// A chart that passed validation (or is one triangle) becomes Accepted.
+Accepted accept(Work& w, const Pending& p) {
+  if (w.uv.empty()) {
+    // A one-triangle chart whose parameterisation was refused (cannot happen for a
+    // projection, kept for safety): lay it out isometrically.
+    ChartParam cp = parameterizeChart(w.mesh);
+    w.uv = std::move(cp.uv);
+    const MinRect r = minimalRectangle(w.uv);
+    alignToRectangle(w.uv, r.angle);
+  }
+  return {std::move(w.mesh.triangles), std::move(w.mesh.tri), std::move(w.uv), p.depth};
+}
+
+}  // namespace
+
+std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
+                              const Progress& progress, Clock::time_point start) {
+  const PreparedMesh& mesh = *in.mesh;
+  const size_t nt = mesh.triangles.size();
+  report(progress, "atlas: charts", 0.0);
+  std::vector<Pending> pending;
+  for (std::vector<uint32_t>& c : initialCharts(mesh, st.crease, in.splitMaterials)) pending.push_back({std::move(c), 0});
+  rep.initialCharts = pending.size();
+  rep.secondsCharts = since(start);
+
+  uint32_t counterSize = 0;
+  std::vector<Accepted> accepted;
+  size_t acceptedTriangles = 0;
+  // Rounds: each ends with one GPU validation of every chart that passed the CPU checks. A chart
+  // that fails a CPU check (closed, flipped, distorted, too big) is split at once and its halves
+  // are parameterised in the same round, so the GPU sees fewer, larger batches, and the CPU has
+  // work while the GPU set-up finishes. A chart's fate depends on the chart alone, so the charts
+  // made are the same in any processing order.
+  while (!pending.empty()) {
+    std::vector<Work> work;
+    std::vector<Pending> workOf;
+    std::vector<Pending> cpu = std::move(pending);
+    size_t cpuSplits = 0;
+    while (!cpu.empty()) {
+      std::vector<Work> cw(cpu.size());
+      const auto tParam = Clock::now();
+      parallelFor(cpu.size(), st.threads, [&](size_t i) { parameteriseAndCheck(in, st, cpu[i], cw[i]); });
+      rep.secondsParam += since(tParam);
+      std::vector<Pending> again;
+      for (size_t i = 0; i < cw.size(); ++i) {
+        if (cw[i].verdict == Verdict::Accept || cw[i].mesh.tri.size() <= 1) {
+          work.push_back(std::move(cw[i]));
+          workOf.push_back(std::move(cpu[i]));
+        } else {
+          split(cw[i], cpu[i], in.seed, rep, again);
+          ++cpuSplits;
+        }
+      }
+      cpu = std::move(again);
+    }
+
+    const auto tVal = Clock::now();
+    validate(work, in, st, gpu, counterSize, rep);
+    rep.secondsValidate += since(tVal);
+
+    std::vector<Pending> next;
+    size_t gpuSplits = 0;
+    for (size_t i = 0; i < work.size(); ++i) {
+      Work& w = work[i];
+      if (w.verdict == Verdict::Accept || w.mesh.tri.size() <= 1) {
+        acceptedTriangles += w.mesh.tri.size();
+        accepted.push_back(accept(w, workOf[i]));
+      } else {
+        split(w, workOf[i], in.seed, rep, next);
+        ++gpuSplits;
+      }
+    }
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "round: %zu charts to the GPU, %zu split on the CPU first, %zu split after the GPU\n",
+                   work.size(), cpuSplits, gpuSplits);
+    pending = std::move(next);
+    report(progress, "atlas: charts", nt ? 0.9 * double(acceptedTriangles) / double(nt) : 0.9);
+  }
+  gpu.wait();  // a failed GPU set-up is an error even when no chart needed validation
+  // Deterministic chart order: by smallest triangle.
+  std::sort(accepted.begin(), accepted.end(),
+            [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
+  return accepted;
+}
+
+}  // namespace radatlas::atlas
