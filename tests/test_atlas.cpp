@@ -328,6 +328,36 @@ TEST(Atlas, EveryInputTriangleGetsUVs) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
+  // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
+  // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart
+  // there). The point of a removed zero-area triangle must be a corner exact in float.
+  Scene s;
+  Object o;
+  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0, 0}, {1, 0.5f, 0}};
+  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 1}, {1, 5, 2}};
+  o.triangleMaterial.assign(4, 0);
+  o.triangleFace = {0, 1, 2, 3};
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  for (const glm::uvec2 size : {glm::uvec2(1000, 1537), glm::uvec2(1537, 1000), glm::uvec2(999, 1001)}) {
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    const auto uvs = inputLightmapUVs(s, m, a);
+    for (size_t t = 2; t < 4; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec2 uv = uvs[0][3 * t + k];
+        const double x = double(uv.x) * size.x, y = double(uv.y) * size.y;
+        EXPECT_EQ(x, std::round(x)) << size.x << "x" << size.y;
+        EXPECT_EQ(y, std::round(y)) << size.x << "x" << size.y;
+      }
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SceneOverloadGivesRemovedTrianglesTheirOwnCharts) {
   // A quad, a reversed duplicate of both its triangles (a double-sided face), and a thin but
   // not degenerate sliver that prepareMesh drops as zero-area (height under 1e-6 D).

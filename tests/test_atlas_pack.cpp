@@ -239,7 +239,9 @@ TEST(AtlasPack, FixedRandomChartsHaveNoConflicts) {
   };
   const Case cases[] = {{1, 40, 256, 256, 2, 0.1},  {2, 120, 512, 512, 2, 0.2}, {3, 60, 384, 200, 1, 0.1},
                         {4, 80, 256, 256, 0, 0.1},  {5, 50, 300, 300, 3, 0.3},  {6, 200, 512, 512, 2, 0.5},
-                        {7, 30, 128, 256, 2.5f, 0.0}};
+                        {7, 30, 128, 256, 2.5f, 0.0},
+                        // Non-square and odd page shapes (issue 9: every shape holds the same guarantees).
+                        {8, 150, 1000, 1537, 2, 0.2}, {9, 60, 317, 129, 2, 0.1}, {10, 100, 1537, 1000, 1.5f, 0.3}};
   for (const Case& c : cases) {
     SCOPED_TRACE("seed " + std::to_string(c.seed));
     Gen g(c.seed);
@@ -332,6 +334,24 @@ TEST(AtlasPack, ScaledUsesSeveralPagesWhenNeeded) {
   EXPECT_EQ(cr.conflicts, 0);
   EXPECT_EQ(cr.chartsWithoutTexel, 0);
   for (const auto& p : r.placements) EXPECT_LT(p.page, r.pages);
+}
+
+TEST(AtlasPack, ScaledPagesOfOddNonSquareShape) {
+  Gen g(13);
+  auto charts = g.charts(120, 0.2);
+  PackOptions o;
+  o.width = 301;
+  o.height = 517;
+  o.padding = 2;
+  double s = std::sqrt(1.6 * 301 * 517 / totalArea(charts));
+  PackResult r = radatlas::atlas::packScaled(charts, float(s), o);
+  EXPECT_GE(r.pages, 2u);
+  EXPECT_EQ(r.width, 301u);
+  EXPECT_EQ(r.height, 517u);
+  CheckResult cr = check(charts, r, 2);
+  EXPECT_EQ(cr.outside, 0);
+  EXPECT_EQ(cr.conflicts, 0);
+  EXPECT_EQ(cr.chartsWithoutTexel, 0);
 }
 
 TEST(AtlasPack, ScaledSinglePageIsShrunk) {

@@ -1,6 +1,7 @@
 // Outputs of an atlas besides its UVs: lightmap UVs of input triangles, the JSON report and the
 // debug pictures.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -22,6 +23,24 @@ uint32_t colourOf(uint32_t chart) {
   return r | (g << 8) | (b << 16) | 0xFF000000u;
 }
 
+/// The largest odd divisor of n (n > 0).
+uint32_t oddPart(uint32_t n) { return n >> std::countr_zero(n); }
+
+/// The texel corner nearest to `uv` whose normalised coordinates are exact in float: k / n is a
+/// float whose product with n is k again only when n's odd part divides k (k / n = j / 2^e). At
+/// a power-of-two size every corner qualifies; at 2145 only 0 and 2145. A corner that is off by
+/// one float ulp (2145: 2e-5 texel) lies inside a texel square, touches it, and makes a conflict
+/// with the chart there.
+glm::vec2 exactCorner(glm::vec2 uv, const Atlas& atlas) {
+  glm::vec2 out;
+  for (int a = 0; a < 2; ++a) {
+    const uint32_t n = std::max(a ? atlas.height : atlas.width, 1u), step = oddPart(n);
+    const double k = std::clamp(std::round(double(uv[a]) * n / step), 0.0, double(n / step)) * step;
+    out[a] = float(k / n);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const PreparedMesh& mesh, const Atlas& atlas) {
@@ -41,7 +60,6 @@ std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const P
       uv[k] = atlas.cornerUV[3 * t + best];
     }
   };
-  const glm::vec2 texel(float(std::max(atlas.width, 1u)), float(std::max(atlas.height, 1u)));
   // Prepared vertices sorted by position, and one corner of each, for removed triangles.
   std::vector<uint32_t> byPos(mesh.positions.size());
   std::iota(byPos.begin(), byPos.end(), 0u);
@@ -89,8 +107,7 @@ std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const P
       // A removed zero-area triangle: one point (no area, so it covers no texel centre), on a
       // texel corner so that it touches no texel either, near a chart vertex at its position
       // when one matches exactly, else at the page origin.
-      glm::vec2 point = pointAt(obj.positions[obj.triangles[i].x]);
-      point = glm::round(point * texel) / texel;
+      const glm::vec2 point = exactCorner(pointAt(obj.positions[obj.triangles[i].x]), atlas);
       uv[3 * i] = uv[3 * i + 1] = uv[3 * i + 2] = point;
     }
   }

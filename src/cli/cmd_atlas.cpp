@@ -30,18 +30,6 @@ bool endsWith(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
-/// "W" or "WxH", each a positive integer.
-void parseRes(const std::string& text, uint32_t& w, uint32_t& h) {
-  auto num = [&](const std::string& t) -> uint32_t {
-    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("atlas: --res '" + text + "' is not W or WxH (positive integers)");
-    return uint32_t(std::stoul(t));
-  };
-  const size_t x = lower(text).find('x');
-  if (x == std::string::npos) w = h = num(text);
-  else w = num(text.substr(0, x)), h = num(text.substr(x + 1));
-}
-
 }  // namespace
 
 void registerAtlas(CLI::App& app, Globals& g) {
@@ -71,7 +59,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
       if (!(a->texelsPerUnit > 0) || !std::isfinite(o.texelsPerUnit)) throw Error("atlas: --texels-per-unit must be positive");
       o.maxResolution = a->maxRes;
     } else if (hasRes) {
-      parseRes(a->res, o.width, o.height);
+      parseResolution("--res", a->res, 8, 32768, o.width, o.height);
     }
     o.padding = a->padding;
     o.seed = a->seed;
