@@ -92,6 +92,43 @@ TEST(Atlas, ClosedSphereIsSplitAndValidates) {
   test::expectNoValidationMessages();
 }
 
+/// A ribbon (radii 1 to 1.25) winding 2 pi + overlap radians round the z axis, rising `rise` in
+/// all: with a small rise LSCM lays it out nearly as the flat annulus sector, whose ends overlap.
+PreparedMesh ribbon(double overlap, double rise, int nu = 160) {
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  const double turn = 2 * kPi + overlap;
+  test::grid(nu, 3, [&](double u, double v) {
+    const double a = turn * u, r = 1.0 + 0.25 * v;
+    return glm::vec3(float(r * std::cos(a)), float(r * std::sin(a)), float(rise * u));
+  }, pos, tris);
+  return test::makePrepared(pos, tris);
+}
+
+TEST(Atlas, SubTexelFoldOverIsSplit) {
+  // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
+  // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU
+  // validation (centre coverage at one density) does not see the fold while the final atlas has
+  // a texel centre that two triangles of the chart cover (measured without the boundary test:
+  // overlapTexels 1, one chart). The exact boundary test splits it.
+  AtlasOptions o;
+  o.width = 97, o.height = 72;
+  o.minFill = 0;
+  const PreparedMesh m = ribbon(0.0005, 0.001);
+  const Atlas a = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(a.report.initialCharts, 1u);
+  EXPECT_GE(a.report.splitsOverlap, 1u);
+  EXPECT_GE(a.report.charts, 2u);
+  expectValidAtlas(m, a);
+  // The same ribbon a little short of a full turn does not fold: one chart.
+  const PreparedMesh open = ribbon(-0.05, 0.001);
+  const Atlas b = buildAtlas(test::gpu(), open, o);
+  EXPECT_EQ(b.report.splitsOverlap, 0u);
+  EXPECT_EQ(b.report.charts, 1u);
+  expectValidAtlas(open, b);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, OpenCylinderIsSplitAndValidates) {
   // A tube (annulus): LSCM with two pins cannot lay it flat without overlap or distortion.
   std::vector<glm::vec3> pos;

@@ -231,3 +231,32 @@ TEST(AtlasGeometry, MinimalRectangleOfRotatedRectangle) {
     for (const glm::dvec2& p : q) EXPECT_GE(std::min(p.x, p.y), -1e-12);
   }
 }
+
+TEST(AtlasFold, BoundaryMeetsItselfOnlyWhereItFolds) {
+  // A flat annulus sector (radii 1 to 1.25) of 2 pi + overlap radians, laid out as it lies:
+  // every triangle keeps its orientation, and the ends overlap when overlap > 0.
+  auto sector = [](double overlap, std::vector<glm::dvec2>& uv) {
+    std::vector<glm::vec3> pos;
+    std::vector<glm::uvec3> tris;
+    test::grid(120, 2, [&](double u, double v) {
+      const double a = (2 * M_PI + overlap) * u, r = 1.0 + 0.25 * v;
+      return glm::vec3(float(r * std::cos(a)), float(r * std::sin(a)), 0.0f);
+    }, pos, tris);
+    const PreparedMesh m = test::makePrepared(pos, tris);
+    std::vector<uint32_t> all(m.triangles.size());
+    std::iota(all.begin(), all.end(), 0u);
+    ChartMesh c = extractChart(m, all);
+    uv.clear();
+    for (uint32_t v : c.vertices) uv.emplace_back(m.positions[v].x, m.positions[v].y);
+    return c;
+  };
+  std::vector<glm::dvec2> uv;
+  ChartMesh c = sector(0.01, uv);
+  EXPECT_TRUE(boundaryMeetsItself(c, uv, 0.0));
+  c = sector(1e-4, uv);  // a sliver overlap: 1e-4 radians
+  EXPECT_TRUE(boundaryMeetsItself(c, uv, 0.0));
+  c = sector(-0.05, uv);  // a gap of 0.05 radians (at least 0.05 units) between the ends
+  EXPECT_FALSE(boundaryMeetsItself(c, uv, 0.0));
+  EXPECT_FALSE(boundaryMeetsItself(c, uv, 0.04));
+  EXPECT_TRUE(boundaryMeetsItself(c, uv, 0.07));  // closer than eps counts as meeting
+}

@@ -97,6 +97,11 @@ ChartMeasure measureChart(const ChartMesh& chart, std::span<const glm::dvec2> uv
 void triangleSingularValues(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2, const glm::dvec2& q0,
                             const glm::dvec2& q1, const glm::dvec2& q2, double& s1, double& s2, double& det);
 
+/// Does the chart's UV boundary meet itself: two boundary edges without a common vertex that
+/// cross or come closer than eps (chart units)? With no flipped triangle, this is what a fold-over
+/// of the chart needs (src/atlas/fold.cpp). Cost: about O(boundary edges) (a uniform grid).
+bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps);
+
 // ------------------------------------------------------------------------------- geometry
 /// Minimal-area enclosing rectangle of a point set (rotating calipers over the convex hull).
 struct MinRect {

@@ -43,7 +43,10 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
   w.uv = std::move(cp.uv);
   if (w.mesh.tri.size() > 1) {
     const ChartMeasure m = measureChart(w.mesh, w.uv);
-    if (m.flipped > 0 || m.uvDegenerate > 0) {
+    // Folds: a flipped triangle, or the boundary meeting itself (a fold smaller than a texel at
+    // the validation density would pass the GPU test and cover texel centres twice in the final
+    // atlas). Closer than 1/1000 texel counts as meeting: float UVs in the page move that much.
+    if (m.flipped > 0 || m.uvDegenerate > 0 || boundaryMeetsItself(w.mesh, w.uv, 1e-3 / in.density)) {
       w.verdict = Verdict::Overlap;
       return;
     }
