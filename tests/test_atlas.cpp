@@ -105,6 +105,45 @@ PreparedMesh ribbon(double overlap, double rise, int nu = 160) {
   return test::makePrepared(pos, tris);
 }
 
+TEST(Atlas, EveryChartCoversATexelCentreOfItsOwn) {
+  // An assembly: one big plate and 300 tiny separate squares (far under a texel at 128^2).
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(4, 4, [](double u, double v) { return glm::vec3(float(u), float(v), 0.0f); }, pos, tris);
+  for (int i = 0; i < 300; ++i) {
+    const float x = 2.0f + float(i % 20) * 0.05f, y = float(i / 20) * 0.05f, d = 0.0005f * float(1 + i % 7);
+    test::grid(1, 1, [&](double u, double v) { return glm::vec3(x + d * float(u), y + d * float(v), 0.0f); }, pos, tris);
+  }
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  auto withoutCentre = [&](const Atlas& a) {
+    size_t n = 0;
+    for (const AtlasChart& c : a.charts) {
+      std::vector<glm::vec2> corners;
+      for (uint32_t t : c.triangles)
+        for (int k = 0; k < 3; ++k) corners.push_back(a.cornerUV[3 * t + k] * glm::vec2(a.width, a.height));
+      const auto counts = gpu::countTrianglesCpu(corners, a.width, a.height, gpu::Coverage::Centre);
+      n += std::count_if(counts.begin(), counts.end(), [](uint32_t v) { return v != 0; }) == 0;
+    }
+    return n;
+  };
+  AtlasOptions o;
+  o.width = o.height = 128;
+  o.minChartTexels = 0;
+  const Atlas off = buildAtlas(test::gpu(), m, o);
+  EXPECT_GT(withoutCentre(off), 100u);
+  EXPECT_EQ(off.report.chartsWithoutCentre, withoutCentre(off));
+  o.minChartTexels = AtlasOptions{}.minChartTexels;
+  ASSERT_EQ(o.minChartTexels, 1u);
+  const Atlas on = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(on.report.charts, 301u);
+  EXPECT_EQ(withoutCentre(on), 0u);
+  EXPECT_EQ(on.report.chartsWithoutCentre, 0u);
+  EXPECT_EQ(on.report.chartsUnderMinimum, 0u);
+  EXPECT_GT(on.report.shiftedCharts + on.report.grownCharts, 100u);
+  expectValidAtlas(m, on);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 #include <random>
 #include <vector>
 
@@ -203,6 +204,33 @@ CheckResult check(const std::vector<PackChart>& charts, const PackResult& r, int
   return cr;
 }
 
+// Texel centres strictly inside some triangle of chart c as placed (snapped corners, exact).
+int64_t centresOf(const PackChart& c, const PackResult& r, const Placement& p) {
+  using I = __int128;
+  auto s = snappedCorners(c, r, p);
+  std::set<std::pair<int64_t, int64_t>> seen;
+  for (size_t t = 0; t + 2 < s.size(); t += 3) {
+    const auto *a = &s[t][0], *b = &s[t + 1][0], *d = &s[t + 2][0];
+    const I area = (I(b[0]) - a[0]) * (I(d[1]) - a[1]) - (I(b[1]) - a[1]) * (I(d[0]) - a[0]);
+    if (area == 0) continue;
+    const int64_t x0 = std::min({a[0], b[0], d[0]}) / kSnap - 1, x1 = std::max({a[0], b[0], d[0]}) / kSnap + 1;
+    const int64_t y0 = std::min({a[1], b[1], d[1]}) / kSnap - 1, y1 = std::max({a[1], b[1], d[1]}) / kSnap + 1;
+    for (int64_t j = y0; j <= y1; ++j)
+      for (int64_t i = x0; i <= x1; ++i) {
+        const int64_t cx = i * kSnap + kSnap / 2, cy = j * kSnap + kSnap / 2;
+        const int64_t* q[3] = {a, b, d};
+        bool in = true;
+        for (int e = 0; e < 3 && in; ++e) {
+          const int64_t *u = q[e], *v = q[(e + 1) % 3];
+          const I o = (I(v[0]) - u[0]) * (I(cy) - u[1]) - (I(v[1]) - u[1]) * (I(cx) - u[0]);
+          in = area > 0 ? o > 0 : o < 0;
+        }
+        if (in) seen.insert({i, j});
+      }
+  }
+  return int64_t(seen.size());
+}
+
 double totalArea(const std::vector<PackChart>& charts) {
   double a = 0;
   for (const auto& c : charts)
@@ -352,6 +380,45 @@ TEST(AtlasPack, ScaledPagesOfOddNonSquareShape) {
   EXPECT_EQ(cr.outside, 0);
   EXPECT_EQ(cr.conflicts, 0);
   EXPECT_EQ(cr.chartsWithoutTexel, 0);
+}
+
+TEST(AtlasPack, MinimumFootprintGivesEveryChartTexelCentres) {
+  // Half the charts are sub-texel specks: without the minimum many cover no texel centre; with it
+  // every chart covers at least N, and the packing stays exact (shifted and grown charts are
+  // rasterised as placed).
+  Gen g(21);
+  auto charts = g.charts(160, 0.5);
+  for (const uint32_t need : {0u, 1u, 3u}) {
+    SCOPED_TRACE(need);
+    PackOptions o;
+    o.width = 433;
+    o.height = 257;
+    o.padding = 2;
+    o.minChartTexels = need;
+    const PackResult r = radatlas::atlas::packFixed(charts, o);
+    CheckResult cr = check(charts, r, 2);
+    EXPECT_EQ(cr.outside, 0);
+    EXPECT_EQ(cr.conflicts, 0);
+    size_t under = 0, without = 0, grown = 0;
+    for (size_t c = 0; c < charts.size(); ++c) {
+      if (totalArea({charts[c]}) == 0) continue;
+      const int64_t n = centresOf(charts[c], r, r.placements[c]);
+      under += n < int64_t(need);
+      without += n == 0;
+      grown += r.placements[c].grow > 1.0f;
+    }
+    if (need == 0) {
+      EXPECT_GT(without, 10u);  // the case needs the rule
+    } else {
+      EXPECT_EQ(under, 0u);
+      EXPECT_GT(grown, 0u);
+    }
+    // The same with packScaled.
+    const PackResult rs = radatlas::atlas::packScaled(charts, r.scale * 0.9f, o);
+    EXPECT_EQ(check(charts, rs, 2).conflicts, 0);
+    for (size_t c = 0; c < charts.size() && need; ++c)
+      if (totalArea({charts[c]}) > 0) EXPECT_GE(centresOf(charts[c], rs, rs.placements[c]), int64_t(need));
+  }
 }
 
 TEST(AtlasPack, ScaledSinglePageIsShrunk) {

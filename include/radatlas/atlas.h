@@ -35,6 +35,11 @@ struct AtlasOptions {
   /// Threads for the parameterisation of charts (0: the machine's, at most 4) and for the
   /// packer's trial packings (0: at most 2). The atlas is the same for any value.
   unsigned threads = 0;
+  /// Minimum chart footprint in texels: every chart (with a triangle of non-zero area) covers at
+  /// least this many texel centres of its own, so it gets lightmap samples of its own. A chart
+  /// short of it at the atlas density is moved by a sub-texel amount, and if that is not enough
+  /// it is scaled up (its density then exceeds the atlas's; AtlasReport::grownCharts). 0: off.
+  uint32_t minChartTexels = 1;
 };
 
 struct AtlasChart {
@@ -57,6 +62,11 @@ struct AtlasReport {
   double secondsCharts = 0, secondsParam = 0, secondsValidate = 0, secondsPack = 0, secondsTotal = 0;
   size_t validationSubmits = 0;
   size_t removedCharts = 0;          // charts made of removed triangles (scene overload only)
+  /// Minimum footprint (AtlasOptions::minChartTexels): charts moved by a sub-texel shift, charts
+  /// scaled up, and charts (prepared and removed) that still cover fewer texel centres than asked
+  /// (only charts whose triangles are all degenerate, or that would outgrow the page).
+  size_t shiftedCharts = 0, grownCharts = 0, chartsUnderMinimum = 0;
+  size_t chartsWithoutCentre = 0;    // charts that cover no texel centre at all
 };
 
 /// The atlas: lightmap UVs for every prepared triangle, normalised to [0,1] of its page.

@@ -41,6 +41,7 @@ void checkOptions(const AtlasOptions& o) {
   if (o.maxStretch >= 0 && !(o.maxStretch >= 1)) bad("max stretch must be >= 1 (1 = conformal)");
   if (!std::isfinite(o.maxStretch)) bad("max stretch must be finite");
   if (!std::isfinite(o.minFill)) bad("min fill must be finite");
+  if (o.minChartTexels > 65536) bad("min chart texels must be at most 65536");
 }
 
 Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const PreparedMesh& prepared,
@@ -93,13 +94,12 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   const auto tPack = Clock::now();
   report(progress, "atlas: pack", 0.0);
   const atlas::Packed packed = atlas::pack(accepted, options, in.density);
-  const std::vector<std::vector<glm::vec2>> pageCorners =
-      atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
+  const atlas::Placed placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
   rep.secondsPack = since(tPack);
 
   // ---- measure
   const auto tMeasure = Clock::now();
-  atlas::measure(mesh, allUV, pageCorners, atlas);
+  atlas::measure(mesh, allUV, placed.pageCorners, placed.chartCorners, options.minChartTexels, atlas);
   if (std::getenv("RADATLAS_ATLAS_TRACE"))
     std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
   rep.secondsTotal = since(tStart);

@@ -2,6 +2,7 @@
 // so a texel covered twice is a fold inside one chart) and stretch.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "atlas/build.h"
 
@@ -17,6 +18,26 @@ namespace {
 
 /// Exact CPU centre counts (the same rule as the GPU raster); cheaper than a GPU pass plus
 /// readback for one image on lavapipe, and independent of the device.
+/// Texel centres each chart covers (exact CPU rule), in a window of its own: an integer
+/// translation keeps the count and is exact in float for texel coordinates under 2^24.
+void countChartCentres(const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas) {
+  std::vector<glm::vec2> local;
+  for (const std::vector<glm::vec2>& corners : chartCorners) {
+    if (corners.empty()) continue;
+    glm::vec2 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+    for (const glm::vec2& p : corners) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const glm::vec2 o = glm::floor(lo);
+    const glm::uvec2 size = glm::uvec2(glm::max(glm::ceil(hi - o), glm::vec2(1.0f))) + 1u;
+    local.resize(corners.size());
+    for (size_t i = 0; i < corners.size(); ++i) local[i] = corners[i] - o;
+    const std::vector<uint32_t> counts = gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre);
+    size_t n = 0;
+    for (uint32_t c : counts) n += c != 0;
+    atlas.report.chartsWithoutCentre += n == 0;
+    atlas.report.chartsUnderMinimum += n < minTexels;
+  }
+}
+
 void countTexels(const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas) {
   size_t usedTexels = 0;
   for (uint32_t p = 0; p < atlas.pages; ++p) {
@@ -61,8 +82,10 @@ void stretch(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, Atla
 }  // namespace
 
 void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
-             const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas) {
+             const std::vector<std::vector<glm::vec2>>& pageCorners,
+             const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas) {
   countTexels(pageCorners, atlas);
+  countChartCentres(chartCorners, minTexels, atlas);
   stretch(mesh, allUV, atlas);
 }
 

@@ -148,6 +148,12 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("total", r.secondsTotal, true);
   s += "}, ";
   num("removed_charts", double(r.removedCharts));
+  s += "\"min_chart_texels\": {";
+  num("shifted", double(r.shiftedCharts));
+  num("grown", double(r.grownCharts));
+  num("under_minimum", double(r.chartsUnderMinimum));
+  num("without_centre", double(r.chartsWithoutCentre), true);
+  s += "}, ";
   num("validation_submits", double(r.validationSubmits), true);
   s += "}";
   return s;

@@ -17,6 +17,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <span>
 #include <string>
@@ -88,6 +90,8 @@ int Packer::buildShapes(uint32_t i, float scale) {
   Frame f = makeFrame(scale, p.angle, 0);
   pts.resize(uv.size() / 3 * 3);
   for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], f);
+  grow = 1.0f, shift = glm::vec2(0.0f);
+  if (opt.minChartTexels) meetMinimumFootprint(p, scale);
   tooBig = !rasterise(pts, shapes[0], double(maxSide));
   if (tooBig) return 0;
   dilate(shapes[0], pad, scratch);
@@ -138,6 +142,8 @@ bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {
   const Shape& s = shapes[bestO];
   page.place(s, bestX, bestY);
   out.rotation = uint8_t(bestO);
+  out.grow = grow;
+  out.shift = shift;
   out.angle = prep[i].angle;
   out.offset = glm::vec2(float(double(bestX) - s.origin.x), float(double(bestY) - s.origin.y));
   return true;
@@ -154,6 +160,48 @@ bool Packer::packOne(int W, int H, float scale, std::vector<Placement>& out, Pag
     placedArea += prep[i].area;
   }
   return true;
+}
+
+void Packer::meetMinimumFootprint(const Prepared& p, float scale) {
+  // A 1/1024-texel margin keeps a counted centre covered through float UVs (ulp 4.9e-4 near 4096
+  // at worst, half of it in rounding) and the evaluator's 1/65536-texel snapping.
+  constexpr double kCentreMargin = 1.0 / 1024.0;
+  const uint32_t need = opt.minChartTexels;
+  if (centresCovered(pts, need, kCentreMargin) >= need) return;
+  const auto& uv = p.chart->uv;
+  auto transform = [&](float g, glm::vec2 sh) {
+    const Frame f = makeFrame(scale, p.angle, 0, g, sh);
+    for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], f);
+  };
+  // Shift first (the density stays uniform), then grow step by step (capped so that a chart
+  // never outgrows a page because of this rule).
+  const double texelArea = p.area * double(scale) * double(scale);
+  for (int it = 0; it < 40; ++it) {
+    double r;
+    const glm::vec2 sh = centreShift(pts, r);
+    if (!(r > 0)) break;  // only degenerate triangles: no centre can be covered
+    transform(grow, sh);
+    if (centresCovered(pts, need, kCentreMargin) >= need) {
+      shift = sh;
+      return;
+    }
+    // By the area the count needs, but at most doubling per step: slivers need width, not area,
+    // and an area estimate would blow them up.
+    const double g = std::clamp(std::sqrt(1.5 * double(need) / std::max(texelArea * grow * grow, 1e-12)), 1.125, 2.0);
+    const float next = float(std::min(double(grow) * g, 1e6));
+    if (!(next > grow) || std::max(p.box.x, p.box.y) * double(scale) * next > 0.5 * maxSide) break;
+    grow = next;
+    transform(grow, glm::vec2(0.0f));
+  }
+  if (std::getenv("RADATLAS_PACK_TRACE")) {
+    double r;
+    centreShift(pts, r);
+    std::fprintf(stderr, "min footprint not met: %zu triangles, grow %g, inradius %g, box %g x %g texels\n", pts.size() / 3,
+                 double(grow), r, p.box.x * scale, p.box.y * scale);
+  }
+  // Could not meet it (degenerate or capped): pack as it is.
+  grow = 1.0f, shift = glm::vec2(0.0f);
+  transform(grow, shift);
 }
 
 }  // namespace packing
@@ -177,7 +225,7 @@ float minimalRectangleAngle(const PackChart& chart) {
 }
 
 std::vector<glm::vec2> placeChart(const PackChart& chart, float scale, const Placement& placement) {
-  Frame f = makeFrame(scale, placement.angle, placement.rotation);
+  Frame f = makeFrame(scale, placement.angle, placement.rotation, placement.grow, placement.shift);
   std::vector<glm::vec2> out(chart.uv.size());
   for (size_t i = 0; i < chart.uv.size(); ++i) {
     glm::dvec2 p = applyFrame(chart.uv[i], f) + glm::dvec2(placement.offset);

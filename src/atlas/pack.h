@@ -54,6 +54,11 @@ struct PackOptions {
   /// packFixed: threads for its trial packings (0: up to 2, as the machine has). The result is
   /// the same for any value.
   unsigned threads = 0;
+  /// Minimum footprint: every chart with a triangle of non-zero area covers at least this many
+  /// texel centres (with a 1/1024-texel margin) in its placement. A chart short of it at the
+  /// packing scale is first shifted by a sub-texel amount (its widest triangle's incentre onto a
+  /// texel centre), then grown about its origin (Placement::grow) until it does. 0: off.
+  uint32_t minChartTexels = 0;
 };
 
 /// Where a chart went: texel position
@@ -69,6 +74,10 @@ struct Placement {
   uint8_t rotation = 0;                  // quarter turns counter-clockwise
   glm::vec2 offset{0.0f};
   float angle = 0.0f;                    // radians, applied first (minimal-rectangle alignment)
+  /// Minimum footprint (PackOptions::minChartTexels), applied before the quarter turn:
+  ///   p = R(rotation*90deg) * (R(angle) * (scale * grow * uv) + shift) + offset.
+  float grow = 1.0f;                     // >= 1; 1 for every chart that meets the minimum at `scale`
+  glm::vec2 shift{0.0f};                 // sub-texel, |shift| < 1 texel
 };
 
 struct PackResult {

@@ -252,4 +252,40 @@ void halfTurnDerived(const Shape& a, Shape& b) {
   b.hash = dilHash(b.dil);
 }
 
+uint32_t centresCovered(const std::vector<glm::dvec2>& pts, uint32_t need, double margin) {
+  uint32_t n = 0;
+  for (size_t t = 0; t + 2 < pts.size() && n < need; t += 3) {
+    const glm::dvec2 a = pts[t], b = pts[t + 1], c = pts[t + 2];
+    const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    if (area2 == 0) continue;
+    const double sg = area2 > 0 ? 1.0 : -1.0;
+    const glm::dvec2 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    const glm::dvec2 e[3] = {b - a, c - b, a - c}, o[3] = {a, b, c};
+    double len[3];
+    for (int k = 0; k < 3; ++k) len[k] = glm::length(e[k]);
+    for (double y = std::ceil(lo.y - 0.5) + 0.5; y <= hi.y && n < need; y += 1.0)
+      for (double x = std::ceil(lo.x - 0.5) + 0.5; x <= hi.x && n < need; x += 1.0) {
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k)
+          inside = sg * (e[k].x * (y - o[k].y) - e[k].y * (x - o[k].x)) > margin * len[k];
+        n += inside;
+      }
+  }
+  return n;
+}
+
+glm::vec2 centreShift(const std::vector<glm::dvec2>& pts, double& inradius) {
+  inradius = 0;
+  glm::dvec2 best(0.5);
+  for (size_t t = 0; t + 2 < pts.size(); t += 3) {
+    const glm::dvec2 a = pts[t], b = pts[t + 1], c = pts[t + 2];
+    const double la = glm::length(c - b), lb = glm::length(a - c), lc = glm::length(b - a), per = la + lb + lc;
+    const double area = 0.5 * std::abs((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+    if (!(per > 0) || !(area > 0)) continue;
+    const double r = 2.0 * area / per;
+    if (r > inradius) inradius = r, best = (la * a + lb * b + lc * c) / per;
+  }
+  return glm::vec2(float(std::floor(best.x) + 0.5 - best.x), float(std::floor(best.y) + 0.5 - best.y));
+}
+
 }  // namespace radatlas::atlas::packing

@@ -21,11 +21,14 @@ constexpr double kMargin = 1.0 / 256.0;
 struct Frame {
   double c = 1, s = 0, scale = 1;
   int rot = 0;
+  bool shifted = false;
+  double sx = 0, sy = 0;  // sub-texel shift before the quarter turn (minimum footprint)
 };
 
-inline Frame makeFrame(float scale, float angle, int rot) {
+inline Frame makeFrame(float scale, float angle, int rot, float grow = 1.0f, glm::vec2 shift = glm::vec2(0.0f)) {
   Frame f;
-  f.scale = double(scale);
+  f.scale = grow == 1.0f ? double(scale) : double(scale) * double(grow);
+  if (shift != glm::vec2(0.0f)) f.shifted = true, f.sx = double(shift.x), f.sy = double(shift.y);
   if (angle != 0.0f) {
     f.c = std::cos(double(angle));
     f.s = std::sin(double(angle));
@@ -36,7 +39,8 @@ inline Frame makeFrame(float scale, float angle, int rot) {
 
 inline glm::dvec2 applyFrame(glm::vec2 uv, const Frame& f) {
   const double ax = f.scale * double(uv.x), ay = f.scale * double(uv.y);
-  const double bx = f.c * ax - f.s * ay, by = f.s * ax + f.c * ay;
+  double bx = f.c * ax - f.s * ay, by = f.s * ax + f.c * ay;
+  if (f.shifted) bx += f.sx, by += f.sy;
   switch (f.rot) {  // quarter turns are exact: only swaps and negations
     case 1: return {-by, bx};
     case 2: return {-bx, -by};
@@ -76,6 +80,15 @@ bool rasterise(const std::vector<glm::dvec2>& pts, Shape& s, double maxSide);
 // The footprint of the same chart turned by `rot` quarter turns, derived from the unturned one:
 // a quarter turn maps the texel grid onto itself, so the touched set turns exactly.
 void turnShape(const Shape& s0, int rot, Shape& s, Bitmap& tmp);
+
+// Texel centres that the triangles of pts (texel space) cover with a margin of `margin` texels
+// (so that float UVs and the evaluator's 1/65536-texel snapping keep them covered), counted up to
+// `need`. Integer translations and quarter turns keep the count.
+uint32_t centresCovered(const std::vector<glm::dvec2>& pts, uint32_t need, double margin);
+
+// The sub-texel shift that puts the incentre of the triangle with the largest inradius on a texel
+// centre, and that inradius (0 when every triangle is degenerate).
+glm::vec2 centreShift(const std::vector<glm::dvec2>& pts, double& inradius);
 
 struct DilateScratch {
   std::vector<uint64_t> tmp, hor, lev, next;

@@ -35,12 +35,17 @@ struct Packer {
   Shape shapes[4];
   int maxSide = 0;       // longest footprint side that can fit a page
   bool tooBig = false;   // the last buildShapes refused the chart (too big or too far out)
+  float grow = 1.0f;     // the last buildShapes' minimum-footprint growth and shift
+  glm::vec2 shift{0.0f};
   Bitmap turnTmp;
 
   Packer(const std::vector<PackChart>& c, const PackOptions& o);
 
   // Footprints of chart i at `scale` in every allowed orientation; returns how many.
   int buildShapes(uint32_t i, float scale);
+
+  // PackOptions::minChartTexels: shifts / grows pts (chart p at `scale`) and sets grow, shift.
+  void meetMinimumFootprint(const Prepared& p, float scale);
 
   // Places chart i on `page` if it fits; fills the placement.
   bool placeOn(Page& page, uint32_t i, int nShapes, Placement& out);

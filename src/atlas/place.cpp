@@ -22,6 +22,7 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
   po.rotate90 = true;
   po.alignToMinimalRectangle = false;  // charts are already aligned (the fill test needed it)
   po.threads = options.threads;
+  po.minChartTexels = options.minChartTexels;
   PackResult& pr = out.result;
   if (accepted.empty()) {
     pr.width = fixed ? options.width : 1, pr.height = fixed ? options.height : 1, pr.pages = 1;
@@ -63,23 +64,28 @@ void liftSliver(const std::vector<glm::vec2>& placed, uint32_t t, glm::vec2 inv,
 
 }  // namespace
 
-std::vector<std::vector<glm::vec2>> place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPrepared,
-                                          const std::vector<uint32_t>& removedOf, Atlas& atlas,
-                                          std::vector<glm::vec2>& allUV) {
+Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPrepared,
+             const std::vector<uint32_t>& removedOf, Atlas& atlas, std::vector<glm::vec2>& allUV) {
   const PackResult& pr = packed.result;
   AtlasReport& rep = atlas.report;
   atlas.width = pr.width, atlas.height = pr.height, atlas.pages = std::max(1u, pr.pages);
   rep.texelsPerUnit = pr.scale;
   const glm::vec2 inv(1.0f / float(atlas.width), 1.0f / float(atlas.height));
-  std::vector<std::vector<glm::vec2>> pageCorners(atlas.pages);
+  Placed out;
+  out.pageCorners.resize(atlas.pages);
+  out.chartCorners.resize(accepted.size());
+  std::vector<std::vector<glm::vec2>>& pageCorners = out.pageCorners;
   for (size_t c = 0; c < accepted.size(); ++c) {
     const Placement& pl = pr.placements[c];
     const std::vector<glm::vec2> placed = placeChart(packed.charts[c], pr.scale, pl);
+    if (pl.grow > 1.0f) ++rep.grownCharts;
+    else if (pl.shift != glm::vec2(0.0f)) ++rep.shiftedCharts;
     const std::vector<uint32_t>& tris = accepted[c].triangles;
     for (size_t i = 0; i < tris.size(); ++i)
       for (int k = 0; k < 3; ++k) allUV[3 * tris[i] + k] = placed[3 * i + k] * inv;
     std::vector<glm::vec2>& pc = pageCorners[std::min(pl.page, atlas.pages - 1)];
     pc.insert(pc.end(), placed.begin(), placed.end());
+    out.chartCorners[c] = placed;
     if (tris.front() >= ntPrepared) {
       // A chart of removed triangles (extra triangles never join prepared ones).
       ++rep.removedCharts;
@@ -107,7 +113,7 @@ std::vector<std::vector<glm::vec2>> place(std::vector<Accepted>& accepted, const
       for (int k = 0; k < 3; ++k) atlas.cornerUV[3 * t + k] = allUV[3 * t + k];
     }
   }
-  return pageCorners;
+  return out;
 }
 
 }  // namespace radatlas::atlas

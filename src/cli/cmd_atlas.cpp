@@ -19,6 +19,7 @@ struct AtlasArgs {
   uint64_t seed = 1;
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
+  uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
 };
 
 std::string lower(std::string s) {
@@ -48,6 +49,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--max-stretch", a->maxStretch, "Per-chart L2 stretch bound (>= 1)");
   cmd->add_option("--min-fill", a->minFill, "Minimal fill ratio of a chart's minimal rectangle, in [0, 1)");
   cmd->add_option("--debug-png", a->debugPng, "Write a picture of the atlas (charts in distinct colours)");
+  cmd->add_option("--min-chart-texels", a->minChartTexels,
+                  "Texel centres every chart covers at least (0 = off); small charts are moved or scaled up")
+      ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
@@ -73,6 +77,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
     optional(a->minFill, "--min-fill", o.minFill);
     optional(a->maxStretch, "--max-stretch", o.maxStretch);
     o.splitMaterials = !a->noMaterialCuts;
+    if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
+    o.minChartTexels = a->minChartTexels;
     const std::string ext = lower(a->out);
     const bool obj = endsWith(ext, ".obj"), gltf = endsWith(ext, ".gltf") || endsWith(ext, ".glb");
     if (!obj && !gltf) throw Error(a->out + ": output must end in .obj, .gltf or .glb");
@@ -141,6 +147,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
                        ", validate " + num("%.3f", r.secondsValidate) + ", pack " + num("%.3f", r.secondsPack) +
                        ", total " + num("%.3f", r.secondsTotal));
     row("validation submits", std::to_string(r.validationSubmits));
+    row("min chart texels", std::to_string(o.minChartTexels) + ": " + std::to_string(r.shiftedCharts) + " charts shifted, " +
+                                std::to_string(r.grownCharts) + " scaled up, " + std::to_string(r.chartsWithoutCentre) +
+                                " without a texel centre");
     for (const std::string& p : pngs) row("debug picture", p);
     print(g, out);
   });
