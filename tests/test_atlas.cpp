@@ -144,6 +144,33 @@ TEST(Atlas, EveryChartCoversATexelCentreOfItsOwn) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
+  // A 40 x 1 strip: as one chart its length fixes the scale and it fills a twentieth of a square
+  // page; split into pieces at most half the page long, it fills most of it.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(160, 4, [](double u, double v) { return glm::vec3(float(40 * u), float(v), 0.0f); }, pos, tris);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  o.width = 256, o.height = 256;
+  o.longChartShare = 0;
+  const Atlas whole = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(whole.report.charts, 1u);
+  EXPECT_LT(whole.report.utilization, 0.1);
+  o.longChartShare = AtlasOptions{}.longChartShare;
+  const Atlas split = buildAtlas(test::gpu(), m, o);
+  EXPECT_GE(split.report.splitsSize, 4u);
+  EXPECT_GT(split.report.utilization, 0.5);
+  expectValidAtlas(m, split);
+  // A page shaped like the strip: the share is of the longer side, so at most a few pieces.
+  o.width = 1024, o.height = 64;
+  const Atlas shaped = buildAtlas(test::gpu(), m, o);
+  EXPECT_LE(shaped.report.splitsSize, 3u);
+  EXPECT_GT(shaped.report.utilization, 0.4);
+  expectValidAtlas(m, shaped);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU

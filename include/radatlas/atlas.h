@@ -40,6 +40,15 @@ struct AtlasOptions {
   /// short of it at the atlas density is moved by a sub-texel amount, and if that is not enough
   /// it is scaled up (its density then exceeds the atlas's; AtlasReport::grownCharts). 0: off.
   uint32_t minChartTexels = 1;
+  /// Fixed-size mode: a chart whose longer side, at the validation density (the atlas density
+  /// expected from filling 70% of the page), exceeds this share of the page's longer side while
+  /// it is more than twice as long as wide is split (report: splits "size"). Long thin parts
+  /// (blades, rails, pipes) otherwise fix the scale by their length and leave most of a square page
+  /// empty (xatlas: maxChartSize). 0: off. Default 0.7 (measured, --res 1024: twisted blade
+  /// 0.252 -> 0.744 utilization, 40 x 1 x 0.6 box 0.081 -> 0.814, I-beam rail 0.106 -> 0.781; no
+  /// corpus mesh changes; 0.5 split charts of renault-scenic and bathroom3 and cost them 1.6 and
+  /// 0.3 points).
+  float longChartShare = 0.7f;
 };
 
 struct AtlasChart {

@@ -42,6 +42,7 @@ void checkOptions(const AtlasOptions& o) {
   if (!std::isfinite(o.maxStretch)) bad("max stretch must be finite");
   if (!std::isfinite(o.minFill)) bad("min fill must be finite");
   if (o.minChartTexels > 65536) bad("min chart texels must be at most 65536");
+  if (!(o.longChartShare >= 0 && o.longChartShare <= 1)) bad("long chart share must be in [0, 1]");
 }
 
 Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const PreparedMesh& prepared,
@@ -84,6 +85,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   if (!std::isfinite(in.density) || in.density <= 0) in.density = 1.0;
   // In fixed-density mode a chart must fit one page: bigger ones are split ("size").
   in.maxChartTexels = settings.fixed ? 1e300 : double(options.maxResolution) - 2.0 * std::ceil(options.padding) - 2.0;
+  if (settings.fixed && options.longChartShare > 0)
+    in.longChartTexels = double(options.longChartShare) * double(std::max(options.width, options.height));
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);

@@ -79,6 +79,7 @@ struct SegmentInput {
   double totalArea = 0;                 // 3D area of every triangle of *mesh
   double density = 1;                   // validation density, texels per unit
   double maxChartTexels = 1e300;        // longest side a chart may have at `density` ("size")
+  double longChartTexels = 1e300;       // ... when it is over kLongChartAspect times as long as wide
   uint64_t seed = 1;
   bool splitMaterials = true;
 };

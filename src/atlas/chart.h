@@ -30,6 +30,8 @@ inline constexpr size_t kStretchShareMinTriangles = 32;
 /// The fill test only judges charts whose minimal rectangle holds at least this many texels at
 /// the validation density: below it, texel quantisation decides the ratio, not the shape.
 inline constexpr double kFillMinRectTexels = 64.0;
+/// AtlasOptions::longChartShare applies to charts more than this many times as long as wide.
+inline constexpr double kLongChartAspect = 2.0;
 /// Sliver rule of the conformal energy: a triangle of quality q = 4 sqrt(3) A / (l0^2+l1^2+l2^2)
 /// (1 for equilateral, 0 for degenerate) below kSliverQuality has its energy weight scaled by
 /// q / kSliverQuality (see docs/ATLAS.md).

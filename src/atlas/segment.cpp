@@ -63,7 +63,10 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
   }
   const MinRect r = minimalRectangle(w.uv);
   w.raster.size = alignToRectangle(w.uv, r.angle);
-  if (w.mesh.tri.size() > 1 && std::max(w.raster.size.x, w.raster.size.y) * in.density > in.maxChartTexels) {
+  const double longSide = std::max(w.raster.size.x, w.raster.size.y) * in.density,
+               shortSide = std::min(w.raster.size.x, w.raster.size.y) * in.density;
+  if (w.mesh.tri.size() > 1 &&
+      (longSide > in.maxChartTexels || (longSide > in.longChartTexels && longSide > kLongChartAspect * shortSide))) {
     w.verdict = Verdict::Size;
     return;
   }

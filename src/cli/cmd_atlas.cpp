@@ -20,6 +20,7 @@ struct AtlasArgs {
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
+  float longChartShare = AtlasOptions{}.longChartShare;
 };
 
 std::string lower(std::string s) {
@@ -52,6 +53,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--min-chart-texels", a->minChartTexels,
                   "Texel centres every chart covers at least (0 = off); small charts are moved or scaled up")
       ->capture_default_str();
+  cmd->add_option("--long-chart-share", a->longChartShare,
+                  "With --res: split charts over 2:1 longer than this share of the page's longer side (0 = off)")
+      ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
@@ -79,6 +83,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
     o.splitMaterials = !a->noMaterialCuts;
     if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
     o.minChartTexels = a->minChartTexels;
+    if (!(a->longChartShare >= 0 && a->longChartShare <= 1)) throw Error("atlas: --long-chart-share must be in [0, 1]");
+    o.longChartShare = a->longChartShare;
     const std::string ext = lower(a->out);
     const bool obj = endsWith(ext, ".obj"), gltf = endsWith(ext, ".gltf") || endsWith(ext, ".glb");
     if (!obj && !gltf) throw Error(a->out + ": output must end in .obj, .gltf or .glb");
