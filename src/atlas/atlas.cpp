@@ -98,6 +98,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   report(progress, "atlas: pack", 0.0);
   const atlas::Packed packed = atlas::pack(accepted, options, in.density);
   const atlas::Placed placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
+  rep.pageChoice = atlas::pageChoice(packed.result, options);
   rep.secondsPack = since(tPack);
 
   // ---- measure

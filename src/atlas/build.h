@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <exception>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -98,6 +99,9 @@ struct Packed {
   PackResult result;
 };
 Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density);
+
+/// One sentence for AtlasReport::pageChoice: the page size and density chosen, and why.
+std::string pageChoice(const PackResult& packed, const AtlasOptions& options);
 
 /// Turns the placements into UVs: atlas.cornerUV / trianglePage / triangleChart / charts for
 /// prepared triangles, removedUV / removedPage / removedHasChart for extra ones (with the sliver

@@ -148,6 +148,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("total", r.secondsTotal, true);
   s += "}, ";
   num("removed_charts", double(r.removedCharts));
+  s += "\"page_choice\": \"" + r.pageChoice + "\", ";
   s += "\"min_chart_texels\": {";
   num("shifted", double(r.shiftedCharts));
   num("grown", double(r.grownCharts));

@@ -2,6 +2,8 @@
 // UVs of prepared and removed triangles.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "atlas/build.h"
 
@@ -35,6 +37,24 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
     pr = packScaled(out.charts, options.texelsPerUnit, po);
   }
   return out;
+}
+
+std::string pageChoice(const PackResult& pr, const AtlasOptions& o) {
+  char b[400];
+  if (o.width != 0)
+    std::snprintf(b, sizeof b,
+                  "%ux%u page as given; %.6g texels per unit, the largest uniform density at which every chart fits it",
+                  pr.width, pr.height, double(pr.scale));
+  else if (pr.pages > 1)
+    std::snprintf(b, sizeof b,
+                  "%u pages of %ux%u: the charts at %.6g texels per unit need more than one page of at most %u a side",
+                  pr.pages, pr.width, pr.height, double(pr.scale), o.maxResolution);
+  else
+    std::snprintf(b, sizeof b,
+                  "one %ux%u page: the charts at %.6g texels per unit fit one page of at most %u a side; packed into "
+                  "the smallest near-square page found, then cut to the box the charts use",
+                  pr.width, pr.height, double(pr.scale), o.maxResolution);
+  return b;
 }
 
 namespace {

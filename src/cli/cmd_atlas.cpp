@@ -149,6 +149,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     if (r.overlapTexels) row("overlap texels", std::to_string(r.overlapTexels) + " (sub-texel folds inside charts)");
     row("stretch", "L2 " + num("%.5f", r.l2Stretch) + ", Linf " + num("%.4f", r.linfStretch));
     row("texels per unit", num("%.6g", r.texelsPerUnit));
+    row("page", r.pageChoice);
     row("seconds", "charts " + num("%.3f", r.secondsCharts) + ", parameterise " + num("%.3f", r.secondsParam) +
                        ", validate " + num("%.3f", r.secondsValidate) + ", pack " + num("%.3f", r.secondsPack) +
                        ", total " + num("%.3f", r.secondsTotal));
