@@ -23,15 +23,19 @@ struct AtlasOptions {
   uint32_t maxResolution = 4096;
   float padding = 2.0f;          // gutter in texels between conservatively touched texels of charts
   uint64_t seed = 1;             // segmentation seed: same seed, same atlas
-  float creaseAngleDegrees = -1; // cut initial charts along edges sharper than this; <0: default
-  float maxDistortion = -1;      // area distortion bound; <0: default
-  float minFill = -1;            // fill-ratio threshold; <0: default
+  /// Cut initial charts along edges whose dihedral angle exceeds this (degrees, [0, 180]; a
+  /// negative value means this default).
+  float creaseAngleDegrees = 60.0f;
+  /// Area distortion bound: area-weighted mean of max(s1 s2, 1/(s1 s2)) per chart (>= 1).
+  float maxDistortion = 1.25f;
+  /// Fill-ratio threshold: used texels / texels of the chart's minimal rectangle, in [0, 1).
+  float minFill = 0.40f;
   /// Cut initial charts along material borders too (the baked radiosity jumps there with the
   /// albedo, so bilinear filtering must not blend across them).
   bool splitMaterials = true;
   /// Per-chart L2 stretch bound (area-normalised, >= 1; it measures angle distortion only):
-  /// charts above it are split like charts over maxDistortion. <0: default.
-  float maxStretch = -1;
+  /// charts above it are split like charts over maxDistortion.
+  float maxStretch = 1.01f;
   /// Threads for the parameterisation of charts (0: the machine's, at most 4) and for the
   /// packer's trial packings (0: at most 2). The atlas is the same for any value.
   unsigned threads = 0;
@@ -76,6 +80,11 @@ struct AtlasReport {
   /// (only charts whose triangles are all degenerate, or that would outgrow the page).
   size_t shiftedCharts = 0, grownCharts = 0, chartsUnderMinimum = 0;
   size_t chartsWithoutCentre = 0;    // charts that cover no texel centre at all
+  /// Times the final atlas had a texel centre that two triangles of one chart cover, and those
+  /// charts were split and everything packed again (the per-texel fold test; usually 0).
+  size_t foldRepacks = 0;
+  /// What page size and density were chosen, and why (one sentence; "page_choice" in the JSON).
+  std::string pageChoice;
 };
 
 /// The atlas: lightmap UVs for every prepared triangle, normalised to [0,1] of its page.

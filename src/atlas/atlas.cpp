@@ -11,6 +11,11 @@
 
 namespace radatlas {
 
+static_assert(AtlasOptions{}.creaseAngleDegrees == atlas::kDefaultCreaseAngle &&
+                  AtlasOptions{}.maxDistortion == atlas::kDefaultMaxDistortion &&
+                  AtlasOptions{}.minFill == atlas::kDefaultMinFill && AtlasOptions{}.maxStretch == atlas::kDefaultMaxStretch,
+              "AtlasOptions must show the defaults of atlas/chart.h");
+
 namespace {
 
 std::string fmt(const char* f, double v) {
@@ -43,6 +48,18 @@ void checkOptions(const AtlasOptions& o) {
   if (!std::isfinite(o.minFill)) bad("min fill must be finite");
   if (o.minChartTexels > 65536) bad("min chart texels must be at most 65536");
   if (!(o.longChartShare >= 0 && o.longChartShare <= 1)) bad("long chart share must be in [0, 1]");
+}
+
+/// How often the per-texel fold test may split charts and pack again.
+constexpr int kFoldPasses = 3;
+
+/// Forgets what place() and measure() wrote, before a repack.
+void clearPlacement(Atlas& atlas) {
+  AtlasReport& r = atlas.report;
+  atlas.charts.clear();
+  r.removedCharts = r.shiftedCharts = r.grownCharts = r.chartsUnderMinimum = r.chartsWithoutCentre = 0;
+  r.overlapTexels = 0;
+  r.utilization = 0;
 }
 
 Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const PreparedMesh& prepared,
@@ -93,19 +110,45 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   rep.charts = 0;
   for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
 
-  // ---- pack and place
-  const auto tPack = Clock::now();
-  report(progress, "atlas: pack", 0.0);
-  const atlas::Packed packed = atlas::pack(accepted, options, in.density);
-  const atlas::Placed placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
-  rep.pageChoice = atlas::pageChoice(packed.result, options);
-  rep.secondsPack = since(tPack);
-
-  // ---- measure
-  const auto tMeasure = Clock::now();
-  atlas::measure(mesh, allUV, placed.pageCorners, placed.chartCorners, options.minChartTexels, atlas);
-  if (std::getenv("RADATLAS_ATLAS_TRACE"))
-    std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
+  // ---- pack, place, measure; then the exact per-texel fold test of the result: a chart with a
+  // texel centre that two of its triangles cover (a fold no earlier check saw, such as a vertex
+  // its triangles wind round twice) is split and everything is packed again (rarely needed:
+  // poolTable at 2048^2 once, with one such texel).
+  atlas::Packed packed;
+  atlas::Placed placed;
+  for (int pass = 0;; ++pass) {
+    const auto tPack = Clock::now();
+    report(progress, "atlas: pack", 0.0);
+    packed = atlas::pack(accepted, options, in.density);
+    clearPlacement(atlas);
+    placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
+    rep.pageChoice = atlas::pageChoice(packed.result, options);
+    rep.secondsPack += since(tPack);
+    const auto tMeasure = Clock::now();
+    atlas::measure(mesh, allUV, placed.pageCorners, placed.chartCorners, options.minChartTexels, atlas);
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
+    if (rep.overlapTexels == 0 || pass == kFoldPasses) break;
+    const std::vector<size_t> folded = atlas::foldedCharts(placed.chartCorners);
+    if (folded.empty()) break;
+    std::vector<atlas::Accepted> redo;
+    std::vector<uint8_t> isFolded(accepted.size(), 0);
+    for (size_t c : folded) isFolded[c] = 1, redo.push_back(std::move(accepted[c]));
+    size_t k = 0;
+    for (size_t c = 0; c < accepted.size(); ++c)
+      if (!isFolded[c]) {
+        if (k != c) accepted[k] = std::move(accepted[c]);  // never a self-move: it would empty the chart
+        ++k;
+      }
+    accepted.resize(k);
+    for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, rep, progress)) accepted.push_back(std::move(a));
+    std::sort(accepted.begin(), accepted.end(), [](const atlas::Accepted& a, const atlas::Accepted& b) {
+      return a.triangles.front() < b.triangles.front();
+    });
+    rep.charts = 0;
+    for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
+    ++rep.foldRepacks;
+  }
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;

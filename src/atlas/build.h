@@ -92,6 +92,15 @@ struct SegmentInput {
 std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, GpuSetup& gpu,
                               AtlasReport& report, const Progress& progress, Clock::time_point start);
 
+/// Splits each chart of `folded` once ("overlap") and runs the rounds on the halves: for charts
+/// that the final atlas shows covering a texel centre twice (a fold the CPU and GPU checks missed).
+/// One-triangle charts come back as they are. The result is not sorted.
+std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                                AtlasReport& rep, const Progress& progress);
+
+/// Charts (indices into the placed ones) with a texel centre that two of their triangles cover.
+std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& chartCorners);
+
 /// Packs the accepted charts (fixed page or fixed density, see AtlasOptions). `density` is the
 /// scale of an empty atlas.
 struct Packed {

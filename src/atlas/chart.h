@@ -18,7 +18,8 @@ class CounterRaster;
 namespace radatlas::atlas {
 
 // ------------------------------------------------------------------------------- defaults
-// Chosen from the corpus measurements in docs/ATLAS.md.
+// Chosen from the corpus measurements in docs/ATLAS.md; AtlasOptions shows the same values (a
+// static_assert in atlas.cpp keeps them equal).
 inline constexpr float kDefaultCreaseAngle = 60.0f;   // degrees
 inline constexpr float kDefaultMaxDistortion = 1.25f; // area-weighted mean of max(s1 s2, 1/(s1 s2))
 inline constexpr float kDefaultMinFill = 0.40f;       // used texels / minimal rectangle texels

@@ -18,19 +18,24 @@ namespace {
 
 /// Exact CPU centre counts (the same rule as the GPU raster); cheaper than a GPU pass plus
 /// readback for one image on lavapipe, and independent of the device.
+/// Exact centre counts of one chart in a window of its own (see countChartCentres).
+std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::vector<glm::vec2>& local) {
+  glm::vec2 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  for (const glm::vec2& p : corners) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const glm::vec2 o = glm::floor(lo);
+  const glm::uvec2 size = glm::uvec2(glm::max(glm::ceil(hi - o), glm::vec2(1.0f))) + 1u;
+  local.resize(corners.size());
+  for (size_t i = 0; i < corners.size(); ++i) local[i] = corners[i] - o;
+  return gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre);
+}
+
 /// Texel centres each chart covers (exact CPU rule), in a window of its own: an integer
 /// translation keeps the count and is exact in float for texel coordinates under 2^24.
 void countChartCentres(const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas) {
   std::vector<glm::vec2> local;
   for (const std::vector<glm::vec2>& corners : chartCorners) {
     if (corners.empty()) continue;
-    glm::vec2 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-    for (const glm::vec2& p : corners) lo = glm::min(lo, p), hi = glm::max(hi, p);
-    const glm::vec2 o = glm::floor(lo);
-    const glm::uvec2 size = glm::uvec2(glm::max(glm::ceil(hi - o), glm::vec2(1.0f))) + 1u;
-    local.resize(corners.size());
-    for (size_t i = 0; i < corners.size(); ++i) local[i] = corners[i] - o;
-    const std::vector<uint32_t> counts = gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre);
+    const std::vector<uint32_t> counts = chartCounts(corners, local);
     size_t n = 0;
     for (uint32_t c : counts) n += c != 0;
     atlas.report.chartsWithoutCentre += n == 0;
@@ -80,6 +85,17 @@ void stretch(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, Atla
 }
 
 }  // namespace
+
+std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& chartCorners) {
+  std::vector<size_t> out;
+  std::vector<glm::vec2> local;
+  for (size_t c = 0; c < chartCorners.size(); ++c) {
+    if (chartCorners[c].size() < 6) continue;
+    const std::vector<uint32_t> counts = chartCounts(chartCorners[c], local);
+    if (std::any_of(counts.begin(), counts.end(), [](uint32_t v) { return v > 1; })) out.push_back(c);
+  }
+  return out;
+}
 
 void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
              const std::vector<std::vector<glm::vec2>>& pageCorners,

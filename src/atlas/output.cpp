@@ -137,6 +137,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   s += "}, ";
   num("utilization", r.utilization);
   num("overlap_texels", double(r.overlapTexels));
+  num("fold_repacks", double(r.foldRepacks));
   num("l2_stretch", r.l2Stretch);
   num("linf_stretch", r.linfStretch);
   num("texels_per_unit", r.texelsPerUnit);

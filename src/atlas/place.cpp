@@ -120,7 +120,7 @@ Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPre
     }
     const uint32_t id = uint32_t(atlas.charts.size());
     AtlasChart& ch = atlas.charts.emplace_back();
-    ch.triangles = std::move(accepted[c].triangles);
+    ch.triangles = accepted[c].triangles;
     ch.page = pl.page;
     ch.splits = accepted[c].depth;
     glm::vec2 lo(1e30f), hi(-1e30f);

@@ -133,16 +133,13 @@ Accepted accept(Work& w, const Pending& p) {
 
 }  // namespace
 
-std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
-                              const Progress& progress, Clock::time_point start) {
-  const PreparedMesh& mesh = *in.mesh;
-  const size_t nt = mesh.triangles.size();
-  report(progress, "atlas: charts", 0.0);
-  std::vector<Pending> pending;
-  for (std::vector<uint32_t>& c : initialCharts(mesh, st.crease, in.splitMaterials)) pending.push_back({std::move(c), 0});
-  rep.initialCharts = pending.size();
-  rep.secondsCharts = since(start);
+namespace {
 
+/// The rounds of parameterisation, checks, validation and splits, until every chart of `pending`
+/// (and of its splits) is accepted.
+std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                             AtlasReport& rep, const Progress& progress) {
+  const size_t nt = in.mesh->triangles.size();
   uint32_t counterSize = 0;
   std::vector<Accepted> accepted;
   size_t acceptedTriangles = 0;
@@ -197,10 +194,39 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSet
     report(progress, "atlas: charts", nt ? 0.9 * double(acceptedTriangles) / double(nt) : 0.9);
   }
   gpu.wait();  // a failed GPU set-up is an error even when no chart needed validation
+  return accepted;
+}
+
+}  // namespace
+
+std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
+                              const Progress& progress, Clock::time_point start) {
+  report(progress, "atlas: charts", 0.0);
+  std::vector<Pending> pending;
+  for (std::vector<uint32_t>& c : initialCharts(*in.mesh, st.crease, in.splitMaterials)) pending.push_back({std::move(c), 0});
+  rep.initialCharts = pending.size();
+  rep.secondsCharts = since(start);
+  std::vector<Accepted> accepted = rounds(std::move(pending), in, st, gpu, rep, progress);
   // Deterministic chart order: by smallest triangle.
   std::sort(accepted.begin(), accepted.end(),
             [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
   return accepted;
+}
+
+std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                                AtlasReport& rep, const Progress& progress) {
+  std::vector<Pending> halves;
+  for (Accepted& a : folded) {
+    if (a.triangles.size() <= 1) continue;  // cannot fold
+    Work w;
+    w.mesh = extractChart(*in.mesh, a.triangles);
+    w.verdict = Verdict::Overlap;
+    split(w, {a.triangles, a.depth}, in.seed, rep, halves);
+  }
+  std::vector<Accepted> out = rounds(std::move(halves), in, st, gpu, rep, progress);
+  for (Accepted& a : folded)
+    if (a.triangles.size() <= 1) out.push_back(std::move(a));
+  return out;
 }
 
 }  // namespace radatlas::atlas
