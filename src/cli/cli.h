@@ -38,13 +38,13 @@ class ProgressPrinter {
 /// The GPU context for a subcommand, from --device / --validation.
 std::shared_ptr<gpu::Context> makeGpu(const Globals& g);
 
-/// Imports `path`; "" or "cornell" (or "builtin:cornell") gives the built-in Cornell box.
-Scene loadScene(const std::string& path);
-
 /// The one resolution parser of the CLI: "N" (N x N) or "WxH" (also "WXH"), decimal integers each in
 /// [lo, hi]. Throws Error naming `flag` and the text otherwise.
 void parseResolution(const std::string& flag, const std::string& text, uint32_t lo, uint32_t hi, uint32_t& w,
                      uint32_t& h);
+
+/// Imports `path`; "" or "cornell" (or "builtin:cornell") gives the built-in Cornell box.
+Scene loadScene(const std::string& path);
 
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);

@@ -7,6 +7,21 @@
 
 namespace radatlas::cli {
 
+void parseResolution(const std::string& flag, const std::string& text, uint32_t lo, uint32_t hi, uint32_t& w,
+                     uint32_t& h) {
+  auto num = [&](const std::string& t) -> uint32_t {
+    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
+      throw Error(flag + ": '" + text + "' is not N or WxH (positive integers)");
+    const unsigned long v = std::stoul(t);
+    if (v < lo || v > hi)
+      throw Error(flag + ": " + t + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    return uint32_t(v);
+  };
+  const size_t x = text.find_first_of("xX");
+  if (x == std::string::npos) w = h = num(text);
+  else w = num(text.substr(0, x)), h = num(text.substr(x + 1));
+}
+
 ProgressPrinter::ProgressPrinter(const Globals& g)
     : enabled_(!g.quiet && !g.json && isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
@@ -60,21 +75,6 @@ Scene loadScene(const std::string& path) {
 void print(const Globals& g, const std::string& text) {
   if (g.quiet) return;
   std::fwrite(text.data(), 1, text.size(), stdout);
-}
-
-void parseResolution(const std::string& flag, const std::string& text, uint32_t lo, uint32_t hi, uint32_t& w,
-                     uint32_t& h) {
-  auto num = [&](const std::string& t) -> uint32_t {
-    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
-      throw Error(flag + ": '" + text + "' is not N or WxH (positive integers)");
-    const unsigned long v = std::stoul(t);
-    if (v < lo || v > hi)
-      throw Error(flag + ": " + t + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-    return uint32_t(v);
-  };
-  const size_t x = text.find_first_of("xX");
-  if (x == std::string::npos) w = h = num(text);
-  else w = num(text.substr(0, x)), h = num(text.substr(x + 1));
 }
 
 }  // namespace radatlas::cli
