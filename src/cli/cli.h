@@ -47,6 +47,11 @@ std::shared_ptr<gpu::Context> makeGpu(const Globals& g);
 /// turns a nonzero count into exit status 3.
 uint64_t validationErrorsReported();
 
+/// The one resolution parser of the CLI: "N" (N x N) or "WxH" (also "WXH"), decimal integers each in
+/// [lo, hi]. Throws Error naming `flag` and the text otherwise.
+void parseResolution(const std::string& flag, const std::string& text, uint32_t lo, uint32_t hi, uint32_t& w,
+                     uint32_t& h);
+
 /// Imports `path`; "" or "cornell" (or "builtin:cornell") gives the built-in Cornell box.
 /// --allow-outside-paths decides whether references may leave the file's folder.
 Scene loadScene(const std::string& path, const Globals& g);

@@ -37,24 +37,6 @@ struct BakeArgs {
 //   factors; a million is already minutes of visibility and gigabytes of rows.
 constexpr uint32_t kMaxBakeRes = 8192, kMaxBounces = 10000, kMaxHemicube = 1024, kMaxElementBudget = 1u << 20;
 
-// "N" or "WxH", each 16..kMaxBakeRes.
-void parseBakeRes(const std::string& s, uint32_t& w, uint32_t& h) {
-  auto num = [&](const std::string& t) -> uint32_t {
-    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("--res: '" + s + "' is not N or WxH");
-    unsigned long v = std::stoul(t);
-    if (v < 16 || v > kMaxBakeRes) throw Error("--res: " + t + " is outside 16.." + std::to_string(kMaxBakeRes));
-    return uint32_t(v);
-  };
-  auto x = s.find('x');
-  if (x == std::string::npos) {
-    w = h = num(s);
-  } else {
-    w = num(s.substr(0, x));
-    h = num(s.substr(x + 1));
-  }
-}
-
 // Refuses an output directory that holds one of the inputs: the bake writes its files there
 // (scene.glb, bake.json, lightmap_*, ...), and replaces the directory as a whole.
 void refuseInputsInside(const std::string& outDir, const std::vector<std::string>& inputs) {
@@ -111,7 +93,7 @@ void registerBake(CLI::App& app, Globals& g) {
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     BakeOptions o;
-    parseBakeRes(a->res, o.atlas.width, o.atlas.height);
+    parseResolution("--res", a->res, 16, kMaxBakeRes, o.atlas.width, o.atlas.height);
     o.atlas.padding = a->padding;
     if (a->seed < 0) throw Error("--seed must be >= 0");
     o.atlas.seed = uint64_t(a->seed);
