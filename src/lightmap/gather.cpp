@@ -258,6 +258,7 @@ struct Gather {
   std::vector<std::vector<uint8_t>> valid;     // per page, per texel: 1 valid
   std::vector<std::vector<uint64_t>> signature;  // per page, per texel: light visibility class
   std::vector<std::vector<uint8_t>> done;      // per page, per texel (per pass)
+  std::vector<float> floorLum;                 // per page: mean brightness of the pass's first level
 
   glm::vec3 position(uint32_t t, glm::vec2 b) const { return rad::baryToWorld(mesh, t, b); }
 
@@ -390,7 +391,10 @@ struct Gather {
     return true;
   }
 
-  bool spreadSmall(const std::vector<std::vector<glm::vec3>>& v, const uint32_t* par, int n) const {
+  // The neighbours agree: their spread is at most interpolationThreshold of the larger of their
+  // brightest value and the page's mean brightness (floorLum), so noise in dim places, small
+  // next to what the page shows, does not force a gather.
+  bool spreadSmall(uint32_t page, const std::vector<std::vector<glm::vec3>>& v, const uint32_t* par, int n) const {
     float lo = 1e30f, hi = -1e30f;
     for (int k = 0; k < n; ++k) {
       float s = 0;
@@ -398,7 +402,7 @@ struct Gather {
       lo = std::min(lo, s);
       hi = std::max(hi, s);
     }
-    return hi - lo <= o.interpolationThreshold * std::max(hi, 1e-20f) || hi <= 0;
+    return hi - lo <= o.interpolationThreshold * std::max({hi, floorLum[page], 1e-20f}) || hi <= 0;
   }
 
   bool interpDirect(uint32_t page, size_t i, const uint32_t* par, int n) {
@@ -409,7 +413,7 @@ struct Gather {
           signature[page][j] != signature[page][par[0]])
         return false;
     }
-    if (!similarNormals(page, i, par, n) || !spreadSmall(direct[page], par, n)) return false;
+    if (!similarNormals(page, i, par, n) || !spreadSmall(page, direct[page], par, n)) return false;
     for (size_t g = 0; g < G; ++g) {
       glm::vec3 s(0);
       for (int k = 0; k < n; ++k) s += direct[page][g][par[k]];
@@ -461,13 +465,25 @@ struct Gather {
       const uint32_t j = par[k];
       if (!done[page][j] || !valid[page][j] || pg.chart[j] != pg.chart[i]) return false;
     }
-    if (!similarNormals(page, i, par, n) || !spreadSmall(indirect[page], par, n)) return false;
+    if (!similarNormals(page, i, par, n) || !spreadSmall(page, indirect[page], par, n)) return false;
     for (size_t g = 0; g < G; ++g) {
       glm::vec3 s(0);
       for (int k = 0; k < n; ++k) s += indirect[page][g][par[k]];
       indirect[page][g][i] = s / float(n);
     }
     return true;
+  }
+
+  // Mean luminance (summed over groups) of direct + indirect over the given texels.
+  float meanLevel(uint32_t page, const std::vector<uint32_t>& list) const {
+    double s = 0;
+    size_t n = 0;
+    for (uint32_t i : list) {
+      if (!valid[page][i]) continue;
+      for (size_t g = 0; g < G; ++g) s += luminance(direct[page][g][i] + indirect[page][g][i]);
+      ++n;
+    }
+    return n ? float(s / double(n)) : 0.0f;
   }
 
   // Runs one adaptive pass over every page: level by level, each level's texels in parallel (they
@@ -507,6 +523,7 @@ struct Gather {
         for (uint32_t i : list)
           if (!skip(page, i)) done[page][i] = 1;
         for (size_t c = 0; c < chunks; ++c) rayCount += rays[c], evaluated += ev[c], interpolatedCount += ip[c];
+        if (L == 0) floorLum[page] = meanLevel(page, list);
         report(progress, stage,
                base + span * (double(page) + double(L + 1) / double(levels.size())) / double(pages.size()));
       }
@@ -531,6 +548,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene,
   g.valid.resize(P);
   g.signature.resize(P);
   g.done.resize(P);
+  g.floorLum.assign(P, 0.0f);
   for (uint32_t p = 0; p < P; ++p) {
     const size_t texels = size_t(pages[p].width) * pages[p].height;
     g.points[p] = texelPoints(mesh, atlas, pages[p], p);
