@@ -7,7 +7,7 @@
 #include <string>
 
 #include "atlas/build.h"
-#include "atlas/parallel.h"
+#include "core/parallel.h"
 
 namespace radatlas {
 

@@ -8,7 +8,7 @@
 
 #include "atlas/pack.h"
 #include "atlas/pack_packer.h"
-#include "atlas/parallel.h"
+#include "core/parallel.h"
 #include "radatlas/common.h"
 
 namespace radatlas::atlas {

@@ -6,7 +6,7 @@
 #include <cstdlib>
 
 #include "atlas/build.h"
-#include "atlas/parallel.h"
+#include "core/parallel.h"
 
 namespace radatlas::atlas {
 

@@ -108,6 +108,40 @@ void FormFactorRows::append(const std::vector<std::pair<uint32_t, uint32_t>>& fi
   sky.push_back(float(double(skyFixed) / HemicubeLayout::kFixedOne));
 }
 
+FormFactorRows FormFactorRows::afterSplit(const std::vector<uint8_t>& split, const std::vector<uint32_t>& first,
+                                          const FormFactorRows& fresh) const {
+  FormFactorRows R;
+  size_t nextFresh = 0;
+  for (size_t i = 0; i < rows(); ++i) {
+    if (split[i]) {
+      for (uint32_t c = 0; c < 4; ++c, ++nextFresh) {
+        for (uint64_t k = fresh.rowStart[nextFresh]; k < fresh.rowStart[nextFresh + 1]; ++k) {
+          R.col.push_back(fresh.col[k]);
+          R.value.push_back(fresh.value[k]);
+        }
+        R.rowStart.push_back(R.col.size());
+        R.sky.push_back(fresh.sky[nextFresh]);
+      }
+    } else {
+      for (uint64_t k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+        const uint32_t j = col[k];
+        if (split[j]) {
+          for (uint32_t c = 0; c < 4; ++c) {
+            R.col.push_back(first[j] + c);
+            R.value.push_back(value[k] * 0.25f);
+          }
+        } else {
+          R.col.push_back(first[j]);
+          R.value.push_back(value[k]);
+        }
+      }
+      R.rowStart.push_back(R.col.size());
+      R.sky.push_back(sky[i]);
+    }
+  }
+  return R;
+}
+
 FormFactorRows hemicubeRowsCpu(const ElementSet& set, const RayScene& rays, const std::vector<uint32_t>& which,
                                const HemicubeParams& p) {
   const HemicubeLayout L(p.resolution);

@@ -76,8 +76,9 @@ class RayScene {
 /// Sets flush-to-zero / denormals-are-zero for the calling thread (Embree's advice).
 void enableFlushToZero();
 
-/// Runs fn(i) for i in [0, n) on `threads` threads (0 = hardware concurrency); each index once.
-/// Results must be written by index so the outcome does not depend on scheduling.
+/// core/parallel.h's parallelFor with flush-to-zero set in every thread (Embree's advice): fn(i)
+/// for i in [0, n) on `threads` threads (0 = hardware concurrency); each index once. Results must
+/// be written by index so the outcome does not depend on scheduling.
 void parallelFor(size_t n, unsigned threads, const std::function<void(size_t)>& fn);
 
 /// Independent Monte Carlo estimate of the area-to-area form factor from the surface made of
@@ -121,6 +122,11 @@ struct FormFactorRows {
   std::vector<float> sky;
   size_t rows() const { return rowStart.size() - 1; }
   void append(const std::vector<std::pair<uint32_t, uint32_t>>& fixedEntries, uint32_t skyFixed);
+  /// The rows after splitElements: element i with split[i] became elements first[i] .. first[i]+3,
+  /// whose rows are the next 4 rows of `fresh` (in order); every other row keeps its form factors,
+  /// a split column shared equally by its 4 children (midpoint children have equal areas).
+  FormFactorRows afterSplit(const std::vector<uint8_t>& split, const std::vector<uint32_t>& first,
+                            const FormFactorRows& fresh) const;
 };
 
 struct HemicubeParams {

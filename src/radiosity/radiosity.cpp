@@ -514,36 +514,7 @@ struct Solver {
           for (uint32_t c = 0; c < 4; ++c) fresh.push_back(first[i] + c);
       FormFactorRows Fn = formFactors(fresh, hpRefine);
       t0 = Clock::now();
-      FormFactorRows R;
-      size_t nextFresh = 0;
-      std::vector<std::pair<uint32_t, uint32_t>> none;
-      for (size_t i = 0; i < oldN; ++i) {
-        if (mark[i]) {
-          for (uint32_t c = 0; c < 4; ++c, ++nextFresh) {
-            for (uint64_t k = Fn.rowStart[nextFresh]; k < Fn.rowStart[nextFresh + 1]; ++k) {
-              R.col.push_back(Fn.col[k]);
-              R.value.push_back(Fn.value[k]);
-            }
-            R.rowStart.push_back(R.col.size());
-            R.sky.push_back(Fn.sky[nextFresh]);
-          }
-        } else {
-          for (uint64_t k = F.rowStart[i]; k < F.rowStart[i + 1]; ++k) {
-            const uint32_t j = F.col[k];
-            if (mark[j]) {
-              for (uint32_t c = 0; c < 4; ++c) {
-                R.col.push_back(first[j] + c);
-                R.value.push_back(F.value[k] * 0.25f);
-              }
-            } else {
-              R.col.push_back(first[j]);
-              R.value.push_back(F.value[k]);
-            }
-          }
-          R.rowStart.push_back(R.col.size());
-          R.sky.push_back(F.sky[i]);
-        }
-      }
+      FormFactorRows R = F.afterSplit(mark, first, Fn);
       F = std::move(R);
       rep.secondsElements += since(t0);
       J = solve(F, direct);

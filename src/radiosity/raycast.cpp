@@ -9,6 +9,7 @@
 #include <random>
 #include <thread>
 
+#include "core/parallel.h"
 #include "radiosity/internal.h"
 
 namespace radatlas::rad {
@@ -19,34 +20,7 @@ void enableFlushToZero() {
 }
 
 void parallelFor(size_t n, unsigned threads, const std::function<void(size_t)>& fn) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = unsigned(std::min<size_t>(threads, n));
-  if (threads <= 1) {
-    enableFlushToZero();
-    for (size_t i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex errorMutex;
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      enableFlushToZero();
-      for (;;) {
-        const size_t i = next.fetch_add(1);
-        if (i >= n) break;
-        try {
-          fn(i);
-        } catch (...) {
-          std::lock_guard<std::mutex> l(errorMutex);
-          if (!error) error = std::current_exception();
-          next = n;
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  radatlas::parallelFor(n, threads, fn, enableFlushToZero);
 }
 
 struct RayScene::Impl {
