@@ -25,6 +25,9 @@ constexpr float kPi = 3.14159265358979323846f;
 // Neighbours whose normals differ by more than about 14 degrees are not interpolated (a crease
 // inside a chart); on a curved mesh adjacent triangles differ by a few degrees.
 constexpr float kSmoothNormalCos = 0.97f;
+// Spreads are judged against at least this share of the page's mean brightness: dimmer places
+// may differ by that much in absolute terms without a gather (noise nobody sees).
+constexpr float kFloorShare = 0.3f;
 
 uint64_t mix64(uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -402,7 +405,7 @@ struct Gather {
       lo = std::min(lo, s);
       hi = std::max(hi, s);
     }
-    return hi - lo <= o.interpolationThreshold * std::max({hi, floorLum[page], 1e-20f}) || hi <= 0;
+    return hi - lo <= o.interpolationThreshold * std::max({hi, kFloorShare * floorLum[page], 1e-20f}) || hi <= 0;
   }
 
   bool interpDirect(uint32_t page, size_t i, const uint32_t* par, int n) {
