@@ -2,11 +2,14 @@
 // compared with the in-memory path and with the vertex-mode render of the same solution.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <stb/stb_image.h>
+#include <tiny_gltf.h>
 
 #include "radatlas/bake.h"
 #include "support/test_support.h"
@@ -124,3 +127,86 @@ TEST(BakeDirectory, ADirectoryWithoutBakeJsonIsRefused) {
   EXPECT_THROW(loadBake(dir), Error);
 }
 
+
+namespace {
+
+uint8_t srgb8(float v) {
+  if (!(v > 0.0f)) return 0;
+  if (v >= 1.0f) return 255;
+  const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+  return uint8_t(std::lround(std::clamp(s, 0.0f, 1.0f) * 255.0f));
+}
+
+}  // namespace
+
+TEST(BakeDirectory, SceneGlbCarriesEveryLightGroupWithItsRange) {
+  // The Cornell box plus a bright lamp in a second group: far above 1 near the lamp, which an
+  // 8-bit image at a fixed exposure would clip.
+  Scene scene = cornellBox();
+  Light lamp;
+  lamp.name = "lamp";
+  lamp.group = "lamp";
+  lamp.position = {0.42f, 0.12f, 0.15f};
+  lamp.intensity = 0.2f;
+  scene.lights.push_back(lamp);
+  const BakeOptions o = smallBake();
+  const BakeResult r = bakeScene(test::gpu(), scene, o);
+  ASSERT_EQ(r.lightmaps.size(), 2u);
+  EXPECT_GT(lightmapMaxValue(r.lightmaps[1]), 1.0f);  // the range a fixed-exposure PNG would clip
+  const std::string dir = test::tempDir() + "/groups";
+  writeBakeDirectory(dir, scene, r, o);
+
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&m, &err, &warn, dir + "/scene.glb")) << err;
+  const Lightmap mix = mixLightmaps(r.lightmaps);
+  const double pi = 3.14159265358979323846;
+  // The image of texture `tex` decodes to srgb(rgb / max) of `lm`, so that texel * intensity / pi
+  // gives the lightmap value back: nothing clipped, the maximum at 255.
+  auto expectImage = [&](int tex, const Lightmap& lm, double intensity) {
+    const double scale = lightmapMaxValue(lm);
+    EXPECT_NEAR(intensity, pi * scale, 1e-5 * intensity) << lm.group;
+    const tinygltf::Image& im = m.images[m.textures[tex].source];
+    const tinygltf::BufferView& bv = m.bufferViews[im.bufferView];
+    int w = 0, h = 0, n = 0;
+    unsigned char* px = stbi_load_from_memory(m.buffers[bv.buffer].data.data() + bv.byteOffset, int(bv.byteLength),
+                                              &w, &h, &n, 4);
+    ASSERT_NE(px, nullptr);
+    ASSERT_EQ(uint32_t(w), lm.levels[0].width);
+    int maxByte = 0;
+    size_t off = 0;
+    for (size_t t = 0; t < lm.levels[0].texels.size(); ++t)
+      for (int c = 0; c < 3; ++c) {
+        maxByte = std::max(maxByte, int(px[4 * t + c]));
+        if (std::abs(int(px[4 * t + c]) - int(srgb8(float(lm.levels[0].texels[t][c] / scale)))) > 1) ++off;
+      }
+    stbi_image_free(px);
+    EXPECT_EQ(maxByte, 255) << lm.group;
+    EXPECT_EQ(off, 0u) << lm.group;
+  };
+  ASSERT_FALSE(m.materials.empty());
+  for (const tinygltf::Material& mat : m.materials) {
+    SCOPED_TRACE(mat.name);
+    const tinygltf::Value& moz = mat.extensions.at("MOZ_lightmap");
+    expectImage(moz.Get("index").GetNumberAsInt(), mix, moz.Get("intensity").GetNumberAsDouble());
+    const tinygltf::Value& list = mat.extras.Get("radatlas").Get("lightmaps");
+    ASSERT_TRUE(list.IsArray());
+    ASSERT_EQ(list.ArrayLen(), 2u);
+    for (size_t g = 0; g < 2; ++g) {
+      EXPECT_EQ(list.Get(int(g)).Get("group").Get<std::string>(), r.lightmaps[g].group);
+      EXPECT_EQ(list.Get(int(g)).Get("texCoord").GetNumberAsInt(), 1);
+      expectImage(list.Get(int(g)).Get("index").GetNumberAsInt(), r.lightmaps[g],
+                  list.Get(int(g)).Get("intensity").GetNumberAsDouble());
+    }
+  }
+  // The mix image is not a group; bake.json names what MOZ_lightmap shows.
+  std::ifstream jf(dir + "/bake.json");
+  nlohmann::json j = nlohmann::json::parse(jf);
+  EXPECT_EQ(j["gltf"]["mozLightmap"], "mix of all groups at weight 1");
+  EXPECT_NEAR(j["groups"][1]["gltfMaxValue"].get<double>(), lightmapMaxValue(r.lightmaps[1]),
+              1e-5 * lightmapMaxValue(r.lightmaps[1]));
+  // The file still reads back and renders as before.
+  EXPECT_EQ(loadBake(dir).lightmaps.size(), 2u);
+  test::expectNoValidationMessages();
+}

@@ -63,6 +63,16 @@ TEST(Cli, MissingFileIsOneLineExit2) {
   EXPECT_NE(r.err.find("mesh.obj"), std::string::npos);
 }
 
+TEST(Cli, LibraryErrorsNameTheFlagNotTheApiField) {
+  // renderPreview says "RenderOptions::weights names light group ..."; the CLI shows its flag.
+  const std::string png = radatlas::test::tempDir() + "/weights.png";
+  CliResult r = run("render cornell -o " + png + " --res 32 --element-texels 64 --weights nosuch=1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("--weights names light group 'nosuch'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("RenderOptions"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MalformedFilesAreOneLineExit2) {
   const std::pair<const char*, const char*> cases[] = {
       {"empty.obj", ""},

@@ -158,6 +158,11 @@ void checkGltf(const Fixture& f, const std::string& path) {
     ASSERT_GE(tex, 0);
     EXPECT_EQ(it->second.Get("texCoord").GetNumberAsInt(), 1);
     EXPECT_DOUBLE_EQ(it->second.Get("intensity").GetNumberAsDouble(), 1.5);
+    // The one group is listed in the extras too (what a viewer mixing groups reads).
+    const tinygltf::Value& groups = mat.extras.Get("radatlas").Get("lightmaps");
+    ASSERT_EQ(groups.ArrayLen(), 1u);
+    EXPECT_EQ(groups.Get(0).Get("group").Get<std::string>(), "default");
+    EXPECT_EQ(groups.Get(0).Get("index").GetNumberAsInt(), tex);
     const tinygltf::Image& im = m.images[m.textures[tex].source];
     EXPECT_TRUE(im.mimeType == "image/png" || im.uri == "lightmap_default.png") << im.uri;
     EXPECT_DOUBLE_EQ(mat.pbrMetallicRoughness.metallicFactor, 0.0);
@@ -277,4 +282,89 @@ TEST(IoExport, FailuresLeaveNoFile) {
   noUV.lightmapUVs = nullptr;
   EXPECT_THROW(writeGltf(dir + "/x.glb", f.scene, noUV), Error);  // lightmaps need lightmap UVs
   EXPECT_TRUE(fs::is_empty(dir)) << "a failed export left files behind";
+}
+
+TEST(IoExport, MultiPageLightmapsPerPrimitive) {
+  // Two pages, two groups and a mix on page 0 only: a primitive per (material, page); each page's
+  // materials show that page's mix (else its first image) through MOZ_lightmap and list its groups
+  // in extras.radatlas; TEXCOORD_1 follows gltfTriangleOrder.
+  Fixture f;
+  std::vector<std::vector<uint32_t>> pages;
+  for (const Object& o : f.scene.objects) {
+    pages.emplace_back();
+    for (size_t t = 0; t < o.triangles.size(); ++t) pages.back().push_back(uint32_t(t % 3 == 1));
+  }
+  ExportOptions eo = f.options;
+  eo.lightmapPages = &pages;
+  const ExportLightmap base = eo.lightmaps[0];
+  eo.lightmaps.clear();
+  // Intensity 10 * page + group (+ 5 for the mix) tells the entries apart.
+  for (uint32_t page : {1u, 0u})
+    for (const char* group : {"default", "lamp"}) {
+      ExportLightmap l = base;
+      l.group = group;
+      l.page = page;
+      l.uri = "lm_" + std::string(group) + std::to_string(page) + ".png";
+      l.intensity = 10.0f * page + (group == std::string("lamp") ? 1.0f : 0.0f);
+      eo.lightmaps.push_back(l);
+    }
+  ExportLightmap mix = base;
+  mix.mix = true;
+  mix.group.clear();
+  mix.uri = "lm_mix0.png";
+  mix.intensity = 5.0f;
+  eo.lightmaps.push_back(mix);
+  const std::string dir = test::tempDir();
+  writeGltf(dir + "/pages.glb", f.scene, eo);
+
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                           void*) { return true; },
+                        nullptr);
+  tinygltf::Model m;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&m, &err, &warn, dir + "/pages.glb")) << err;
+  ASSERT_EQ(m.images.size(), 5u + f.scene.textures.size());  // 5 lightmaps + the cube's textures
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const Object& a = objectNamed(f.scene, m.nodes[n].name);
+    const size_t oi = size_t(&a - f.scene.objects.data());
+    const std::vector<uint32_t> order = gltfTriangleOrder(a, pages[oi]);
+    std::vector<glm::vec2> expected, uv1;
+    for (uint32_t t : order)
+      for (int k = 0; k < 3; ++k) expected.push_back(f.lightmap[oi][3 * t + k]);
+    size_t at = 0;
+    for (const tinygltf::Primitive& p : m.meshes[m.nodes[n].mesh].primitives) {
+      const tinygltf::Accessor& acc = m.accessors[p.attributes.at("TEXCOORD_1")];
+      const tinygltf::BufferView& bv = m.bufferViews[acc.bufferView];
+      const float* d = reinterpret_cast<const float*>(m.buffers[bv.buffer].data.data() + bv.byteOffset + acc.byteOffset);
+      for (size_t i = 0; i < acc.count; ++i) uv1.emplace_back(d[2 * i], d[2 * i + 1]);
+      // Every triangle of a primitive is on one page, the page its material names.
+      const uint32_t page = pages[oi][order[at / 3]];
+      for (size_t i = 0; i < acc.count; i += 3) EXPECT_EQ(pages[oi][order[(at + i) / 3]], page);
+      at += acc.count;
+      const tinygltf::Material& mat = m.materials[p.material];
+      const tinygltf::Value& ex = mat.extras.Get("radatlas");
+      EXPECT_EQ(ex.Get("lightmapPage").GetNumberAsInt(), int(page));
+      const double moz = mat.extensions.at("MOZ_lightmap").Get("intensity").GetNumberAsDouble();
+      EXPECT_DOUBLE_EQ(moz, page == 0 ? 5.0 : 10.0);  // page 0: the mix; page 1: its first image
+      const tinygltf::Value& list = ex.Get("lightmaps");
+      ASSERT_EQ(list.ArrayLen(), 2u);
+      EXPECT_EQ(list.Get(0).Get("group").Get<std::string>(), "default");
+      EXPECT_EQ(list.Get(1).Get("group").Get<std::string>(), "lamp");
+      EXPECT_DOUBLE_EQ(list.Get(1).Get("intensity").GetNumberAsDouble(), 10.0 * page + 1.0);
+    }
+    EXPECT_EQ(uv1, expected);
+  }
+  validate(dir + "/pages.glb");
+  EXPECT_EQ(importScene(dir + "/pages.glb").triangleCount(), f.scene.triangleCount());
+
+  // A page without images, or pages of the wrong size, are refused with one line.
+  std::vector<std::vector<uint32_t>> bad = pages;
+  bad[0][0] = 2;
+  eo.lightmapPages = &bad;
+  EXPECT_THROW(writeGltf(dir + "/bad.glb", f.scene, eo), Error);
+  bad = pages;
+  bad[0].pop_back();
+  EXPECT_THROW(writeGltf(dir + "/bad.glb", f.scene, eo), Error);
+  EXPECT_FALSE(fs::exists(dir + "/bad.glb"));
 }

@@ -523,7 +523,7 @@ TEST(MeshPrepare, WeldToleranceOption) {
       prepareMesh(s, po);
       ADD_FAILURE() << "accepted " << bad;
     } catch (const Error& err) {
-      EXPECT_NE(std::string(err.what()).find("test: weld tolerance"), std::string::npos) << err.what();
+      EXPECT_NE(std::string(err.what()).find("test: PrepareOptions::weldTolerance"), std::string::npos) << err.what();
     }
   }
 }

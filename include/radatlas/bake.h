@@ -21,14 +21,23 @@
 
 namespace radatlas {
 
-/// Everything bakeScene runs after import, and its options.
+/// Everything bakeScene runs after import, and its options. The defaults are those of
+/// `radatlas bake` (whose flags set the fields named in docs/CLI.md).
 struct BakeOptions {
-  PrepareOptions prepare;
-  AtlasOptions atlas;            // width/height: one page (a bake directory holds one page)
-  RadiosityOptions radiosity;    // texelSize is set from the atlas density when 0
-  LightmapOptions lightmap;      // dilation 0: ceil(atlas.padding)
-  float exposure = 1.0f;         // PNG previews (and the GLB's lightmap images): rgb * exposure
-  bool writeObj = false;         // also scene.obj (+ scene.mtl)
+  PrepareOptions prepare;        // welding and removal (defaults: mesh.h)
+  /// The atlas. A bake holds one lightmap page: width x height texels (default 1024 x 1024), both
+  /// > 0 (texelsPerUnit is not used); a scene whose charts need more pages is an Error.
+  AtlasOptions atlas;
+  /// Radiosity. texelSize 0 (the default) is set to the atlas's texel size (1 / texels per unit),
+  /// so that elements are elementTexels texels across.
+  RadiosityOptions radiosity;
+  /// Lightmaps. dilation 0 (the default here, unlike LightmapOptions) follows the atlas:
+  /// max(2, ceil(atlas.padding)) rings, so that dilation fills the whole gutter.
+  LightmapOptions lightmap{.dilation = 0};
+  /// Exposure of the lightmap_<group>.png previews: srgb(clamp(rgb * exposure)); finite, >= 0.
+  /// The GLB's images do not depend on it (each is normalised by its maximum, docs/LIGHTMAPS.md).
+  float exposure = 1.0f;
+  bool writeObj = false;         // also scene.obj (+ scene.mtl) in the bake directory
 };
 
 /// Seconds per stage (wall clock; never written into files that must be byte-identical).
@@ -36,6 +45,7 @@ struct BakeTimings {
   double prepare = 0, atlas = 0, radiosity = 0, lightmap = 0, write = 0, total = 0;
 };
 
+/// Everything a bake computed, in memory; writeBakeDirectory writes it, renderInputFromBake draws it.
 struct BakeResult {
   PreparedMesh mesh;
   Atlas atlas;
@@ -46,38 +56,53 @@ struct BakeResult {
   BakeTimings timings;
 };
 
-/// prepareMesh -> buildAtlas -> solveRadiosity -> bakeLightmaps (+ input UVs and vertex values).
-/// Throws Error when the scene has no triangle with an area, or the atlas needs more than one
-/// page (use a larger atlas width/height). Cost: the sum of the stages (docs/ARCHITECTURE.md).
+/// prepareMesh -> buildAtlas -> solveRadiosity -> bakeLightmaps, then inputLightmapUVs and
+/// inputVertexValues: the whole pipeline after import, on `gpu` (which must outlive the call).
+/// Returns every stage's result. Deterministic for given scene, options and device. Progress is
+/// called from the calling thread; the call blocks until done (CPU stages use several threads).
+/// Throws Error (Input) when the scene has no triangles or none with an area, when
+/// BakeOptions::atlas.width/height is 0, when BakeOptions::exposure is not finite and >= 0, when
+/// the atlas needs more than one page, and as the stages do. Cost: the sum of the stages, in
+/// practice the radiosity's form factors (docs/RADIOSITY.md); the Cornell box at the defaults takes
+/// a few seconds on lavapipe.
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options = {},
                      const Progress& progress = {});
 
 /// File name stem of a light group in a bake directory: the name with every character outside
-/// [A-Za-z0-9_-] replaced by '_' ("default" -> "default"); "lightmap_<stem>.exr".
+/// [A-Za-z0-9_-] replaced by '_' ("default" -> "default", "" -> "default"); "lightmap_<stem>.exr".
 std::string groupFileStem(const std::string& group);
 
 /// Writes a bake directory (created if missing): lightmap_<g>.exr/.png, vertex_<g>.bin,
-/// scene.glb (TEXCOORD_1 + MOZ_lightmap), scene.obj when asked, bake.json (deterministic: same
-/// inputs, same bytes) and bake-timings.json (wall-clock seconds: the only file that differs
-/// between two identical bakes). Formats: docs/LIGHTMAPS.md. Throws Error.
+/// scene.glb (TEXCOORD_1; MOZ_lightmap on the mix of all groups, or the only group; every group's
+/// image in the materials' extras.radatlas.lightmaps; each image normalised by its maximum, the
+/// scale in the intensity), scene.obj when asked, bake.json (deterministic: same inputs, same
+/// bytes) and bake-timings.json (wall-clock seconds: the only file that differs between two
+/// identical bakes). Formats: docs/LIGHTMAPS.md. Preconditions: `result` is bakeScene(scene,
+/// options)'s. Files are written to temporaries and renamed. Throws Error (System for I/O; Input
+/// when two group names map to one file name). Cost: linear in texels and triangles (encoding
+/// the EXR and PNGs dominates: ~0.5 s at 1024 x 1024).
 void writeBakeDirectory(const std::string& directory, const Scene& scene, const BakeResult& result,
                         const BakeOptions& options);
 
-/// The bake.json document (what writeBakeDirectory writes), as text.
+/// The bake.json document (what writeBakeDirectory writes), as text. No wall-clock value: the
+/// same inputs give the same text. Cost: small (plus a pass over each lightmap's level 0).
 std::string bakeJson(const Scene& scene, const BakeResult& result, const BakeOptions& options);
 
 /// Vertex values of one group in scene.glb's vertex order (node by node, primitive by primitive,
-/// vertex by vertex: the writer emits triangles grouped by material in first-use order, 3
-/// vertices each), for vertex_<group>.bin. Objects without triangles have no node there.
-std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values);
+/// vertex by vertex: gltfTriangleOrder, 3 vertices per triangle), for vertex_<group>.bin.
+/// values[object][3*t + k]; missing entries give 0. pages: the per-triangle lightmap pages the
+/// GLB was written with (nullptr: all 0). Objects without triangles have no node there.
+std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values,
+                                               const std::vector<std::vector<uint32_t>>* pages = nullptr);
 
 /// Loads a bake directory (bake.json + scene.glb + lightmap_*.exr + vertex_*.bin) as the
 /// renderer's input. The scene is scene.glb as importScene reads it (objects and triangles in
 /// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Throws Error
-/// naming the file that is missing or bad.
+/// naming the file that is missing or bad. Cost: reading the files (the EXRs dominate).
 RenderInput loadBake(const std::string& directory);
 
-/// A RenderInput straight from an in-memory bake (radatlas render SCENE), without files.
+/// A RenderInput straight from an in-memory bake (radatlas render SCENE), without files: copies
+/// the scene, UVs, lightmaps and vertex values. Cost: the copy.
 RenderInput renderInputFromBake(const Scene& scene, const BakeResult& bake);
 
 }  // namespace radatlas

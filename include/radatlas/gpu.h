@@ -24,14 +24,17 @@ struct ContextOptions {
   /// picks that index; anything else picks the first device whose name contains it
   /// (case-insensitive).
   std::string device;
-  /// Enables VK_LAYER_KHRONOS_validation and counts its messages. Also enabled when the
-  /// environment variable RADATLAS_VALIDATION=1 is set (the tests set it).
+  /// Enables VK_LAYER_KHRONOS_validation and counts its messages (much slower: for tests and
+  /// debugging). Also enabled when the environment variable RADATLAS_VALIDATION=1 is set (the
+  /// tests set it).
   bool validation = false;
 };
 
 class Context;
 
-/// Lists Vulkan physical devices. Throws Error(System) when no Vulkan loader/driver exists.
+/// Lists Vulkan physical devices, in the driver's order (index = position). Creates and destroys a
+/// temporary Vulkan instance. Throws Error(System) when no Vulkan loader/driver exists. Cost: about
+/// as much as an instance creation (tens of ms on lavapipe).
 std::vector<DeviceInfo> listDevices();
 
 /// Index into listDevices() that createContext would pick for this selector. Throws Error(Input)
@@ -39,14 +42,17 @@ std::vector<DeviceInfo> listDevices();
 /// is not suitable (the reason is in the message); Error(System) when no device is suitable.
 uint32_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& selector);
 
-/// Creates instance, device, queue and command pool. Cost: about 0.1-0.2 s on lavapipe.
-/// (shared_ptr so that callers need not see the complete type.) Throws Error(System) on any
-/// Vulkan failure (naming the call), or when validation is requested and the layer is missing;
-/// selector problems as chooseDevice.
+/// Creates instance, device, queue and command pool: the context every GPU stage takes by
+/// reference. Cost: about 0.1-0.2 s on lavapipe. (shared_ptr so that callers need not see the
+/// complete type.) The context must outlive every call given it. Its queue and command pool are
+/// guarded by a mutex, so stages called from several threads on one context take turns at each
+/// submission (buildAtlas itself uses it from a thread of its own); one context per thread avoids
+/// that contention. Throws Error(System) on any Vulkan failure (naming the call), or when validation is
+/// requested and the layer is missing; selector problems as chooseDevice.
 std::shared_ptr<Context> createContext(const ContextOptions& options = {});
 
 /// Name of the device a context runs on, and the number of validation messages (warnings and
-/// errors) it has seen so far (0 when validation is off).
+/// errors) it has seen so far (0 when validation is off). Cost: none (stored values).
 std::string deviceName(const Context& context);
 uint64_t validationMessageCount(const Context& context);
 

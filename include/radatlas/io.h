@@ -8,8 +8,11 @@
 
 namespace radatlas {
 
+/// Options of importScene. The defaults read everything a file refers to.
 struct ImportOptions {
-  bool loadTextures = true;   // read textures referenced by MTL / glTF (bytes kept in Scene::textures)
+  /// Read the textures referenced by MTL / glTF (encoded bytes kept in Scene::textures, never
+  /// decoded). false: Texture::uri only.
+  bool loadTextures = true;
   /// Read files the scene refers to (OBJ mtllib, MTL maps, glTF external buffers and images).
   /// false: only the given bytes are used (fuzzing, untrusted input); references are warnings
   /// (glTF external buffers are then an error, since the geometry is missing).
@@ -53,13 +56,15 @@ SceneFormat detectSceneFormat(const std::string& name, const void* data, size_t 
 /// one core); polygons of n corners cost O(n^2) at worst, bounded (see triangulatePolygon).
 Scene importScene(const std::string& path, const ImportOptions& options = {});
 
-/// Same as importScene, from bytes in memory; `name` is used in messages and to pick the
-/// format by extension. Fuzz targets call this.
+/// Same as importScene, from bytes in memory (not retained after the call); `name` is used in
+/// messages, to pick the format by extension and to resolve relative references (with
+/// readExternalFiles). Fuzz targets call this. Same errors and cost as importScene.
 Scene importSceneFromMemory(const std::string& name, const void* data, size_t size,
                             const ImportOptions& options = {});
 
 /// The built-in default scene: the Cornell box from the published Cornell measurement data
-/// (units: metres, positions from the data in mm / 1000), with its camera and light.
+/// (units: metres, positions from the data in mm / 1000), with its camera and light (an emissive
+/// material of light group "default"); source "builtin:cornell". Never throws. Cost: negligible.
 Scene cornellBox();
 
 /// Triangulates a simple polygon (possibly concave) given by 3D points, by ear clipping in the

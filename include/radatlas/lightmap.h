@@ -23,37 +23,62 @@ struct LightmapLevel {
   std::vector<glm::vec4> texels;
 };
 
+/// The lightmap of one light group on one atlas page.
 struct Lightmap {
-  std::string group;
-  uint32_t page = 0;
-  std::vector<LightmapLevel> levels;   // levels[0] is full resolution; then push-pull mips
+  std::string group;                   // light group name (RadiosityResult::groups[].name)
+  uint32_t page = 0;                   // atlas page
+  std::vector<LightmapLevel> levels;   // levels[0] is full resolution (the atlas page); then push-pull mips
 };
 
 struct LightmapOptions {
-  /// Texels to grow charts into the gutter (Chebyshev rings); 0 = 2, the default atlas padding.
-  /// `radatlas bake` passes ceil(--padding). Never grows into texels another chart touches.
-  uint32_t dilation = 0;
+  /// Rings of texels (8-neighbourhood) to grow charts into the gutter: 2, the default atlas
+  /// padding. 0 is taken as 2. Never grows into texels another chart touches; capped at the page
+  /// size. (BakeOptions sets it from the atlas padding.)
+  uint32_t dilation = 2;
+  /// Build the push-pull mip chain down to 1x1 (levels[1..]); false: levels[0] only, its
+  /// undefined texels still filled by push-pull.
   bool mipmaps = true;
 };
 
 /// Splats every element's illumination triangle (corner colours) into the atlas page(s) with
-/// conservative coverage, dilates, builds push-pull mips. One Lightmap per (group, page).
+/// conservative coverage, dilates, builds push-pull mips, on `gpu`. Returns one Lightmap per
+/// (group, page), groups in RadiosityResult order, pages ascending within a group. Preconditions:
+/// atlas and radiosity were computed from `mesh` (element triangles and UV counts are checked:
+/// Error otherwise); page size at most the device's image limit. Deterministic. Cost: one GPU
+/// submission per page, O(elements + texels); read-back and push-pull on the CPU, O(texels).
 std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh, const Atlas& atlas,
                                     const RadiosityResult& radiosity, const LightmapOptions& options = {},
                                     const Progress& progress = {});
 
-/// Writes linear half-float RGBA EXR (all mip levels when present). Throws Error on I/O failure;
-/// never leaves a partial file under `path` (writes to a temporary and renames).
+/// Writes linear half-float RGBA EXR (tiled 64x64, ZIP, all mip levels when present, which must
+/// then be the full chain; half floats: 11 significant bits, at most 65504). Deterministic bytes. Throws Error: an empty lightmap or levels of
+/// wrong sizes (Input), I/O (System); never leaves a partial file under `path` (writes to a
+/// temporary and renames). Cost: O(texels), ~0.2 s for 1024 x 1024 with mips.
 void writeLightmapExr(const std::string& path, const Lightmap& lightmap);
-/// Writes an 8-bit sRGB PNG preview of level 0: rgb * exposure, clamped, sRGB-encoded.
+/// Writes encodeLightmapPng's bytes to `path` (temporary + rename). Throws Error as it does, and
+/// System for I/O. Cost: O(texels of level 0).
 void writeLightmapPng(const std::string& path, const Lightmap& lightmap, float exposure = 1.0f);
-/// Reads an EXR written by writeLightmapExr (level 0 and mips). A scan-line (non-mipmapped)
-/// EXR gives one level. Throws Error naming the file when it cannot be read.
+/// Reads an EXR written by writeLightmapExr (level 0 and mips; group = the file's stem without
+/// "lightmap_", page 0: the file holds neither). A scan-line (non-mipmapped) EXR gives one level. Throws Error naming the file when it
+/// is missing, not an EXR, ripmapped or unreadable. Cost: O(texels).
 Lightmap readLightmapExr(const std::string& path);
 
-/// The PNG bytes writeLightmapPng writes (what a GLB embeds). Alpha is 255 everywhere: the
-/// preview carries light only, coverage lives in the EXR.
+/// An 8-bit sRGB PNG of level 0: srgb(clamp(rgb * exposure, 0, 1)), alpha 255 everywhere (the image
+/// carries light only, coverage lives in the EXR). exposure must be finite and >= 0 (default 1).
+/// What writeLightmapPng writes; writeBakeDirectory embeds it in the GLB with exposure =
+/// 1 / lightmapMaxValue. Throws Error for an empty lightmap or a bad exposure. Cost: O(texels).
 std::vector<uint8_t> encodeLightmapPng(const Lightmap& lightmap, float exposure = 1.0f);
+
+/// The weighted sum of lightmaps of one atlas page, level by level: rgb = sum_g weights[g] * rgb_g
+/// (weights empty: all 1, the mix `radatlas render` shows by default), alpha = the first one's
+/// coverage. group is "" in the result. Preconditions: same page, level count and level sizes
+/// (else Error); finite weights. Cost: O(groups * texels of all levels).
+Lightmap mixLightmaps(const std::vector<Lightmap>& lightmaps, const std::vector<float>& weights = {});
+
+/// The largest finite rgb component of level 0: the scale that maps the lightmap into [0,1]
+/// without clipping (what writeBakeDirectory divides the GLB's 8-bit images by). 0 when every
+/// texel is 0 or there are no levels. Cost: O(texels of level 0).
+float lightmapMaxValue(const Lightmap& lightmap);
 
 /// Replaces levels[1..] by the push-pull mip chain of levels[0] (Sander et al. 2001) and fills
 /// the undefined texels of levels[0]. A texel is defined when its alpha (coverage) is > 0 or
@@ -74,13 +99,15 @@ struct SplatTriangle {
 };
 
 /// Illumination triangles of every element on `page`, in element order: element corner UV =
-/// barycentric interpolation of its triangle's atlas corner UVs, scaled to texels.
+/// barycentric interpolation of its triangle's atlas corner UVs, scaled to texels. Precondition:
+/// radiosity's element triangles index atlas.cornerUV / 3. Cost: O(elements).
 std::vector<SplatTriangle> splatTriangles(const Atlas& atlas, const RadiosityResult& radiosity, uint32_t page);
 
 /// Per-vertex lightmap values (irradiance / pi, as in the lightmap) of every light group at the
 /// corners of every *input* triangle: result[group][object][3*t + k]. A kept triangle takes the
 /// radiosity corner values of its prepared triangle (corner matched by position); a duplicate
-/// takes its twin's; a zero-area triangle (it has no visible surface) takes 0. Cost: O(elements + corners).
+/// takes its twin's; a zero-area triangle (it has no visible surface) takes 0. Preconditions: mesh
+/// is prepareMesh(scene) and radiosity solveRadiosity(..., mesh). Cost: O(elements + corners).
 std::vector<std::vector<std::vector<glm::vec3>>> inputVertexValues(const Scene& scene, const PreparedMesh& mesh,
                                                                    const RadiosityResult& radiosity);
 

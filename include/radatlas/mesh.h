@@ -76,6 +76,7 @@ struct PreparedMesh {
                                    // with duplicated vertices (0 on well-formed input)
   double boundsDiagonal = 0.0;     // D: diagonal of the bounding box of all input vertices
 
+  /// Entries of `removed` with reason ZeroArea / Duplicate. Cost: O(removed).
   size_t zeroAreaRemoved() const;
   size_t duplicatesRemoved() const;
 };

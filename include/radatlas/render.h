@@ -13,15 +13,22 @@
 namespace radatlas {
 
 struct RenderOptions {
+  /// The view (default: Camera{}, eye at the origin looking down -z: set it, or take
+  /// defaultCamera(scene)). Must not be degenerate (eye != target, up not along the view, fov in
+  /// (0, 180) degrees).
   Camera camera;
-  uint32_t width = 512, height = 512;
-  float exposure = 1.0f;
-  std::vector<std::pair<std::string, float>> weights;   // light group -> weight (missing: 1)
+  uint32_t width = 512, height = 512;   // image size in pixels, 1..16384 each
+  float exposure = 1.0f;                // pixel = srgb(clamp(exposure * radiance)); finite, >= 0
+  /// Light group -> weight (finite; may be negative or above 1). Groups not listed weigh 1; a
+  /// name that is not a group of the input is an Error.
+  std::vector<std::pair<std::string, float>> weights;
+  /// Lightmap: sample the lightmaps through the lightmap UVs (default). Vertex: interpolate
+  /// RenderInput::vertexColors instead (the same solution per vertex, for comparison).
   enum class Mode { Lightmap, Vertex } mode = Mode::Lightmap;
 };
 
 /// What the renderer draws: a scene with lightmap UVs and the lightmaps (or corner colours for
-/// Mode::Vertex), as loaded from a bake directory.
+/// Mode::Vertex), as loadBake or renderInputFromBake (bake.h) make it.
 struct RenderInput {
   Scene scene;
   std::vector<std::vector<glm::vec2>> lightmapUVs;          // per object, 3 per triangle
@@ -31,7 +38,7 @@ struct RenderInput {
 
 /// The camera used when none is given: scene.camera when present (the published Cornell camera
 /// for the built-in scene), else a view of the bounding box from +z (looking down -z, 40 degree
-/// vertical field of view) at the distance that frames its bounding sphere.
+/// vertical field of view) at the distance that frames its bounding sphere. Cost: O(vertices).
 Camera defaultCamera(const Scene& scene);
 
 /// Renders base colour * sum_g(weight_g * lightmap_g) + emission, tone-mapped by exposure and
@@ -39,11 +46,16 @@ Camera defaultCamera(const Scene& scene);
 /// albedo * TEXCOORD_0 texture (sRGB-decoded); lightmaps are sampled bilinearly with their mips
 /// (trilinear); Mode::Vertex interpolates vertexColors instead. Pixel = srgb(clamp(exposure *
 /// radiance)); no other tone mapping. Background is black, alpha 255 where geometry is drawn and
-/// 0 elsewhere. One submission. Throws Error for missing lightmaps/colours, sizes of 0 or above
-/// 16384, or weights naming no group.
+/// 0 elsewhere. Deterministic for given input, options and device. Preconditions: lightmapUVs has
+/// 3 per triangle of every object; the lightmaps share one size and mip count. Throws Error
+/// (Input) for missing lightmaps/colours/UVs, RenderOptions::width/height of 0 or above 16384, a
+/// bad exposure, weights naming no group or not finite, a degenerate camera; System for Vulkan
+/// failures. Cost: one GPU submission (upload of the lightmaps and the mesh, one draw per object),
+/// plus decoding the material textures.
 std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& input, const RenderOptions& options);
 
-/// Writes RGBA8 pixels to PNG (temporary + rename). Throws Error.
+/// Writes RGBA8 pixels (width*height*4 bytes, top row first) to PNG (temporary + rename). Throws
+/// Error: a pixel count that does not match (Input), encoding or I/O (System). Cost: O(pixels).
 void writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba);
 
 }  // namespace radatlas

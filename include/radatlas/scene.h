@@ -36,14 +36,14 @@ struct Light {
   enum class Type { Point, Spot, Directional };
   Type type = Type::Point;
   std::string name;
-  glm::vec3 position{0.0f};
-  glm::vec3 direction{0.0f, -1.0f, 0.0f};  // the direction light travels (spot, directional)
+  glm::vec3 position{0.0f};                // world space, scene units (point, spot)
+  glm::vec3 direction{0.0f, -1.0f, 0.0f};  // the direction light travels (spot, directional); any non-zero length
   glm::vec3 color{1.0f};
   float intensity = 1.0f;
-  float innerConeAngle = 0.0f;      // radians, spot only
-  float outerConeAngle = 0.7853982f;  // radians, spot only
-  float range = 0.0f;               // 0 = infinite
-  std::string group = "default";
+  float innerConeAngle = 0.0f;      // radians, spot only (glTF's default: 0)
+  float outerConeAngle = 0.7853982f;  // radians, spot only (glTF's default: pi/4, 45 degrees)
+  float range = 0.0f;               // scene units; 0 means infinite (no range window), as in glTF
+  std::string group = "default";    // light group (docs/LIGHTS.md)
 };
 
 /// One imported object: a triangle mesh in world space (node transforms already applied).
@@ -63,9 +63,11 @@ struct Object {
 };
 
 /// A pinhole camera (the preview renderer's default view, e.g. the published Cornell camera).
+/// eye and target in world space (scene units); up need be neither unit nor orthogonal to the view,
+/// only not parallel to it.
 struct Camera {
   glm::vec3 eye{0.0f}, target{0.0f, 0.0f, -1.0f}, up{0.0f, 1.0f, 0.0f};
-  float verticalFovDegrees = 40.0f;
+  float verticalFovDegrees = 40.0f;  // full vertical field of view, degrees, in (0, 180)
 };
 
 /// Everything an importer returns.
@@ -82,6 +84,7 @@ struct Scene {
   /// libraries or textures, ...): things that were tolerated rather than refused.
   std::vector<std::string> warnings;
 
+  /// Sum of the objects' triangle counts. Cost: O(objects).
   size_t triangleCount() const {
     size_t n = 0;
     for (const Object& o : objects) n += o.triangles.size();

@@ -17,8 +17,8 @@ std::string groupFileStem(const std::string& group) {
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options, const Progress& progress) {
   if (scene.triangleCount() == 0) throw Error(scene.source + ": the scene has no triangles to bake");
   if (options.atlas.width == 0 || options.atlas.height == 0)
-    throw Error("bake: the atlas needs a fixed size (--res), a bake directory holds one lightmap page");
-  if (!(options.exposure >= 0) || !std::isfinite(options.exposure)) throw Error("bake: exposure must be finite and >= 0");
+    throw Error("bakeScene: BakeOptions::atlas.width/height must be > 0: a bake holds one lightmap page of a fixed size");
+  if (!(options.exposure >= 0) || !std::isfinite(options.exposure)) throw Error("bakeScene: BakeOptions::exposure must be finite and >= 0");
   BakeResult r;
   const auto start = Clock::now();
   auto t = Clock::now();
@@ -32,7 +32,8 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   r.atlas = buildAtlas(gpu, r.mesh, options.atlas, progress);
   r.timings.atlas = since(t);
   if (r.atlas.pages != 1)
-    throw Error("bake: the atlas needs " + std::to_string(r.atlas.pages) + " pages; use a larger --res");
+    throw Error("bakeScene: the atlas needs " + std::to_string(r.atlas.pages) +
+                " pages, a bake holds one: raise BakeOptions::atlas.width/height");
 
   t = Clock::now();
   RadiosityOptions ro = options.radiosity;

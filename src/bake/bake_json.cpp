@@ -21,7 +21,10 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
   j["texel"] = {{"rgb", "irradiance / pi: outgoing radiance = albedo * rgb (+ emission)"},
                 {"alpha", "fraction of the texel covered by charts (0 in gutters; dilated and push-pull "
                           "filled texels have rgb but alpha 0)"},
-                {"png", "rgb * exposure, clamped to [0,1], sRGB-encoded, alpha 255"}};
+                {"png", "rgb * exposure, clamped to [0,1], sRGB-encoded, alpha 255"},
+                {"glb", "scene.glb's images: srgb(rgb / gltfMaxValue), MOZ_lightmap and extras intensity = pi * gltfMaxValue"}};
+  j["gltf"] = {{"mozLightmap", r.lightmaps.size() > 1 ? "mix of all groups at weight 1" : "the only group"},
+               {"groups", "materials' extras.radatlas.lightmaps: [{group, index, texCoord, intensity}]"}};
   j["exposure"] = r6(o.exposure);
   ordered_json groups = ordered_json::array();
   for (size_t g = 0; g < r.lightmaps.size(); ++g) {
@@ -34,7 +37,7 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                       {"vertex", "vertex_" + stem + ".bin"},
                       {"mipLevels", lm.levels.size()},
                       {"emittedPower", r6(power)},
-                      {"gltfLightmap", g == 0}});
+                      {"gltfMaxValue", r6(lightmapMaxValue(lm))}});
   }
   j["groups"] = groups;
   const AtlasReport& a = r.atlas.report;

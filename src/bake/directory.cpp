@@ -12,25 +12,36 @@
 
 namespace radatlas {
 
-std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values) {
+std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values,
+                                               const std::vector<std::vector<uint32_t>>* pages) {
   std::vector<glm::vec3> out;
+  static const std::vector<uint32_t> kNoPages;
   for (size_t o = 0; o < scene.objects.size() && o < values.size(); ++o) {
     const Object& obj = scene.objects[o];
     if (obj.triangles.empty()) continue;
-    std::vector<uint32_t> order;
-    std::map<uint32_t, std::vector<uint32_t>> byMaterial;
-    for (uint32_t t = 0; t < obj.triangles.size(); ++t) {
-      uint32_t m = t < obj.triangleMaterial.size() ? obj.triangleMaterial[t] : 0;
-      auto& v = byMaterial[m];
-      if (v.empty()) order.push_back(m);
-      v.push_back(t);
-    }
-    for (uint32_t m : order)
-      for (uint32_t t : byMaterial[m])
-        for (int k = 0; k < 3; ++k) out.push_back(3 * size_t(t) + k < values[o].size() ? values[o][3 * t + k] : glm::vec3(0));
+    for (uint32_t t : gltfTriangleOrder(obj, pages && o < pages->size() ? (*pages)[o] : kNoPages))
+      for (int k = 0; k < 3; ++k) out.push_back(3 * size_t(t) + k < values[o].size() ? values[o][3 * t + k] : glm::vec3(0));
   }
   return out;
 }
+
+namespace {
+
+ExportLightmap glbLightmap(const Lightmap& lm, bool mix) {
+  // Normalised by its maximum, so that the 8-bit image clips nothing; MOZ_lightmap viewers compute
+  // albedo * png * intensity / pi, so intensity = pi * max gives back albedo * rgb.
+  float scale = lightmapMaxValue(lm);
+  if (!(scale > 0.0f)) scale = 1.0f;
+  ExportLightmap el;
+  el.group = lm.group;
+  el.mix = mix;
+  el.page = lm.page;
+  el.png = encodeLightmapPng(lm, 1.0f / scale);
+  el.intensity = float(3.14159265358979323846 * double(scale));
+  return el;
+}
+
+}  // namespace
 
 void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeResult& r, const BakeOptions& o) {
   const auto t = Clock::now();
@@ -51,16 +62,9 @@ void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeRe
     const Lightmap& lm = r.lightmaps[g];
     const std::string stem = groupFileStem(lm.group);
     writeLightmapExr((d / ("lightmap_" + stem + ".exr")).string(), lm);
-    std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
+    const std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
     writeFileAtomic((d / ("lightmap_" + stem + ".png")).string(), png.data(), png.size());
-    ExportLightmap el;
-    el.group = lm.group;
-    el.png = std::move(png);
-    el.uri = "lightmap_" + stem + ".png";
-    // three.js (and MOZ_lightmap users) compute albedo * lightMap * intensity / pi: pi undoes
-    // that 1/pi, 1/exposure undoes the PNG's exposure.
-    el.intensity = o.exposure > 0 ? float(3.14159265358979323846 / o.exposure) : 0.0f;
-    eo.lightmaps.push_back(std::move(el));
+    eo.lightmaps.push_back(glbLightmap(lm, false));
     // vertex_<g>.bin: "RAVX", u32 version 1, u32 vertex count, then float32 rgb per vertex of
     // scene.glb (little-endian).
     std::vector<glm::vec3> vv = g < r.vertexValues.size() ? vertexValuesInGltfOrder(scene, r.vertexValues[g])
@@ -71,6 +75,9 @@ void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeRe
     if (!vv.empty()) std::memcpy(bin.data() + 12, vv.data(), vv.size() * 12);
     writeFileAtomic((d / ("vertex_" + stem + ".bin")).string(), bin.data(), bin.size());
   }
+  // With several groups MOZ_lightmap shows their mix at weight 1 (what `radatlas render` shows by
+  // default); each group stays reachable through the materials' extras.radatlas.lightmaps.
+  if (r.lightmaps.size() > 1) eo.lightmaps.push_back(glbLightmap(mixLightmaps(r.lightmaps), true));
   // glTF requires TEXCOORD_n to be continuous from 0: an object without material UVs would carry
   // TEXCOORD_1 alone (a glTF-Validator error), so it gets the lightmap UVs as TEXCOORD_0 too. Its
   // materials have no UVs to use, so nothing it shows changes.

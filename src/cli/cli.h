@@ -41,6 +41,12 @@ std::shared_ptr<gpu::Context> makeGpu(const Globals& g);
 /// Imports `path`; "" or "cornell" (or "builtin:cornell") gives the built-in Cornell box.
 Scene loadScene(const std::string& path);
 
+/// A library error message as the CLI prints it: API option names ("BakeOptions::atlas.width/height")
+/// replaced by the flags that set them ("--res"). errors.cpp holds the table.
+std::string flagMessage(std::string message);
+/// Exit status for a library error: 2 for Error::Input (bad input or options), 3 for Error::System.
+int exitStatus(const Error& e);
+
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);
 

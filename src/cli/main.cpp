@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "radatlas: %s (see radatlas --help)\n", e.what());
     return 2;
   } catch (const Error& e) {
-    std::fprintf(stderr, "radatlas: %s\n", e.what());
-    return e.code();
+    std::fprintf(stderr, "radatlas: %s\n", cli::flagMessage(e.what()).c_str());
+    return cli::exitStatus(e);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "radatlas: out of memory\n");
     return 3;

@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -60,6 +62,21 @@ const std::vector<std::vector<glm::vec2>>* checkedLightmapUVs(const std::string&
   return uv;
 }
 
+const std::vector<std::vector<uint32_t>>* checkedLightmapPages(const std::string& path, const Scene& scene,
+                                                               const ExportOptions& options) {
+  const auto* pages = options.lightmapPages;
+  if (!pages) return nullptr;
+  if (pages->size() != scene.objects.size())
+    throw Error(path + ": ExportOptions::lightmapPages has " + std::to_string(pages->size()) + " objects, the scene " +
+                std::to_string(scene.objects.size()));
+  for (size_t o = 0; o < pages->size(); ++o)
+    if ((*pages)[o].size() != scene.objects[o].triangles.size())
+      throw Error(path + ": ExportOptions::lightmapPages: object " + std::to_string(o) + " has " +
+                  std::to_string((*pages)[o].size()) + " pages for " + std::to_string(scene.objects[o].triangles.size()) +
+                  " triangles");
+  return pages;
+}
+
 void checkScene(const std::string& path, const Scene& scene) {
   for (const Object& o : scene.objects) {
     if (o.triangleMaterial.size() != o.triangles.size())
@@ -97,6 +114,23 @@ std::string mtlTexturePath(const std::string& objPath, const std::string& uri) {
 }
 
 }  // namespace
+
+std::vector<uint32_t> gltfTriangleOrder(const Object& object, const std::vector<uint32_t>& pages) {
+  // Primitives by (material, page) in first-use order; triangles in input order within each.
+  std::vector<std::pair<uint32_t, uint32_t>> keys;
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> byKey;
+  for (uint32_t t = 0; t < object.triangles.size(); ++t) {
+    const auto key = std::make_pair(t < object.triangleMaterial.size() ? object.triangleMaterial[t] : 0u,
+                                    t < pages.size() ? pages[t] : 0u);
+    auto& v = byKey[key];
+    if (v.empty()) keys.push_back(key);
+    v.push_back(t);
+  }
+  std::vector<uint32_t> order;
+  order.reserve(object.triangles.size());
+  for (const auto& k : keys) order.insert(order.end(), byKey[k].begin(), byKey[k].end());
+  return order;
+}
 
 void writeObj(const std::string& path, const Scene& scene, const ExportOptions& options) {
   checkScene(path, scene);
@@ -247,6 +281,7 @@ std::string base64(const uint8_t* d, size_t n) {
 void writeGltf(const std::string& path, const Scene& scene, const ExportOptions& options) {
   checkScene(path, scene);
   const auto* lm = checkedLightmapUVs(path, scene, options);
+  const auto* lmPages = checkedLightmapPages(path, scene, options);
   const std::string ext = lowerExt(path);
   if (ext != ".gltf" && ext != ".glb") throw Error(path + ": glTF output needs a .gltf or .glb extension");
   const bool glb = ext == ".glb";
@@ -289,12 +324,25 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
     return id;
   };
 
+  // Every page a triangle uses needs its images when there are lightmaps (checked before
+  // anything is written beside a .gltf).
+  if (!options.lightmaps.empty() && lmPages)
+    for (size_t o = 0; o < lmPages->size(); ++o)
+      for (uint32_t page : (*lmPages)[o])
+        if (std::none_of(options.lightmaps.begin(), options.lightmaps.end(),
+                         [&](const ExportLightmap& l) { return l.page == page; }))
+          throw Error(path + ": object " + std::to_string(o) + " uses lightmap page " + std::to_string(page) +
+                      ", ExportOptions::lightmaps has no image for it");
+
   // Lightmap textures.
   std::vector<int> lightmapTexture;
   for (size_t i = 0; i < options.lightmaps.size(); ++i) {
     const ExportLightmap& l = options.lightmaps[i];
     if (io::sniffImageMime(l.png.data(), l.png.size()) != "image/png")
       throw Error(path + ": lightmap " + std::to_string(i) + " ('" + l.group + "') is not PNG data");
+    if (!std::isfinite(l.intensity) || l.intensity < 0)
+      throw Error(path + ": ExportLightmap::intensity of lightmap " + std::to_string(i) + " ('" + l.group +
+                  "') must be finite and >= 0");
     int img;
     if (!glb && !l.uri.empty()) {
       writeFileAtomic((outDir / l.uri).string(), l.png.data(), l.png.size());
@@ -307,9 +355,9 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
   }
 
   json materials = json::array();
-  std::map<std::pair<uint32_t, bool>, int> materialIndex;
-  auto material = [&](uint32_t mi, bool hasUV0) -> int {
-    auto key = std::make_pair(mi, hasUV0);
+  std::map<std::tuple<uint32_t, bool, uint32_t>, int> materialIndex;
+  auto material = [&](uint32_t mi, bool hasUV0, uint32_t page) -> int {
+    auto key = std::make_tuple(mi, hasUV0, page);
     auto it = materialIndex.find(key);
     if (it != materialIndex.end()) return it->second;
     const Material& m = scene.materials[mi];
@@ -337,15 +385,24 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
       if (et >= 0) jm["emissiveTexture"] = {{"index", et}, {"texCoord", 0}};
     }
     if (!lightmapTexture.empty()) {
-      size_t which = 0;
-      for (size_t i = 0; i < options.lightmaps.size(); ++i)
-        if (options.lightmaps[i].group == m.lightGroup) {
-          which = i;
-          break;
-        }
-      jm["extensions"]["MOZ_lightmap"] = {
-          {"index", lightmapTexture[which]}, {"texCoord", 1}, {"intensity", options.lightmaps[which].intensity}};
-      use("MOZ_lightmap");
+      // MOZ_lightmap shows the page's mix (every group at weight 1) when there is one, else its
+      // first image; extras.radatlas.lightmaps lists every group's image of the page, for viewers
+      // that mix groups (docs/LIGHTMAPS.md, "Light groups in scene.glb").
+      int moz = -1;
+      json groups = json::array();
+      for (size_t i = 0; i < options.lightmaps.size(); ++i) {
+        const ExportLightmap& l = options.lightmaps[i];
+        if (l.page != page) continue;
+        if (moz < 0 || (l.mix && !options.lightmaps[size_t(moz)].mix)) moz = int(i);
+        if (!l.mix)
+          groups.push_back({{"group", l.group}, {"index", lightmapTexture[i]}, {"texCoord", 1}, {"intensity", l.intensity}});
+      }
+      if (moz >= 0) {
+        jm["extensions"]["MOZ_lightmap"] = {
+            {"index", lightmapTexture[size_t(moz)]}, {"texCoord", 1}, {"intensity", options.lightmaps[size_t(moz)].intensity}};
+        use("MOZ_lightmap");
+      }
+      if (!groups.empty()) jm["extras"]["radatlas"] = {{"lightmapPage", page}, {"lightmaps", groups}};
     }
     materials.push_back(jm);
     return materialIndex[key] = int(materials.size() - 1);
@@ -355,18 +412,20 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
   for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
     const Object& o = scene.objects[oi];
     if (o.triangles.empty()) continue;
-    // Triangles grouped by material, in first-use order.
-    std::vector<uint32_t> order;
-    std::map<uint32_t, std::vector<uint32_t>> byMaterial;
-    for (uint32_t t = 0; t < o.triangles.size(); ++t) {
-      auto& v = byMaterial[o.triangleMaterial[t]];
-      if (v.empty()) order.push_back(o.triangleMaterial[t]);
-      v.push_back(t);
-    }
+    // One primitive per (material, lightmap page), in gltfTriangleOrder's order.
+    static const std::vector<uint32_t> kNoPages;
+    const std::vector<uint32_t>& pages = lmPages ? (*lmPages)[oi] : kNoPages;
+    const std::vector<uint32_t> order = gltfTriangleOrder(o, pages);
     json prims = json::array();
     const bool hasUV0 = !o.cornerUVs.empty(), hasN = !o.cornerNormals.empty();
-    for (uint32_t mi : order) {
-      const std::vector<uint32_t>& tris = byMaterial[mi];
+    for (size_t first = 0; first < order.size();) {
+      const uint32_t mi = o.triangleMaterial[order[first]], page = pages.empty() ? 0 : pages[order[first]];
+      size_t last = first + 1;
+      while (last < order.size() && o.triangleMaterial[order[last]] == mi &&
+             (pages.empty() ? 0 : pages[order[last]]) == page)
+        ++last;
+      const std::vector<uint32_t> tris(order.begin() + long(first), order.begin() + long(last));
+      first = last;
       const size_t n = tris.size() * 3;
       std::vector<float> pos(3 * n), nrm(hasN ? 3 * n : 0), uv0(hasUV0 ? 2 * n : 0), uv1(lm ? 2 * n : 0);
       std::vector<uint32_t> idx(n);
@@ -401,7 +460,7 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
       if (lm) attrs["TEXCOORD_1"] = b.accessor(uv1.data(), n, "VEC2", 2, 5126, 34962);
       json prim = {{"attributes", attrs},
                    {"indices", b.accessor(idx.data(), n, "SCALAR", 1, 5125, 34963)},
-                   {"material", material(mi, hasUV0)},
+                   {"material", material(mi, hasUV0, page)},
                    {"mode", 4}};
       prims.push_back(prim);
     }

@@ -168,7 +168,7 @@ Lightmap readLightmapExr(const std::string& path) {
 std::vector<uint8_t> encodeLightmapPng(const Lightmap& lm, float exposure) {
   if (lm.levels.empty() || lm.levels[0].width == 0 || lm.levels[0].height == 0)
     throw Error("lightmap '" + lm.group + "' is empty");
-  if (!std::isfinite(exposure) || exposure < 0) throw Error("exposure must be a finite number >= 0");
+  if (!std::isfinite(exposure) || exposure < 0) throw Error("encodeLightmapPng: exposure must be a finite number >= 0");
   const LightmapLevel& l = lm.levels[0];
   std::vector<uint8_t> rgba(size_t(l.width) * l.height * 4);
   for (size_t t = 0; t < l.texels.size(); ++t) {

@@ -26,7 +26,7 @@ void validate(const Scene& scene, const PrepareOptions& options) {
       options.weldTolerance > 0.1) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", options.weldTolerance);
-    throw Error(file + ": weld tolerance " + buf + " is not in [0, 0.1]");
+    throw Error(file + ": PrepareOptions::weldTolerance " + buf + " is not in [0, 0.1]");
   }
   uint64_t vertices = 0, triangles = 0;
   const size_t materials = std::max<size_t>(1, scene.materials.size());

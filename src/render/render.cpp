@@ -95,8 +95,9 @@ Camera defaultCamera(const Scene& scene) {
 std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, const RenderOptions& opt) {
   const uint32_t W = opt.width, H = opt.height;
   if (W == 0 || H == 0 || W > 16384 || H > 16384)
-    throw Error("render: image size " + std::to_string(W) + "x" + std::to_string(H) + " must be 1..16384 a side");
-  if (!std::isfinite(opt.exposure) || opt.exposure < 0) throw Error("render: exposure must be finite and >= 0");
+    throw Error("renderPreview: RenderOptions::width/height " + std::to_string(W) + "x" + std::to_string(H) +
+                " must be 1..16384 a side");
+  if (!std::isfinite(opt.exposure) || opt.exposure < 0) throw Error("renderPreview: RenderOptions::exposure must be finite and >= 0");
   const Scene& scene = in.scene;
   const bool vertexMode = opt.mode == RenderOptions::Mode::Vertex;
 
@@ -113,8 +114,8 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
   std::vector<float> weights(names.size(), 1.0f);
   for (const auto& [name, w] : opt.weights) {
     auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) throw Error("render: --weights names light group '" + name + "', which the bake does not have");
-    if (!std::isfinite(w)) throw Error("render: weight of group '" + name + "' is not finite");
+    if (it == names.end()) throw Error("renderPreview: RenderOptions::weights names light group '" + name + "', which the input does not have");
+    if (!std::isfinite(w)) throw Error("renderPreview: RenderOptions::weights: the weight of group '" + name + "' is not finite");
     weights[size_t(it - names.begin())] = w;
   }
 
@@ -167,7 +168,7 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
   glm::vec3 fwd = cam.target - cam.eye;
   if (!(glm::length(fwd) > 0) || !(glm::length(glm::cross(fwd, cam.up)) > 0) || !(cam.verticalFovDegrees > 0) ||
       !(cam.verticalFovDegrees < 180))
-    throw Error("render: degenerate camera (eye = target, up parallel to the view, or fov outside (0,180))");
+    throw Error("renderPreview: RenderOptions::camera is degenerate (eye = target, up parallel to the view, or fov outside (0,180))");
   glm::mat4 view = glm::lookAtRH(cam.eye, cam.target, cam.up);
   glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(cam.verticalFovDegrees), float(W) / float(H), nearZ, farZ);
   proj[1][1] *= -1.0f;  // Vulkan's y points down

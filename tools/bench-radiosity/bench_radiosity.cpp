@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
     }
   } catch (const Error& e) {
     std::fprintf(stderr, "bench-radiosity: %s\n", e.what());
-    return e.code();
+    return e.kind() == radatlas::Error::Input ? 2 : 3;
   }
   return 0;
 }

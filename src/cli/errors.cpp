@@ -1,0 +1,51 @@
+// The library names options by their API names (e.g. "BakeOptions::atlas.width/height"); the CLI
+// shows its users the flag that sets them instead, and turns the error kind into an exit status.
+#include <array>
+#include <utility>
+
+#include "cli/cli.h"
+
+namespace radatlas::cli {
+
+namespace {
+
+// API option name -> flag. Longer names first where one is a prefix of another.
+constexpr std::array<std::pair<std::string_view, std::string_view>, 24> kFlags{{
+    {"BakeOptions::atlas.width/height", "--res"},
+    {"BakeOptions::atlas.padding", "--padding"},
+    {"BakeOptions::atlas.seed", "--seed"},
+    {"BakeOptions::exposure", "--exposure"},
+    {"BakeOptions::lightmap.dilation", "--dilation"},
+    {"BakeOptions::radiosity.refineHemicubeResolution", "--refine-hemicube"},
+    {"BakeOptions::radiosity.hemicubeResolution", "--hemicube"},
+    {"BakeOptions::radiosity.tolerance", "--tolerance"},
+    {"BakeOptions::radiosity.bounces", "--bounces"},
+    {"BakeOptions::radiosity.elementTexels", "--element-texels"},
+    {"BakeOptions::radiosity.elementBudget", "--element-budget"},
+    {"RenderOptions::width/height", "--size"},
+    {"RenderOptions::exposure", "--exposure"},
+    {"RenderOptions::weights", "--weights"},
+    {"RenderOptions::camera", "--camera"},
+    {"PrepareOptions::weldTolerance", "--weld"},
+    {"AtlasOptions::width/height", "--res"},
+    {"AtlasOptions::texelsPerUnit", "--texels-per-unit"},
+    {"AtlasOptions::maxResolution", "--max-res"},
+    {"AtlasOptions::padding", "--padding"},
+    {"AtlasOptions::creaseAngleDegrees", "--crease-angle"},
+    {"AtlasOptions::maxDistortion", "--max-distortion"},
+    {"AtlasOptions::maxStretch", "--max-stretch"},
+    {"AtlasOptions::minFill", "--min-fill"},
+}};
+
+}  // namespace
+
+std::string flagMessage(std::string message) {
+  for (const auto& [api, flag] : kFlags)
+    for (size_t at = message.find(api); at != std::string::npos; at = message.find(api, at + flag.size()))
+      message.replace(at, api.size(), flag);
+  return message;
+}
+
+int exitStatus(const Error& e) { return e.kind() == Error::Input ? 2 : 3; }
+
+}  // namespace radatlas::cli
