@@ -7,8 +7,9 @@
 #     at 32x32 texels writes a bake directory;
 #  3. a parent project that add_subdirectory()s the source tree configures: radatlas::radatlas exists,
 #     no test, benchmark or CLI target is made, no radatlas define or warning flag leaks into the
-#     targets' interface; it builds the core library and the embedded shaders (set
-#     RADATLAS_TEST_SUBDIR_BUILD=1 to build and run the example there too: a full library build).
+#     targets' interface, every source exists and generated ones lie in its own build tree; it builds
+#     the core library (set RADATLAS_TEST_SUBDIR_BUILD=1 to build and run the example there too: a
+#     full library build, several minutes).
 # Usage: bash tests/package.sh CLI_PATH SOURCE_DIR   (the build tree is the CLI's directory)
 set -euo pipefail
 CLI=$1
@@ -67,7 +68,13 @@ foreach(t radatlas_core radatlas_io radatlas_gpu radatlas_bake)
   endif()
   get_target_property(srcs \${t} SOURCES)
   foreach(s \${srcs})
-    if(NOT EXISTS "\${s}" AND NOT s MATCHES "generated")
+    if(s MATCHES "generated")
+      # Generated sources (the embedded shaders) belong in radatlas's binary dir under the parent's.
+      string(FIND "\${s}" "\${CMAKE_BINARY_DIR}/radatlas/" at)
+      if(NOT at EQUAL 0)
+        message(FATAL_ERROR "\${t}: generated source \${s} is outside \${CMAKE_BINARY_DIR}/radatlas")
+      endif()
+    elseif(NOT EXISTS "\${s}")
       message(FATAL_ERROR "\${t}: source \${s} does not exist")
     endif()
   endforeach()
@@ -82,8 +89,7 @@ if [ -n "${RADATLAS_TEST_SUBDIR_BUILD:-}" ]; then
   "$TMP/parent-build/bake_example" -o "$TMP/parent-bake" --res 32 || fail "parent project: bake"
   cmp -s "$TMP/bake/bake.json" "$TMP/parent-bake/bake.json" || fail "parent project's bake.json differs from the installed example's"
 else
-  cmake --build "$TMP/parent-build" --target radatlas_core radatlas/generated/shaders_embedded.cpp > "$TMP/parent-build.log" 2>&1 ||
-    { tail -30 "$TMP/parent-build.log"; fail "parent project: build of radatlas_core and the shaders"; }
-  [ -s "$TMP/parent-build/radatlas/generated/shaders_embedded.cpp" ] || fail "parent project: shaders not embedded under its build tree"
+  cmake --build "$TMP/parent-build" --target radatlas_core > "$TMP/parent-build.log" 2>&1 ||
+    { tail -30 "$TMP/parent-build.log"; fail "parent project: build of radatlas_core"; }
 fi
 echo "1 passed, 0 failed"

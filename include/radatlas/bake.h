@@ -51,25 +51,28 @@ struct BakeResult {
   Atlas atlas;
   RadiosityResult radiosity;
   std::vector<Lightmap> lightmaps;                              // one per light group (page 0)
+  LightmapReport lightmapReport;                                // splat / final gather figures
   std::vector<std::vector<glm::vec2>> lightmapUVs;              // per object, 3 per input triangle
   std::vector<std::vector<std::vector<glm::vec3>>> vertexValues;  // inputVertexValues
   BakeTimings timings;
 };
 
-/// prepareMesh -> buildAtlas -> solveRadiosity -> bakeLightmaps, then inputLightmapUVs and
+/// prepareMesh -> buildAtlas -> solveRadiosity -> bakeLightmaps (the Scene overload: with the
+/// final gather unless options.lightmap.gather.enabled is false), then inputLightmapUVs and
 /// inputVertexValues: the whole pipeline after import, on `gpu` (which must outlive the call).
 /// Returns every stage's result. Deterministic for given scene, options and device. Progress is
 /// called from the calling thread; the call blocks until done (CPU stages use several threads).
 /// Throws Error (Input) when the scene has no triangles or none with an area, when
 /// BakeOptions::atlas.width/height is 0, when BakeOptions::exposure is not finite and >= 0, when
 /// the atlas needs more than one page, and as the stages do. Cost: the sum of the stages, in
-/// practice the radiosity's form factors (docs/RADIOSITY.md); the Cornell box at the defaults takes
-/// a few seconds on lavapipe.
+/// practice the radiosity's form factors and the lightmaps' final gather (rays per gathered
+/// texel, LightmapOptions::gather; docs/RADIOSITY.md).
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options = {},
                      const Progress& progress = {});
 
 /// File name stem of a light group in a bake directory: the name with every character outside
 /// [A-Za-z0-9_-] replaced by '_' ("default" -> "default", "" -> "default"); "lightmap_<stem>.exr".
+/// Cost: O(name length).
 std::string groupFileStem(const std::string& group);
 
 /// Writes a bake directory (created if missing): lightmap_<g>.exr/.png, vertex_<g>.bin,

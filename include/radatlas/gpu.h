@@ -40,6 +40,7 @@ std::vector<DeviceInfo> listDevices();
 /// Index into listDevices() that createContext would pick for this selector. Throws Error(Input)
 /// naming the selector when no device matches, the index is out of range, or the matching device
 /// is not suitable (the reason is in the message); Error(System) when no device is suitable.
+/// Cost: O(devices), no Vulkan call.
 uint32_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& selector);
 
 /// Creates instance, device, queue and command pool: the context every GPU stage takes by
