@@ -226,3 +226,25 @@ add_executable(bench-radiosity ${PROJECT_SOURCE_DIR}/tools/bench-radiosity/bench
 target_include_directories(bench-radiosity PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bench-radiosity PRIVATE radatlas_radiosity radatlas_io radatlas_mesh)
 endif()
+
+# ---------------------------------------------------------------- reference estimator (issue 12)
+# Independent path-traced irradiance (tools/reference: shares no code with src/radiosity), the
+# bake-vs-reference comparison (tools/compare-reference) and the lit-room scene builder. The
+# library is for radatlas's own tests and tools (never installed).
+if(RADATLAS_BUILD_TESTS OR RADATLAS_BUILD_TOOLS)
+  add_library(radatlas_reference STATIC ${PROJECT_SOURCE_DIR}/tools/reference/reference.cpp)
+  target_include_directories(radatlas_reference PUBLIC ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(radatlas_reference PUBLIC glm::glm Threads::Threads PRIVATE embree)
+  if(TARGET test_radiosity)
+    target_link_libraries(test_radiosity PRIVATE radatlas_reference)
+  endif()
+endif()
+if(RADATLAS_BUILD_TOOLS)
+  if(RADATLAS_BUILD_CLI)  # compare-reference parses its options with CLI11
+    add_executable(compare-reference ${PROJECT_SOURCE_DIR}/tools/compare-reference/compare_reference.cpp)
+    target_link_libraries(compare-reference PRIVATE radatlas_reference radatlas_bake radatlas_io CLI11::CLI11
+                          nlohmann_json::nlohmann_json)
+  endif()
+  add_executable(make-lit-room ${PROJECT_SOURCE_DIR}/tools/lit-room/make_lit_room.cpp)
+  target_link_libraries(make-lit-room PRIVATE radatlas_io)
+endif()

@@ -52,7 +52,7 @@ cat > "$TMP/parent/CMakeLists.txt" <<CMAKE
 cmake_minimum_required(VERSION 3.25)
 project(parent LANGUAGES C CXX)
 add_subdirectory("$SRC" radatlas)
-foreach(t test_io test_bake test_cli bench-pack bench-radiosity radatlas_cli)
+foreach(t test_io test_bake test_cli bench-pack bench-radiosity compare-reference make-lit-room radatlas_reference radatlas_cli)
   if(TARGET \${t})
     message(FATAL_ERROR "add_subdirectory(radatlas) made the target \${t}")
   endif()

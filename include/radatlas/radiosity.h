@@ -18,11 +18,15 @@ namespace radatlas {
 /// Options of solveRadiosity. The defaults are what the tests and the CLI use; docs/RADIOSITY.md
 /// describes every one.
 struct RadiosityOptions {
-  /// Maximum element edge length in scene units; 0 = derived from the lightmap texel size
-  /// (texelSize * elementTexels), or bounding-box diagonal / 8 when that is unknown too.
+  /// Maximum element edge length in scene units; 0 = derived: texelSize * elementTexels when
+  /// both are set, else bounding-box diagonal / 8; then doubled until the uniform level has at
+  /// most elementBudget / 16 units (a warning says so when elementTexels asked for finer).
   float maxElementSize = 0.0f;
   float texelSize = 0.0f;            // scene units per lightmap texel (from the atlas), 0 = unknown
-  float elementTexels = 4.0f;
+  /// Element size in lightmap texels; 0 (default) = from the budget alone. The lightmap's final
+  /// gather computes every texel at its own point, so elements only carry the light between
+  /// surfaces and need not be texel-sized.
+  float elementTexels = 0.0f;
   /// Adaptive subdivision stops at this many elements. When the element size comes from
   /// texelSize (or the default), it is doubled until the uniform subdivision has at most
   /// elementBudget / 16 elements, leaving room for refinement (report.elementSize says what was
@@ -30,7 +34,10 @@ struct RadiosityOptions {
   uint32_t elementBudget = 20000;
   uint32_t refinePasses = 2;         // adaptive refinement rounds
   float refineThreshold = 0.1f;      // relative radiosity change across an element that refines it
-  uint32_t hemicubeResolution = 128; // pixels per side of the hemicube top face
+  /// Pixels per side of the hemicube top face. 64: the lightmap's final gather reads the element
+  /// solution only where its rays land, and the Cornell box is as close to the reference at 64 as
+  /// at 128 (docs/BENCHMARKS.md) for a third of the form-factor time.
+  uint32_t hemicubeResolution = 64;
   /// Hemicube resolution for the children made by radiosity refinement passes (in a refined bake
   /// their rows are most of the hemicubes); 0 = hemicubeResolution / 2 rounded to even, at least 8.
   /// A child's row gathers the same total (delta form factors sum to 1 at any resolution); a lower
@@ -88,6 +95,9 @@ struct LightGroupResult {
 
 struct RadiosityReport {
   size_t elements = 0, iterations = 0;
+  /// Solve units: clusters of elements of triangles smaller than the element size (same material,
+  /// facing the same way, within one element size), every other element alone; one hemicube each.
+  size_t units = 0;
   std::vector<double> residuals;            // unshot / emitted energy after each iteration
   double secondsElements = 0, secondsFormFactors = 0, secondsSolve = 0, secondsDirect = 0, secondsTotal = 0;
   double hemicubePixelsPerSecond = 0;
