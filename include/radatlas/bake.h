@@ -29,8 +29,9 @@ struct BakeOptions {
   /// > 0 (texelsPerUnit is not used); a scene whose charts need more pages is an Error.
   AtlasOptions atlas;
   /// Radiosity. texelSize 0 (the default) is set to the atlas's texel size (1 / texels per unit),
-  /// so that elements are elementTexels texels across.
-  RadiosityOptions radiosity;
+  /// so that elements are elementTexels texels across. Defaults: finalGatherRadiosityOptions()
+  /// (no shadow or radiosity refinement: the final gather resolves both at texel size).
+  RadiosityOptions radiosity = finalGatherRadiosityOptions();
   /// Lightmaps. dilation 0 (the default here, unlike LightmapOptions) follows the atlas:
   /// max(2, ceil(atlas.padding)) rings, so that dilation fills the whole gutter.
   LightmapOptions lightmap{.dilation = 0};
@@ -75,15 +76,25 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
 /// Cost: O(name length).
 std::string groupFileStem(const std::string& group);
 
-/// Writes a bake directory (created if missing): lightmap_<g>.exr/.png, vertex_<g>.bin,
-/// scene.glb (TEXCOORD_1; MOZ_lightmap on the mix of all groups, or the only group; every group's
-/// image in the materials' extras.radatlas.lightmaps; each image normalised by its maximum, the
-/// scale in the intensity), scene.obj when asked, bake.json (deterministic: same inputs, same
-/// bytes) and bake-timings.json (wall-clock seconds: the only file that differs between two
-/// identical bakes). Formats: docs/LIGHTMAPS.md. Preconditions: `result` is bakeScene(scene,
-/// options)'s. Files are written to temporaries and renamed. Throws Error (System for I/O; Input
-/// when two group names map to one file name). Cost: linear in texels and triangles (encoding
-/// the EXR and PNGs dominates: ~0.5 s at 1024 x 1024).
+/// Checks, before the work, that a bake directory of these light groups can be written at
+/// `directory`: every group's file stem at most 200 bytes and no two groups on one stem; the
+/// directory absent, or a directory holding only files of a bake (so replacing it loses
+/// nothing else). Throws Error(Input) naming the groups or the foreign file.
+void checkBakeDirectory(const std::string& directory, const std::vector<std::string>& groups);
+
+/// Writes a bake directory: lightmap_<g>.exr/.png, vertex_<g>.bin, scene.glb (TEXCOORD_1;
+/// MOZ_lightmap on the mix of all groups, or the only group; every group's image in the
+/// materials' extras.radatlas.lightmaps; each image normalised by its maximum, the scale in the
+/// intensity), scene.obj when asked, bake.json (deterministic: same inputs, same bytes) and
+/// bake-timings.json (wall-clock seconds: the only file that differs between two identical
+/// bakes). Formats: docs/LIGHTMAPS.md. Checks checkBakeDirectory first. The files go into a
+/// sibling temporary directory (".<name>.tmp<pid>") that replaces the old directory as a whole
+/// at the end (atomically where the file system supports RENAME_EXCHANGE), so the directory
+/// holds the complete old bake or the complete new one, never a mix and never files of groups
+/// the new bake lacks. A symlink to a directory is followed. Throws Error; on failure the old
+/// directory is untouched and the temporary removed. Preconditions: `result` is bakeScene(scene,
+/// options)'s. Cost: linear in texels and triangles (encoding the EXR and PNGs dominates: ~0.5 s
+/// at 1024 x 1024).
 void writeBakeDirectory(const std::string& directory, const Scene& scene, const BakeResult& result,
                         const BakeOptions& options);
 
@@ -98,11 +109,20 @@ std::string bakeJson(const Scene& scene, const BakeResult& result, const BakeOpt
 std::vector<glm::vec3> vertexValuesInGltfOrder(const Scene& scene, const std::vector<std::vector<glm::vec3>>& values,
                                                const std::vector<std::vector<uint32_t>>* pages = nullptr);
 
+struct BakeLoadOptions {
+  /// Paths in bake.json (and references in scene.glb) resolve inside the bake directory, after
+  /// `..` and symlinks; absolute ones and escapes are refused unless this is true (the CLI's
+  /// --allow-outside-paths).
+  bool allowOutsidePaths = false;
+};
+
 /// Loads a bake directory (bake.json + scene.glb + lightmap_*.exr + vertex_*.bin) as the
 /// renderer's input. The scene is scene.glb as importScene reads it (objects and triangles in
-/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Throws Error
-/// naming the file that is missing or bad. Cost: reading the files (the EXRs dominate).
-RenderInput loadBake(const std::string& directory);
+/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Only regular
+/// files are opened; a group listed twice is refused, and a vertex file's count is checked
+/// against its size before anything is allocated. Throws Error naming the file (and the JSON
+/// path in bake.json) that is missing or bad. Cost: reading the files (the EXRs dominate).
+RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options = {});
 
 /// A RenderInput straight from an in-memory bake (radatlas render SCENE), without files: copies
 /// the scene, UVs, lightmaps and vertex values. Cost: the copy.

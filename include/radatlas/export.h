@@ -77,4 +77,9 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
 /// this to line up per-triangle data. Cost: O(n log n) in the object's triangles.
 std::vector<uint32_t> gltfTriangleOrder(const Object& object, const std::vector<uint32_t>& pages = {});
 
+/// The files writeObj (for a .obj path) or writeGltf (otherwise) may write for `path` with these
+/// options: the mesh file first, then the MTL, .bin and lightmap images beside it. A caller
+/// checks them against its inputs before the work (an output must never replace an input).
+std::vector<std::string> exportFiles(const std::string& path, const ExportOptions& options);
+
 }  // namespace radatlas

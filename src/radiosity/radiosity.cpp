@@ -421,7 +421,8 @@ struct Solver {
     units = buildUnits(set, maxEdge, bmin);
     if (units.size() > o.elementBudget)
       throw Error("radiosity: " + std::to_string(units.size()) + " elements before refinement exceed elementBudget " +
-                  std::to_string(o.elementBudget) + " (raise maxElementSize or elementBudget)");
+                  std::to_string(o.elementBudget) +
+                  " (raise --element-texels / maxElementSize, or --element-budget / elementBudget)");
     rep.secondsElements += since(t0);
     rebuildRays();
     report(progress, "radiosity: elements", 0.05);
