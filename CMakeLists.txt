@@ -214,7 +214,7 @@ if(RADATLAS_FUZZ)
   # The lights parser is one file of the radiosity stage: compiled into its target (and so
   # instrumented) rather than linking the whole stage with Embree and Vulkan.
   if(TARGET fuzz_lights)
-    target_sources(fuzz_lights PRIVATE ${CMAKE_SOURCE_DIR}/src/radiosity/lights.cpp)
+    target_sources(fuzz_lights PRIVATE ${PROJECT_SOURCE_DIR}/src/radiosity/lights.cpp)
     target_link_libraries(fuzz_lights PRIVATE nlohmann_json::nlohmann_json)
   endif()
 endif()

@@ -92,6 +92,109 @@ TEST(Atlas, ClosedSphereIsSplitAndValidates) {
   test::expectNoValidationMessages();
 }
 
+/// A ribbon (radii 1 to 1.25) winding 2 pi + overlap radians round the z axis, rising `rise` in
+/// all: with a small rise LSCM lays it out nearly as the flat annulus sector, whose ends overlap.
+PreparedMesh ribbon(double overlap, double rise, int nu = 160) {
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  const double turn = 2 * kPi + overlap;
+  test::grid(nu, 3, [&](double u, double v) {
+    const double a = turn * u, r = 1.0 + 0.25 * v;
+    return glm::vec3(float(r * std::cos(a)), float(r * std::sin(a)), float(rise * u));
+  }, pos, tris);
+  return test::makePrepared(pos, tris);
+}
+
+TEST(Atlas, EveryChartCoversATexelCentreOfItsOwn) {
+  // An assembly: one big plate and 300 tiny separate squares (far under a texel at 128^2).
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(4, 4, [](double u, double v) { return glm::vec3(float(u), float(v), 0.0f); }, pos, tris);
+  for (int i = 0; i < 300; ++i) {
+    const float x = 2.0f + float(i % 20) * 0.05f, y = float(i / 20) * 0.05f, d = 0.0005f * float(1 + i % 7);
+    test::grid(1, 1, [&](double u, double v) { return glm::vec3(x + d * float(u), y + d * float(v), 0.0f); }, pos, tris);
+  }
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  auto withoutCentre = [&](const Atlas& a) {
+    size_t n = 0;
+    for (const AtlasChart& c : a.charts) {
+      std::vector<glm::vec2> corners;
+      for (uint32_t t : c.triangles)
+        for (int k = 0; k < 3; ++k) corners.push_back(a.cornerUV[3 * t + k] * glm::vec2(a.width, a.height));
+      const auto counts = gpu::countTrianglesCpu(corners, a.width, a.height, gpu::Coverage::Centre);
+      n += std::count_if(counts.begin(), counts.end(), [](uint32_t v) { return v != 0; }) == 0;
+    }
+    return n;
+  };
+  AtlasOptions o;
+  o.width = o.height = 128;
+  o.minChartTexels = 0;
+  const Atlas off = buildAtlas(test::gpu(), m, o);
+  EXPECT_GT(withoutCentre(off), 100u);
+  EXPECT_EQ(off.report.chartsWithoutCentre, withoutCentre(off));
+  o.minChartTexels = AtlasOptions{}.minChartTexels;
+  ASSERT_EQ(o.minChartTexels, 1u);
+  const Atlas on = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(on.report.charts, 301u);
+  EXPECT_EQ(withoutCentre(on), 0u);
+  EXPECT_EQ(on.report.chartsWithoutCentre, 0u);
+  EXPECT_EQ(on.report.chartsUnderMinimum, 0u);
+  EXPECT_GT(on.report.shiftedCharts + on.report.grownCharts, 100u);
+  expectValidAtlas(m, on);
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
+  // A 40 x 1 strip: as one chart its length fixes the scale and it fills a twentieth of a square
+  // page; split into pieces at most half the page long, it fills most of it.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(160, 4, [](double u, double v) { return glm::vec3(float(40 * u), float(v), 0.0f); }, pos, tris);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  o.width = 256, o.height = 256;
+  o.longChartShare = 0;
+  const Atlas whole = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(whole.report.charts, 1u);
+  EXPECT_LT(whole.report.utilization, 0.1);
+  o.longChartShare = AtlasOptions{}.longChartShare;
+  const Atlas split = buildAtlas(test::gpu(), m, o);
+  EXPECT_GE(split.report.splitsSize, 4u);
+  EXPECT_GT(split.report.utilization, 0.5);
+  expectValidAtlas(m, split);
+  // A page shaped like the strip: the share is of the longer side, so at most a few pieces.
+  o.width = 1024, o.height = 64;
+  const Atlas shaped = buildAtlas(test::gpu(), m, o);
+  EXPECT_LE(shaped.report.splitsSize, 3u);
+  EXPECT_GT(shaped.report.utilization, 0.4);
+  expectValidAtlas(m, shaped);
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, SubTexelFoldOverIsSplit) {
+  // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
+  // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU
+  // validation (centre coverage at one density) does not see the fold while the final atlas has
+  // a texel centre that two triangles of the chart cover (measured without the boundary test:
+  // overlapTexels 1, one chart). The exact boundary test splits it.
+  AtlasOptions o;
+  o.width = 97, o.height = 72;
+  o.minFill = 0;
+  const PreparedMesh m = ribbon(0.0005, 0.001);
+  const Atlas a = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(a.report.initialCharts, 1u);
+  EXPECT_GE(a.report.splitsOverlap, 1u);
+  EXPECT_GE(a.report.charts, 2u);
+  expectValidAtlas(m, a);
+  // The same ribbon a little short of a full turn does not fold: one chart.
+  const PreparedMesh open = ribbon(-0.05, 0.001);
+  const Atlas b = buildAtlas(test::gpu(), open, o);
+  EXPECT_EQ(b.report.splitsOverlap, 0u);
+  EXPECT_EQ(b.report.charts, 1u);
+  expectValidAtlas(open, b);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, OpenCylinderIsSplitAndValidates) {
   // A tube (annulus): LSCM with two pins cannot lay it flat without overlap or distortion.
   std::vector<glm::vec3> pos;
@@ -325,6 +428,36 @@ TEST(Atlas, EveryInputTriangleGetsUVs) {
   EXPECT_EQ(uvs[0][10], uvs[0][11]);
   const glm::vec2 t = uvs[0][9] * 64.0f;
   EXPECT_EQ(t, glm::round(t));
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
+  // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
+  // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart
+  // there). The point of a removed zero-area triangle must be a corner exact in float.
+  Scene s;
+  Object o;
+  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0, 0}, {1, 0.5f, 0}};
+  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 1}, {1, 5, 2}};
+  o.triangleMaterial.assign(4, 0);
+  o.triangleFace = {0, 1, 2, 3};
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  for (const glm::uvec2 size : {glm::uvec2(1000, 1537), glm::uvec2(1537, 1000), glm::uvec2(999, 1001)}) {
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    const auto uvs = inputLightmapUVs(s, m, a);
+    for (size_t t = 2; t < 4; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec2 uv = uvs[0][3 * t + k];
+        const double x = double(uv.x) * size.x, y = double(uv.y) * size.y;
+        EXPECT_EQ(x, std::round(x)) << size.x << "x" << size.y;
+        EXPECT_EQ(y, std::round(y)) << size.x << "x" << size.y;
+      }
+  }
   test::expectNoValidationMessages();
 }
 

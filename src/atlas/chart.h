@@ -18,7 +18,8 @@ class CounterRaster;
 namespace radatlas::atlas {
 
 // ------------------------------------------------------------------------------- defaults
-// Chosen from the corpus measurements in docs/ATLAS.md.
+// Chosen from the corpus measurements in docs/ATLAS.md; AtlasOptions shows the same values (a
+// static_assert in atlas.cpp keeps them equal).
 inline constexpr float kDefaultCreaseAngle = 60.0f;   // degrees
 inline constexpr float kDefaultMaxDistortion = 1.25f; // area-weighted mean of max(s1 s2, 1/(s1 s2))
 inline constexpr float kDefaultMinFill = 0.40f;       // used texels / minimal rectangle texels
@@ -30,6 +31,8 @@ inline constexpr size_t kStretchShareMinTriangles = 32;
 /// The fill test only judges charts whose minimal rectangle holds at least this many texels at
 /// the validation density: below it, texel quantisation decides the ratio, not the shape.
 inline constexpr double kFillMinRectTexels = 64.0;
+/// AtlasOptions::longChartShare applies to charts more than this many times as long as wide.
+inline constexpr double kLongChartAspect = 2.0;
 /// Sliver rule of the conformal energy: a triangle of quality q = 4 sqrt(3) A / (l0^2+l1^2+l2^2)
 /// (1 for equilateral, 0 for degenerate) below kSliverQuality has its energy weight scaled by
 /// q / kSliverQuality (see docs/ATLAS.md).
@@ -96,6 +99,11 @@ ChartMeasure measureChart(const ChartMesh& chart, std::span<const glm::dvec2> uv
 /// of the UV area is returned in `det` (signed s1*s2).
 void triangleSingularValues(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2, const glm::dvec2& q0,
                             const glm::dvec2& q1, const glm::dvec2& q2, double& s1, double& s2, double& det);
+
+/// Does the chart's UV boundary meet itself: two boundary edges without a common vertex that
+/// cross or come closer than eps (chart units)? With no flipped triangle, this is what a fold-over
+/// of the chart needs (src/atlas/fold.cpp). Cost: about O(boundary edges) (a uniform grid).
+bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps);
 
 // ------------------------------------------------------------------------------- geometry
 /// Minimal-area enclosing rectangle of a point set (rotating calipers over the convex hull).

@@ -19,6 +19,8 @@ struct AtlasArgs {
   int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
+  uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
+  float longChartShare = AtlasOptions{}.longChartShare;
 };
 
 std::string lower(std::string s) {
@@ -28,21 +30,6 @@ std::string lower(std::string s) {
 
 bool endsWith(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
-}
-
-/// "W" or "WxH", each in 1..16384 (the largest image side Vulkan devices must support for
-/// the validation raster, and 16384^2 texels is already 1 GiB of float lightmap per group).
-void parseRes(const std::string& text, uint32_t& w, uint32_t& h) {
-  auto num = [&](const std::string& t) -> uint32_t {
-    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("atlas: --res '" + text + "' is not W or WxH (positive integers)");
-    const unsigned long v = std::stoul(t);
-    if (v < 1 || v > 16384) throw Error("atlas: --res " + t + " is outside 1..16384");
-    return uint32_t(v);
-  };
-  const size_t x = lower(text).find('x');
-  if (x == std::string::npos) w = h = num(text);
-  else w = num(text.substr(0, x)), h = num(text.substr(x + 1));
 }
 
 /// The pages of atlasDebugImages as PNG, named as writeAtlasDebugPngs names them (page p > 0
@@ -81,6 +68,12 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--max-stretch", a->maxStretch, "Per-chart L2 stretch bound (>= 1)");
   cmd->add_option("--min-fill", a->minFill, "Minimal fill ratio of a chart's minimal rectangle, in [0, 1)");
   cmd->add_option("--debug-png", a->debugPng, "Write a picture of the atlas (charts in distinct colours)");
+  cmd->add_option("--min-chart-texels", a->minChartTexels,
+                  "Texel centres every chart covers at least (0 = off); small charts are moved or scaled up")
+      ->capture_default_str();
+  cmd->add_option("--long-chart-share", a->longChartShare,
+                  "With --res: split charts over 2:1 longer than this share of the page's longer side (0 = off)")
+      ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
@@ -93,7 +86,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
       if (!(a->texelsPerUnit > 0) || !std::isfinite(o.texelsPerUnit)) throw Error("atlas: --texels-per-unit must be positive");
       o.maxResolution = a->maxRes;
     } else if (hasRes) {
-      parseRes(a->res, o.width, o.height);
+      parseResolution("--res", a->res, 8, 16384, o.width, o.height);
     }
     if (!(a->padding >= 0 && a->padding <= 64)) throw Error("atlas: --padding must be in 0..64 texels");
     o.padding = a->padding;
@@ -109,6 +102,10 @@ void registerAtlas(CLI::App& app, Globals& g) {
     optional(a->minFill, "--min-fill", o.minFill);
     optional(a->maxStretch, "--max-stretch", o.maxStretch);
     o.splitMaterials = !a->noMaterialCuts;
+    if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
+    o.minChartTexels = a->minChartTexels;
+    if (!(a->longChartShare >= 0 && a->longChartShare <= 1)) throw Error("atlas: --long-chart-share must be in [0, 1]");
+    o.longChartShare = a->longChartShare;
     const std::string ext = lower(a->out);
     const bool obj = endsWith(ext, ".obj"), gltf = endsWith(ext, ".gltf") || endsWith(ext, ".glb");
     if (!obj && !gltf) throw Error(a->out + ": output must end in .obj, .gltf or .glb");
@@ -183,10 +180,14 @@ void registerAtlas(CLI::App& app, Globals& g) {
     if (r.overlapTexels) row("overlap texels", std::to_string(r.overlapTexels) + " (sub-texel folds inside charts)");
     row("stretch", "L2 " + num("%.5f", r.l2Stretch) + ", Linf " + num("%.4f", r.linfStretch));
     row("texels per unit", num("%.6g", r.texelsPerUnit));
+    row("page", r.pageChoice);
     row("seconds", "charts " + num("%.3f", r.secondsCharts) + ", parameterise " + num("%.3f", r.secondsParam) +
                        ", validate " + num("%.3f", r.secondsValidate) + ", pack " + num("%.3f", r.secondsPack) +
                        ", total " + num("%.3f", r.secondsTotal));
     row("validation submits", std::to_string(r.validationSubmits));
+    row("min chart texels", std::to_string(o.minChartTexels) + ": " + std::to_string(r.shiftedCharts) + " charts shifted, " +
+                                std::to_string(r.grownCharts) + " scaled up, " + std::to_string(r.chartsWithoutCentre) +
+                                " without a texel centre");
     for (const std::string& p : pngs) row("debug picture", p);
     print(g, out);
   });
