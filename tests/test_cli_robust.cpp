@@ -481,7 +481,7 @@ TEST(CliRobust, BakeJsonPathsAreConfinedAndCountsBounded) {
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_TRUE(has(r.err, "vertex_default.bin") && has(r.err, "announces 268435456 vertices")) << r.err;
   // A group listed twice.
-  const size_t g0 = json.find("\"groups\": [") + 11, g1 = json.find("]", json.find("\"gltfLightmap\"", g0));
+  const size_t g0 = json.find("\"groups\": [") + 11, g1 = json.find("]", json.find("\"gltfMaxValue\"", g0));
   ASSERT_NE(g1, std::string::npos);
   const std::string group = json.substr(g0, g1 - g0);
   const std::string dup = variant("dup", group, group + "," + group);

@@ -522,7 +522,7 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "compare-reference: %s\n", e.what());
-    return e.code();
+    return e.kind() == radatlas::Error::Input ? 2 : 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "compare-reference: %s\n", e.what());
     return 3;

@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
                 lights.c_str());
   } catch (const Error& e) {
     std::fprintf(stderr, "make-lit-room: %s\n", e.what());
-    return e.code();
+    return e.kind() == radatlas::Error::Input ? 2 : 3;
   }
   return 0;
 }
