@@ -106,11 +106,8 @@ void registerRender(CLI::App& app, Globals& g) {
       Scene scene = loadScene(a->input, g);
       refuseOutputsOverInputs(sceneInputs(scene), {{"-o", a->out}});
       BakeOptions bo;
-      const float rf = number("--res", a->res);
-      // As bake --res: one lightmap group of 8192^2 float texels is already 1 GiB.
-      if (!(rf >= 16 && rf <= 8192) || rf != std::floor(rf)) throw Error("--res: " + a->res + " is outside 16..8192");
-      uint32_t r = uint32_t(rf);
-      bo.atlas.width = bo.atlas.height = r;
+      // As bake --res (the one resolution parser): one group of 8192^2 float texels is 1 GiB.
+      parseResolution("--res", a->res, 16, 8192, bo.atlas.width, bo.atlas.height);
       bo.radiosity.elementTexels = a->elementTexels;
       BakeResult b = bakeScene(*gpu, scene, bo, cb);
       in = renderInputFromBake(scene, b);

@@ -136,25 +136,7 @@ void print(const Globals& g, const std::string& text) {
 }
 
 void warn(const Globals&, const std::string& text) {
-  static const std::pair<const char*, const char*> kFlags[] = {
-      {"elementBudget", "--element-budget"}, {"elementTexels", "--element-texels"},
-      {"hemicubeResolution", "--hemicube"},  {"refineHemicubeResolution", "--refine-hemicube"}};
-  std::string t = text;
-  for (const auto& [api, flag] : kFlags) {
-    const std::string a = api;
-    for (size_t at = 0; (at = t.find(a, at)) != std::string::npos;) {
-      const bool whole = (at == 0 || !std::isalnum(static_cast<unsigned char>(t[at - 1]))) &&
-                         (at + a.size() >= t.size() || !std::isalnum(static_cast<unsigned char>(t[at + a.size()])));
-      if (!whole) {
-        at += a.size();
-        continue;
-      }
-      const std::string rep = std::string(flag) + " (" + a + ")";
-      t.replace(at, a.size(), rep);
-      at += rep.size();
-    }
-  }
-  std::fprintf(stderr, "warning: %s\n", t.c_str());
+  std::fprintf(stderr, "warning: %s\n", flagMessage(text).c_str());
 }
 
 }  // namespace radatlas::cli

@@ -10,7 +10,14 @@ namespace radatlas::cli {
 namespace {
 
 // API option name -> flag. Longer names first where one is a prefix of another.
-constexpr std::array<std::pair<std::string_view, std::string_view>, 24> kFlags{{
+constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
+    {"RadiosityOptions::refineHemicubeResolution", "--refine-hemicube"},
+    {"RadiosityOptions::hemicubeResolution", "--hemicube"},
+    {"RadiosityOptions::elementTexels", "--element-texels"},
+    {"RadiosityOptions::elementBudget", "--element-budget"},
+    {"GatherOptions::indirectRays", "--gather-rays"},
+    {"GatherOptions::enabled", "--no-gather"},
+    {"ImportOptions::allowOutsidePaths", "--allow-outside-paths"},
     {"BakeOptions::atlas.width/height", "--res"},
     {"BakeOptions::atlas.padding", "--padding"},
     {"BakeOptions::atlas.seed", "--seed"},
@@ -35,7 +42,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 24> kFlags{{
     {"AtlasOptions::maxDistortion", "--max-distortion"},
     {"AtlasOptions::maxStretch", "--max-stretch"},
     {"AtlasOptions::minFill", "--min-fill"},
-}};
+};
 
 }  // namespace
 

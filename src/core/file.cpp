@@ -235,7 +235,7 @@ std::string resolveInside(const std::string& referrer, const std::string& ref, c
   if (r.is_absolute()) {
     if (allowOutside) return ref;
     throw Error(referrer + ": " + quoted + " is an absolute path (only paths inside the file's folder are read; "
-                "--allow-outside-paths allows it)");
+                "ImportOptions::allowOutsidePaths allows it)");
   }
   const fs::path joined = folder.empty() ? r : folder / r;
   if (allowOutside) return joined.string();
@@ -252,7 +252,7 @@ std::string resolveInside(const std::string& referrer, const std::string& ref, c
   }
   if (!inside)
     throw Error(referrer + ": " + quoted + " lies outside the file's folder (only paths inside it are read; "
-                "--allow-outside-paths allows it)");
+                "ImportOptions::allowOutsidePaths allows it)");
   return joined.string();
 }
 

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/timer.h"
 #include "radiosity/internal.h"
 #include "radiosity/punctual.h"
 
@@ -16,8 +17,6 @@ using namespace rad;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 float luminance(glm::vec3 c) { return (c.x + c.y + c.z) / 3.0f; }
 
@@ -409,8 +408,9 @@ struct Solver {
       }
       if (rep.elementSizeCoarsened && o.texelSize > 0 && o.elementTexels > 0)
         rep.warnings.push_back("radiosity: element size " + std::to_string(maxEdge) + " instead of " +
-                               std::to_string(asked) + " asked by elementTexels, to keep the uniform level within elementBudget / 16 = " +
-                               std::to_string(cap) + " units (raise elementBudget)");
+                               std::to_string(asked) + " asked by RadiosityOptions::elementTexels, to keep the uniform level within "
+                               "RadiosityOptions::elementBudget / 16 = " +
+                               std::to_string(cap) + " units (raise RadiosityOptions::elementBudget)");
     }
     rep.elementSize = maxEdge;
     unitSize = maxEdge;
@@ -420,9 +420,9 @@ struct Solver {
     set = buildElements(mesh, maxEdge);
     units = buildUnits(set, maxEdge, bmin);
     if (units.size() > o.elementBudget)
-      throw Error("radiosity: " + std::to_string(units.size()) + " elements before refinement exceed elementBudget " +
+      throw Error("radiosity: " + std::to_string(units.size()) + " elements before refinement exceed RadiosityOptions::elementBudget " +
                   std::to_string(o.elementBudget) +
-                  " (raise --element-texels / maxElementSize, or --element-budget / elementBudget)");
+                  " (raise RadiosityOptions::elementTexels / maxElementSize, or RadiosityOptions::elementBudget)");
     rep.secondsElements += since(t0);
     rebuildRays();
     report(progress, "radiosity: elements", 0.05);
@@ -468,7 +468,7 @@ struct Solver {
     if (!units.trivial && !dark && o.refinePasses > 0)
       rep.warnings.push_back("radiosity: " + std::to_string(set.size()) + " elements clustered into " +
                              std::to_string(units.size()) + " units (triangles smaller than the element size); "
-                             "refinePasses skipped, the lightmap's final gather resolves detail at texel size");
+                             "RadiosityOptions::refinePasses skipped, the lightmap's final gather resolves detail at texel size");
     for (uint32_t pass = 0; pass < passes; ++pass) {
       t0 = Clock::now();
       const CornerClusters cl = clusterCorners(set, 1e-6f * diag, bmin);
