@@ -9,6 +9,7 @@
 
 #include <stb/stb_image_write.h>
 
+#include "core/file.h"
 #include "atlas/chart.h"
 #include "radatlas/atlas.h"
 
@@ -210,8 +211,17 @@ std::vector<std::string> writeAtlasDebugPngs(const std::string& path, const Prep
       const size_t at = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? dot : path.size();
       name = path.substr(0, at) + "-" + std::to_string(p) + path.substr(at);
     }
-    if (!stbi_write_png(name.c_str(), int(atlas.width), int(atlas.height), 4, pages[p].data(), int(atlas.width) * 4))
-      throw Error(name + ": cannot write PNG");
+    // Encoded in memory, written by the output rules (core/file.h): no partial file, targets
+    // that are not regular files refused, write errors named.
+    std::vector<uint8_t> png;
+    auto sink = [](void* ctx, void* data, int size) {
+      auto* out = static_cast<std::vector<uint8_t>*>(ctx);
+      out->insert(out->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+    };
+    if (!stbi_write_png_to_func(sink, &png, int(atlas.width), int(atlas.height), 4, pages[p].data(),
+                                int(atlas.width) * 4))
+      throw Error(name + ": cannot encode PNG", Error::System);
+    writeFileAtomic(name, png.data(), png.size());
     written.push_back(name);
   }
   return written;
