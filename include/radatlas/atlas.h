@@ -108,7 +108,10 @@ struct Atlas {
 
 /// Builds the atlas of a prepared mesh. Validation rasterises charts on `gpu` (many charts per
 /// submission). Deterministic for given mesh, options and device. Throws Error on absurd options
-/// or when the charts cannot fit (e.g. padding larger than the atlas).
+/// or when the charts cannot fit (e.g. padding larger than the atlas). Cost: segmentation O(n log n)
+/// in triangles, one sparse complex LSCM solve per chart, a few GPU validation submissions per
+/// round, and the packer's scale search (a handful of trial packings of every chart's footprint);
+/// docs/ATLAS.md and BENCHMARKS.md give figures (about 1-3 s per 100k triangles on 2 cores).
 Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions& options = {},
                  const Progress& progress = {});
 
@@ -116,7 +119,8 @@ Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions
 /// texels of their own get charts too (see Atlas::removedUV): duplicates (grouped into charts by
 /// shared edges, in their own orientation) and zero-area triangles whose area is at least
 /// 1e-13 D^2 (D = PreparedMesh::boundsDiagonal), one chart each. This is what `radatlas atlas`
-/// uses: an evaluator then sees no flipped, overlapping or UV-degenerate triangle.
+/// uses: an evaluator then sees no flipped, overlapping or UV-degenerate triangle. Cost: as above,
+/// plus O(removed triangles).
 Atlas buildAtlas(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options = {},
                  const Progress& progress = {});
 
@@ -134,13 +138,15 @@ Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& m
 /// Lightmap UVs for every *input* triangle of the scene (object by object, 3 per triangle), so
 /// that no input triangle is missing from an export: kept triangles take their atlas UVs;
 /// removed zero-area triangles take a point of a chart they touch; duplicates their twin's UVs.
+/// Precondition: `mesh` was prepared from `scene` and `atlas` built from `mesh`. Cost: O(triangles).
 std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const PreparedMesh& mesh,
                                                      const Atlas& atlas);
 
-/// Report as JSON text (what `radatlas atlas --report` writes).
+/// Report as JSON text (what `radatlas atlas --report` writes). Cost: O(charts).
 std::string atlasReportJson(const Atlas& atlas);
 
 /// Debug picture: charts in distinct colours, one RGBA8 image per page (width*height*4 bytes).
+/// Cost: O(pages * width * height + triangles' texel footprints), on the CPU.
 std::vector<std::vector<uint8_t>> atlasDebugImages(const PreparedMesh& mesh, const Atlas& atlas);
 
 /// Writes atlasDebugImages as PNG: page 0 to `path`, page p > 0 to path with "-p" inserted

@@ -133,13 +133,14 @@ struct RadiosityResult {
 
 /// Reads a lights file (JSON, format in docs/LIGHTS.md) and appends its lights to scene.lights.
 /// Throws Error naming the file and the problem (bad JSON, unknown type, missing field, ...);
-/// scene is unchanged then.
+/// scene is unchanged then. Only a regular file is read. Cost: O(file size).
 void loadLightsFile(const std::string& path, Scene& scene);
 /// Same, from the text of a lights file; `name` is used in messages.
 void loadLightsJson(const std::string& name, const std::string& text, Scene& scene);
 
 /// Names of the light groups of a scene, sorted: material groups with non-zero emission,
 /// light groups, and "sky" when Scene::sky is non-zero. Empty when nothing emits.
+/// Cost: O(materials + lights) (and a sort of the names).
 std::vector<std::string> lightGroups(const Scene& scene);
 
 /// Solves radiosity for every light group of the scene (emissive materials, lights, sky).
