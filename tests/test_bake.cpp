@@ -315,3 +315,17 @@ TEST(FinalGather, DisabledGivesTheSplatOfTheElementSolution) {
                            direct[0].levels[0].texels.size() * sizeof(glm::vec4)));
   test::expectNoValidationMessages();
 }
+
+TEST(FinalGather, NothingEmittingSkipsTheGather) {
+  Scene scene = floorWithCube();
+  scene.sky = glm::vec3(0.0f);
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 64;
+  BakeResult r = bakeScene(test::gpu(), scene, o);
+  EXPECT_EQ(r.lightmapReport.method, "splat (nothing emits)");
+  EXPECT_EQ(r.lightmapReport.rays, 0.0);
+  EXPECT_EQ(r.radiosity.report.hemicubes, 0u);
+  ASSERT_FALSE(r.radiosity.report.warnings.empty());
+  for (const glm::vec4& t : r.lightmaps[0].levels[0].texels) EXPECT_EQ(glm::vec3(t), glm::vec3(0));
+  test::expectNoValidationMessages();
+}

@@ -66,8 +66,10 @@ const std::vector<glm::vec3>& splatValues(const LightGroupResult& g, bool indire
 std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const PreparedMesh& mesh, const Atlas& atlas,
                                const RadiosityResult& radiosity, const LightmapOptions& options,
                                const Progress& progress, LightmapReport& rep) {
-  const bool gather = scene != nullptr && options.gather.enabled;
-  rep.method = gather ? "final gather" : "splat";
+  // Nothing emits: every texel is 0 whatever is gathered, so the gather is skipped too.
+  const bool dark = scene != nullptr && lightGroups(*scene).empty();
+  const bool gather = scene != nullptr && options.gather.enabled && !dark;
+  rep.method = gather ? "final gather" : dark && options.gather.enabled ? "splat (nothing emits)" : "splat";
   const auto tSplat = Clock::now();
   const size_t nTri = mesh.triangles.size();
   if (atlas.width == 0 || atlas.height == 0) throw Error("bakeLightmaps: the atlas has no size");
