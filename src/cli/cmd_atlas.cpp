@@ -32,24 +32,6 @@ bool endsWith(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
-/// The pages of atlasDebugImages as PNG, named as writeAtlasDebugPngs names them (page p > 0
-/// gets "-p" before the extension), written by the output rules (writePng -> writeFileAtomic).
-std::vector<std::string> writeDebugPngs(const std::string& path, const PreparedMesh& mesh, const Atlas& atlas) {
-  const std::vector<std::vector<uint8_t>> pages = atlasDebugImages(mesh, atlas);
-  std::vector<std::string> written;
-  for (size_t p = 0; p < pages.size(); ++p) {
-    std::string name = path;
-    if (p > 0) {
-      const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
-      const size_t at = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? dot : path.size();
-      name = path.substr(0, at) + "-" + std::to_string(p) + path.substr(at);
-    }
-    writePng(name, atlas.width, atlas.height, pages[p]);
-    written.push_back(name);
-  }
-  return written;
-}
-
 }  // namespace
 
 void registerAtlas(CLI::App& app, Globals& g) {
@@ -141,7 +123,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     else writeGltf(a->out, scene, eo);
     report(cb, "export", 1.0);
     std::vector<std::string> pngs;
-    if (!a->debugPng.empty()) pngs = writeDebugPngs(a->debugPng, mesh, atlas);
+    if (!a->debugPng.empty()) pngs = writeAtlasDebugPngs(a->debugPng, mesh, atlas);
     progress.finish();
 
     const std::string json = atlasReportJson(atlas);

@@ -202,14 +202,14 @@ int parentsOf(uint32_t i, uint32_t W, uint32_t H, uint32_t s, uint32_t* p) {
 size_t fillFromChart(const PageSplat& pg, std::vector<uint8_t> good, std::vector<std::vector<glm::vec3>>& value) {
   const uint32_t W = pg.width, H = pg.height;
   const size_t G = value.size();
-  std::vector<uint32_t> todo;
+  std::vector<uint32_t> pending;
   for (size_t i = 0; i < good.size(); ++i)
-    if (pg.chart[i] && !good[i]) todo.push_back(uint32_t(i));
+    if (pg.chart[i] && !good[i]) pending.push_back(uint32_t(i));
   std::vector<std::pair<uint32_t, std::vector<glm::vec3>>> ring;
-  while (!todo.empty()) {
+  while (!pending.empty()) {
     ring.clear();
     std::vector<uint32_t> rest;
-    for (uint32_t i : todo) {
+    for (uint32_t i : pending) {
       const int x = int(i % W), y = int(i / W);
       std::vector<glm::vec3> sum(G, glm::vec3(0));
       int n = 0;
@@ -234,11 +234,11 @@ size_t fillFromChart(const PageSplat& pg, std::vector<uint8_t> good, std::vector
       for (size_t g = 0; g < G; ++g) value[g][i] = v[g];
       good[i] = 1;
     }
-    todo.swap(rest);
+    pending.swap(rest);
   }
-  for (uint32_t i : todo)
+  for (uint32_t i : pending)
     for (size_t g = 0; g < G; ++g) value[g][i] = glm::vec3(0);
-  return todo.size();
+  return pending.size();
 }
 
 struct Gather {

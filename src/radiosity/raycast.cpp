@@ -61,23 +61,6 @@ RayScene::~RayScene() {
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-uint32_t RayScene::intersect(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray.org_x = o.x; rh.ray.org_y = o.y; rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x; rh.ray.dir_y = d.y; rh.ray.dir_z = d.z;
-  rh.ray.tnear = tnear;
-  rh.ray.tfar = tfar;
-  rh.ray.mask = ~0u;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return kMiss;
-  const uint32_t id = rh.hit.primID;
-  // Same rule as the raster back end: a surface seen from behind occludes but is not seen.
-  return glm::dot(impl_->normal[id], d) < 0 ? id : kBack;
-}
-
 RayScene::Hit RayScene::intersectHit(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -91,11 +74,16 @@ RayScene::Hit RayScene::intersectHit(glm::vec3 o, glm::vec3 d, float tnear, floa
   rtcIntersect1(impl_->scene, &ctx, &rh);
   Hit h;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  // Same rule as the raster back end: a surface seen from behind occludes but is not seen.
   h.id = glm::dot(impl_->normal[rh.hit.primID], d) < 0 ? rh.hit.primID : kBack;
   h.u = rh.hit.u;
   h.v = rh.hit.v;
   h.t = rh.ray.tfar;
   return h;
+}
+
+uint32_t RayScene::intersect(glm::vec3 o, glm::vec3 d, float tnear, float tfar) const {
+  return intersectHit(o, d, tnear, tfar).id;
 }
 
 void RayScene::intersectMany(const glm::vec3& o, const glm::vec3* dirs, size_t count, float tnear, float tfar,
