@@ -19,19 +19,26 @@ namespace radatlas {
 /// describes every one.
 struct RadiosityOptions {
   /// Maximum element edge length in scene units; 0 = derived: texelSize * elementTexels when
-  /// both are set, else bounding-box diagonal / 8; then doubled until the uniform level has at
-  /// most elementBudget / 16 units (a warning says so when elementTexels asked for finer).
+  /// both are set, else bounding-box diagonal / 64; then doubled until the uniform level has at
+  /// most elementBudget * uniformBudgetShare units (a warning says so when elementTexels asked
+  /// for finer; report.elementSizeCoarsened when the size ends coarser than asked, or than
+  /// diagonal / 8 by default).
   float maxElementSize = 0.0f;
   float texelSize = 0.0f;            // scene units per lightmap texel (from the atlas), 0 = unknown
   /// Element size in lightmap texels; 0 (default) = from the budget alone. The lightmap's final
   /// gather computes every texel at its own point, so elements only carry the light between
   /// surfaces and need not be texel-sized.
   float elementTexels = 0.0f;
-  /// Adaptive subdivision stops at this many elements. When the element size comes from
-  /// texelSize (or the default), it is doubled until the uniform subdivision has at most
-  /// elementBudget / 16 elements, leaving room for refinement (report.elementSize says what was
-  /// used); an explicit maxElementSize that gives more than elementBudget elements is an error.
+  /// Adaptive subdivision stops at this many elements (solve units). When the element size comes
+  /// from texelSize (or the default), it is doubled until the uniform subdivision has at most
+  /// elementBudget * uniformBudgetShare units, leaving room for refinement (report.elementSize
+  /// says what was used); an explicit maxElementSize that gives more than elementBudget units is
+  /// an error.
   uint32_t elementBudget = 20000;
+  /// Share of elementBudget the uniform level may take: 1/16 leaves room for refinement passes;
+  /// finalGatherRadiosityOptions() takes 1/4 (no refinement: the budget buys a finer uniform
+  /// level, whose indirect light the gather's rays read).
+  float uniformBudgetShare = 1.0f / 16.0f;
   uint32_t refinePasses = 2;         // adaptive refinement rounds
   float refineThreshold = 0.1f;      // relative radiosity change across an element that refines it
   /// Pixels per side of the hemicube top face. 64: the lightmap's final gather reads the element
@@ -73,11 +80,14 @@ struct RadiosityOptions {
 /// RadiosityOptions for a bake whose lightmaps come from the per-texel final gather (what
 /// BakeOptions uses): no shadow-border refinement and no refinement passes, since the gather
 /// evaluates direct light and indirect detail at every texel itself; the element solution only
-/// carries light between surfaces (docs/RADIOSITY.md, "Final gather").
+/// carries light between surfaces (docs/RADIOSITY.md, "Final gather"), so a quarter of the budget
+/// goes to its uniform level (Cornell box: 3,296 units of diag/16 instead of 824 of diag/8; the
+/// coarse indirect between the blocks was 5-8% dark, docs/BENCHMARKS.md).
 inline RadiosityOptions finalGatherRadiosityOptions() {
   RadiosityOptions o;
   o.shadowRefineLevels = 0;
   o.refinePasses = 0;
+  o.uniformBudgetShare = 0.25f;
   return o;
 }
 

@@ -27,6 +27,7 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
   if (!(o.texelSize >= 0) || !std::isfinite(o.texelSize)) bad("texelSize must be >= 0");
   if (!(o.elementTexels >= 0) || !std::isfinite(o.elementTexels)) bad("elementTexels must be >= 0");
   if (o.elementBudget == 0) bad("elementBudget must be > 0");
+  if (!(o.uniformBudgetShare > 0 && o.uniformBudgetShare <= 1)) bad("uniformBudgetShare must be in (0, 1]");
   if (!(o.refineThreshold > 0)) bad("refineThreshold must be > 0");
   if (!(o.refineFraction >= 0 && o.refineFraction <= 1)) bad("refineFraction must be in [0, 1]");
   if (o.hemicubeResolution < 8 || o.hemicubeResolution > 4096 || o.hemicubeResolution % 2)
@@ -394,22 +395,25 @@ struct Solver {
 
     float maxEdge = o.maxElementSize;
     if (maxEdge <= 0) {
-      maxEdge = o.texelSize > 0 && o.elementTexels > 0 ? o.texelSize * o.elementTexels : diag / 8.0f;
-      // A lightmap texel is far finer than a hemicube per element can afford: keep the uniform
-      // level within a sixteenth of the budget, the rest is for refinement where it matters.
-      // Units, not triangles, are counted: triangles smaller than the element size are clustered.
-      const uint64_t cap = std::max<uint64_t>(1, o.elementBudget / 16);
-      const float asked = maxEdge;
+      // Asked (elementTexels) or, by default, the finest size the budget affords: from diag / 64
+      // up. A lightmap texel is far finer than a hemicube per element can afford, so the uniform
+      // level is kept within uniformBudgetShare of the budget (the rest is for refinement where it
+      // matters; with the final gather, which needs no refinement, most of it). Units, not
+      // triangles, are counted: triangles smaller than the element size are clustered.
+      const bool asked = o.texelSize > 0 && o.elementTexels > 0;
+      maxEdge = asked ? o.texelSize * o.elementTexels : diag / 64.0f;
+      const float start = asked ? maxEdge : diag / 8.0f;   // coarser than this is reported
+      const uint64_t cap = std::max<uint64_t>(1, uint64_t(double(o.elementBudget) * o.uniformBudgetShare));
       for (int guard = 0; guard < 64; ++guard) {
         const uint64_t count = countUnits(mesh, maxEdge, bmin);
         if (count <= cap) break;
         maxEdge *= 2;
-        rep.elementSizeCoarsened = true;
       }
-      if (rep.elementSizeCoarsened && o.texelSize > 0 && o.elementTexels > 0)
+      rep.elementSizeCoarsened = maxEdge > start * (1.0f + 1e-6f);
+      if (rep.elementSizeCoarsened && asked)
         rep.warnings.push_back("radiosity: element size " + std::to_string(maxEdge) + " instead of " +
-                               std::to_string(asked) + " asked by RadiosityOptions::elementTexels, to keep the uniform level within "
-                               "RadiosityOptions::elementBudget / 16 = " +
+                               std::to_string(start) + " asked by RadiosityOptions::elementTexels, to keep the uniform level within "
+                               "RadiosityOptions::elementBudget * uniformBudgetShare = " +
                                std::to_string(cap) + " units (raise RadiosityOptions::elementBudget)");
     }
     rep.elementSize = maxEdge;
