@@ -38,6 +38,14 @@ struct Lightmap {
 /// lattice of `interpolationStep` are gathered, the ones between are interpolated from their
 /// lattice neighbours where those agree (same chart, same normal, same light visibility, values
 /// within `interpolationThreshold`) and gathered otherwise, level by level down to every texel.
+/// The indirect pass (the hemisphere) runs on one of two back ends (`backend`): Embree rays on
+/// the CPU, or raster hemicubes on the GPU that read a radiance atlas (docs/RADIOSITY.md).
+enum class GatherBackend {
+  Auto,   // the GPU on a real GPU; Embree on a CPU Vulkan device (lavapipe), where it is faster
+  Cpu,    // Embree rays, `indirectRays` per texel, CPU threads
+  Gpu,    // raster hemicubes of `hemicubeResolution`, many per submission
+};
+
 struct GatherOptions {
   bool enabled = true;               // false: the paper's splat of the element solution only
   uint32_t indirectRays = 128;       // hemisphere rays per gathered texel (cosine-distributed, stratified)
@@ -48,6 +56,8 @@ struct GatherOptions {
   float interpolationThreshold = 0.1f;   // largest relative spread of the neighbours that interpolate
   uint64_t seed = 1;                 // of the stratified samples: same seed, same bytes
   unsigned threads = 0;              // CPU threads; 0 = hardware concurrency
+  GatherBackend backend = GatherBackend::Auto;   // who casts the indirect pass (see GatherBackend)
+  uint32_t hemicubeResolution = 32;  // GPU back end: hemicube face size in pixels (even, 8..1024)
 };
 
 struct LightmapOptions {
@@ -72,6 +82,9 @@ struct LightmapReport {
   double rays = 0;                   // rays cast by the final gather
   double secondsSplat = 0, secondsGather = 0;
   std::string method;                // "final gather" or "splat"
+  std::string backend;               // indirect pass: "cpu" (Embree) or "gpu" (raster hemicubes); "" when no gather
+  size_t hemicubes = 0;              // GPU back end: hemicubes rendered (= gathered texels)
+  double secondsGpu = 0;             // GPU back end: time in its submissions (wall clock, host side)
 };
 
 /// Splats every element's illumination triangle (corner colours) into the atlas page(s) with
@@ -89,8 +102,11 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
 /// texel a chart touches gets the irradiance gathered at its own point (GatherOptions), then
 /// dilation and mips as above. `scene` is the scene `mesh` was prepared from (lights, materials,
 /// sky). With options.gather.enabled == false it is the splat above. Deterministic.
-/// Cost: the splat plus, per gathered texel, validityRays + lights + areaLightSamples * groups +
-/// indirectRays rays (Embree, CPU threads); report (optional) says how many.
+/// Cost: the splat plus, per gathered texel, validityRays + lights + areaLightSamples * groups rays
+/// (Embree, CPU threads) and, for the indirect pass, indirectRays rays (Cpu back end) or one
+/// hemicube of 5 draws of every prepared triangle (Gpu back end); report (optional) says how many.
+/// Throws Error (Input, naming GatherOptions::hemicubeResolution) for a bad resolution, and
+/// Error (System) when the Gpu back end's radiance atlas exceeds the device's image limits.
 std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh,
                                     const Atlas& atlas, const RadiosityResult& radiosity,
                                     const LightmapOptions& options = {}, const Progress& progress = {},

@@ -60,6 +60,7 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                     {"warnings", rr.warnings}};
   const LightmapReport& lr = r.lightmapReport;
   j["lightmap"] = {{"method", lr.method},
+                   {"backend", lr.backend},
                    {"texels", lr.texels},
                    {"directEvaluated", lr.directEvaluated},
                    {"gathered", lr.gathered},

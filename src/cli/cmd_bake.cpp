@@ -21,6 +21,7 @@ struct BakeArgs {
   uint32_t elementBudget = RadiosityOptions{}.elementBudget;
   bool noGather = false;
   uint32_t gatherRays = GatherOptions{}.indirectRays;
+  std::string gatherBackend = "auto";
 };
 
 // Upper bounds of the bake's options, from what a bake can use (docs/CLI.md):
@@ -89,6 +90,10 @@ void registerBake(CLI::App& app, Globals& g) {
                 "Lightmaps from the splat of the element solution only (no per-texel final gather)");
   cmd->add_option("--gather-rays", a->gatherRays, "Hemisphere rays per gathered texel")
       ->check(CLI::Range(1u, 4096u))->capture_default_str();
+  cmd->add_option("--gather-backend", a->gatherBackend,
+                  "Final gather's indirect pass: cpu (Embree rays), gpu (raster hemicubes), auto (gpu on a GPU, "
+                  "cpu on a CPU device such as lavapipe)")
+      ->check(CLI::IsMember({"auto", "cpu", "gpu"}))->capture_default_str();
   cmd->add_flag("--cpu-visibility", a->cpuVisibility, "Form factors by Embree ray casting instead of GPU hemicubes");
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
@@ -118,6 +123,9 @@ void registerBake(CLI::App& app, Globals& g) {
     o.radiosity.useGpuVisibility = !a->cpuVisibility;
     o.lightmap.gather.enabled = !a->noGather;
     o.lightmap.gather.indirectRays = a->gatherRays;
+    o.lightmap.gather.backend = a->gatherBackend == "gpu"   ? GatherBackend::Gpu
+                                : a->gatherBackend == "cpu" ? GatherBackend::Cpu
+                                                            : GatherBackend::Auto;
 
     ProgressPrinter progress(g);
     auto cb = progress.callback();
@@ -158,7 +166,7 @@ void registerBake(CLI::App& app, Globals& g) {
                         {"finalResidual", rr.residuals.empty() ? 0.0 : rr.residuals.back()},
                         {"warnings", rr.warnings}};
       const LightmapReport& lr = r.lightmapReport;
-      j["lightmap"] = {{"method", lr.method}, {"texels", lr.texels}, {"gathered", lr.gathered},
+      j["lightmap"] = {{"method", lr.method}, {"backend", lr.backend}, {"texels", lr.texels}, {"gathered", lr.gathered},
                        {"interpolated", lr.interpolated}, {"invalid", lr.invalid}, {"rays", lr.rays}};
       nlohmann::ordered_json groups = nlohmann::ordered_json::array();
       for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
@@ -174,12 +182,13 @@ void registerBake(CLI::App& app, Globals& g) {
                   "  triangles     %zu (of %u input)\n"
                   "  atlas         %ux%u, %zu charts, utilization %.1f%%, %.4g texels/unit\n"
                   "  radiosity     %zu elements in %zu units of <= %.3g, %zu iterations, residual %.3g\n"
-                  "  lightmap      %s: %zu texels, %zu gathered, %zu interpolated, %zu invalid (filled)\n"
+                  "  lightmap      %s%s: %zu texels, %zu gathered, %zu interpolated, %zu invalid (filled)\n"
                   "  light groups  %zu\n"
                   "  seconds       import %.2f  prepare %.2f  atlas %.2f  radiosity %.2f  lightmap %.2f  total %.2f\n",
                   scene.source.c_str(), a->out.c_str(), r.mesh.triangles.size(), r.mesh.inputTriangles,
                   r.atlas.width, r.atlas.height, ar.charts, 100.0 * ar.utilization, ar.texelsPerUnit, rr.elements,
                   rr.units, rr.elementSize, rr.iterations, rr.residuals.empty() ? 0.0 : rr.residuals.back(), r.lightmapReport.method.c_str(),
+                  r.lightmapReport.backend.empty() ? "" : (" on " + r.lightmapReport.backend).c_str(),
                   r.lightmapReport.texels, r.lightmapReport.gathered, r.lightmapReport.interpolated,
                   r.lightmapReport.invalid, r.lightmaps.size(), importSeconds,
                   r.timings.prepare, r.timings.atlas, r.timings.radiosity, r.timings.lightmap, total);

@@ -261,7 +261,7 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
 
   // The gather's irradiance replaces the splat on every touched texel (lightmap value H / pi).
   if (gather) {
-    auto values = lightmap::finalGather(*scene, mesh, atlas, radiosity, splats, options.gather, rep, progress);
+    auto values = lightmap::finalGather(gpu, *scene, mesh, atlas, radiosity, splats, options.gather, rep, progress);
     for (uint32_t page = 0; page < atlas.pages; ++page)
       for (size_t g = 0; g < groups; ++g)
         for (size_t t = 0; t < texels; ++t)

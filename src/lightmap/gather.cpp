@@ -8,6 +8,8 @@
 // Invalid texels are filled from valid texels of the same chart after each pass.
 #include "lightmap/gather.h"
 
+#include "lightmap/gather_gpu.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -28,6 +30,8 @@ constexpr float kSmoothNormalCos = 0.97f;
 // Spreads are judged against at least this share of the page's mean brightness: dimmer places
 // may differ by that much in absolute terms without a gather (noise nobody sees).
 constexpr float kFloorShare = 0.3f;
+// Texels per parallel task: big enough that scheduling costs nothing next to the rays.
+constexpr size_t kChunk = 256;
 
 uint64_t mix64(uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -489,11 +493,13 @@ struct Gather {
     return n ? float(s / double(n)) : 0.0f;
   }
 
-  // Runs one adaptive pass over every page: level by level, each level's texels in parallel (they
-  // read coarser levels only, so the result does not depend on scheduling).
-  template <class Eval, class Interp, class Skip>
-  void adaptive(const char* stage, double base, double span, Eval eval, Interp interp, Skip skip, size_t& evaluated,
-                size_t& interpolatedCount, double& rayCount, const Progress& progress) {
+  // Runs one adaptive pass over every page, level by level. Per level, first the CPU decides
+  // which texels interpolate (in parallel: they read coarser levels only), then the rest are
+  // evaluated as one batch by `evalBatch(page, texels, rays)` (Embree in parallel, or GPU
+  // hemicubes), each writing only its own texel: the result does not depend on scheduling.
+  template <class EvalBatch, class Interp, class Skip>
+  void adaptive(const char* stage, double base, double span, EvalBatch evalBatch, Interp interp, Skip skip,
+                size_t& evaluated, size_t& interpolatedCount, double& rayCount, const Progress& progress) {
     uint32_t step = 1;
     while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
     for (uint32_t page = 0; page < pages.size(); ++page) {
@@ -503,45 +509,117 @@ struct Gather {
       uint32_t s = step;
       for (size_t L = 0; L < levels.size(); ++L, s = std::max(1u, s / 2)) {
         const std::vector<uint32_t>& list = levels[L];
-        const size_t chunk = 256, chunks = (list.size() + chunk - 1) / chunk;
-        std::vector<double> rays(chunks, 0);
-        std::vector<size_t> ev(chunks, 0), ip(chunks, 0);
+        enum : uint8_t { kSkipped, kInterpolated, kEvaluate };
+        std::vector<uint8_t> what(list.size(), kSkipped);
+        const size_t chunks = (list.size() + kChunk - 1) / kChunk;
         rad::parallelFor(chunks, o.threads, [&](size_t c) {
           uint32_t par[4];
-          for (size_t k = c * chunk; k < std::min(list.size(), (c + 1) * chunk); ++k) {
+          for (size_t k = c * kChunk; k < std::min(list.size(), (c + 1) * kChunk); ++k) {
             const uint32_t i = list[k];
             if (skip(page, i)) continue;
             if (L > 0) {
               const int np = parentsOf(i, pg.width, pg.height, s, par);
               if (np > 0 && interp(page, i, par, np)) {
-                ++ip[c];
+                what[k] = kInterpolated;
                 continue;
               }
             }
-            eval(page, i, rays[c]);
-            ++ev[c];
+            what[k] = kEvaluate;
           }
         });
+        std::vector<uint32_t> todo;
+        for (size_t k = 0; k < list.size(); ++k) {
+          if (what[k] == kInterpolated) ++interpolatedCount;
+          if (what[k] == kEvaluate) todo.push_back(list[k]);
+        }
+        evalBatch(page, todo, rayCount);
+        evaluated += todo.size();
         // Mark this level done only now: its texels never read each other.
         for (uint32_t i : list)
           if (!skip(page, i)) done[page][i] = 1;
-        for (size_t c = 0; c < chunks; ++c) rayCount += rays[c], evaluated += ev[c], interpolatedCount += ip[c];
         if (L == 0) floorLum[page] = meanLevel(page, list);
         report(progress, stage,
                base + span * (double(page) + double(L + 1) / double(levels.size())) / double(pages.size()));
       }
     }
   }
+
+  // A batch on CPU threads: eval(page, texel, rays) per texel, chunks in parallel.
+  template <class Eval>
+  void cpuBatch(uint32_t page, const std::vector<uint32_t>& todo, double& rayCount, Eval eval) const {
+    const size_t chunks = (todo.size() + kChunk - 1) / kChunk;
+    std::vector<double> rays(chunks, 0);
+    rad::parallelFor(chunks, o.threads, [&](size_t c) {
+      for (size_t k = c * kChunk; k < std::min(todo.size(), (c + 1) * kChunk); ++k) eval(page, todo[k], rays[c]);
+    });
+    for (double r : rays) rayCount += r;   // whole numbers: exact in any order
+  }
+
+  // ---------------------------------------------------------------- pass 2 on the GPU
+  std::unique_ptr<GpuGather> gpuGather;
+
+  // After pass 1: the radiance atlas the hemicubes read, per page and group the irradiance a
+  // hit on each texel reflects (direct + the coarse indirect), with the dilation seeds resolved
+  // as texelOf resolves them, so that a fragment reads what a ray of the CPU back end would.
+  void setUpGpu(gpu::Context& ctx) {
+    std::vector<glm::uvec2> sizes;
+    std::vector<std::vector<std::vector<glm::vec3>>> irr(pages.size());
+    for (uint32_t p = 0; p < pages.size(); ++p) {
+      const PageSplat& pg = pages[p];
+      sizes.emplace_back(pg.width, pg.height);
+      const size_t texels = size_t(pg.width) * pg.height;
+      irr[p].assign(G, std::vector<glm::vec3>(texels));
+      for (size_t i = 0; i < texels; ++i) {
+        const size_t r = !pg.chart[i] && pg.seed[i] ? pg.seed[i] - 1 : i;
+        for (size_t g = 0; g < G; ++g) irr[p][g][i] = direct[p][g][r] + kPi * pg.indirect[g][r];
+      }
+    }
+    const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
+    // Near plane and far plane as the form-factor hemicubes set them (radiosity.cpp).
+    gpuGather = std::make_unique<GpuGather>(ctx, tris, atlas, albedo, sizes, G, o.hemicubeResolution,
+                                            float(2e-5 * diag), float(1e4 * diag));
+    gpuGather->setRadiance(irr);
+  }
+
+  // The indirect pass of a batch of texels by GPU hemicubes: the eye eps above the texel's
+  // point, the frame from its normal (as the CPU back end's rays).
+  void gpuIndirect(uint32_t page, const std::vector<uint32_t>& todo) {
+    std::vector<rad::Frame> frames(todo.size());
+    for (size_t k = 0; k < todo.size(); ++k) {
+      const uint32_t t = points[page].triangle[todo[k]];
+      rad::Frame& f = frames[k];
+      f.n = tris.normal[t];
+      basis(f.n, f.t, f.b);
+      f.eye = position(t, points[page].bary[todo[k]]) + eps * f.n;
+    }
+    const std::vector<glm::vec4> res = gpuGather->gather(frames);
+    for (size_t k = 0; k < todo.size(); ++k)
+      for (size_t g = 0; g < G; ++g) {
+        const glm::vec4 v = res[k * G + g];
+        glm::vec3 e(v);
+        if (int(g) == skyGroup) e += kPi * scene.sky * v.w;
+        indirect[page][g][todo[k]] = e;
+      }
+  }
 };
 
 }  // namespace
 
-std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene, const PreparedMesh& mesh,
-                                                             const Atlas& atlas, const RadiosityResult& radiosity,
+std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
+                                                             const PreparedMesh& mesh, const Atlas& atlas,
+                                                             const RadiosityResult& radiosity,
                                                              const std::vector<PageSplat>& pages,
                                                              const GatherOptions& options, LightmapReport& report,
                                                              const Progress& progress) {
   const auto t0 = Clock::now();
+  const uint32_t res = options.hemicubeResolution;
+  if (res < 8 || res > 1024 || res % 2)
+    throw Error("GatherOptions::hemicubeResolution must be even in 8..1024 (got " + std::to_string(res) + ")");
+  // A raster hemicube per texel beats rays on a GPU; on a CPU device (lavapipe) the rasteriser
+  // runs on the same cores as Embree and is much slower (docs/RADIOSITY.md, "Final gather").
+  const bool onGpu = options.backend == GatherBackend::Gpu ||
+                     (options.backend == GatherBackend::Auto && gpu.info().type != "cpu");
+  report.backend = onGpu ? "gpu" : "cpu";
   Gather g{scene, mesh, atlas, pages, options};
   g.setUp(radiosity);
   const size_t G = g.G, P = pages.size();
@@ -564,16 +642,26 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene,
   size_t interpolatedDirect = 0;
   g.adaptive(
       "lightmap: direct light", 0.0, 0.3,
-      [&](uint32_t p, size_t i, double& r) { g.evalDirect(p, i, r); },
+      [&](uint32_t p, const std::vector<uint32_t>& todo, double& r) {
+        g.cpuBatch(p, todo, r, [&](uint32_t q, size_t i, double& rr) { g.evalDirect(q, i, rr); });
+      },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpDirect(p, i, par, n); },
       [](uint32_t, size_t) { return false; }, report.directEvaluated, interpolatedDirect, report.rays, progress);
   for (uint32_t p = 0; p < P; ++p) {
     for (size_t i = 0; i < g.valid[p].size(); ++i) report.invalid += pages[p].chart[i] && !g.valid[p][i];
     fillFromChart(pages[p], g.valid[p], g.direct[p]);
   }
+  if (onGpu) g.setUpGpu(gpu);
   g.adaptive(
       "lightmap: final gather", 0.3, 0.7,
-      [&](uint32_t p, size_t i, double& r) { g.evalIndirect(p, i, r); },
+      [&](uint32_t p, const std::vector<uint32_t>& todo, double& r) {
+        if (onGpu) {
+          g.gpuIndirect(p, todo);
+          report.hemicubes += todo.size();
+        } else {
+          g.cpuBatch(p, todo, r, [&](uint32_t q, size_t i, double& rr) { g.evalIndirect(q, i, rr); });
+        }
+      },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpIndirect(p, i, par, n); },
       [&](uint32_t p, size_t i) { return !g.valid[p][i]; }, report.gathered, report.interpolated, report.rays,
       progress);
@@ -586,6 +674,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene,
     }
     report.unfilled += fillFromChart(pages[p], g.valid[p], out[p]);
   }
+  if (g.gpuGather) report.secondsGpu += g.gpuGather->seconds();
   report.secondsGather += since(t0);
   return out;
 }

@@ -6,6 +6,7 @@
 
 #include <glm/glm.hpp>
 
+#include "gpu/context.h"
 #include "radatlas/lightmap.h"
 
 namespace radatlas::lightmap {
@@ -22,9 +23,12 @@ struct PageSplat {
 
 /// Irradiance (W/m^2) per group and texel of every page: result[page][group][texel], defined on
 /// texels a chart touches (0 elsewhere). Deterministic for given inputs, options and seed,
-/// whatever the thread count. Cost: docs/RADIOSITY.md (rays per gathered texel).
-std::vector<std::vector<std::vector<glm::vec3>>> finalGather(const Scene& scene, const PreparedMesh& mesh,
-                                                             const Atlas& atlas, const RadiosityResult& radiosity,
+/// whatever the thread count, on either back end of the indirect pass (options.backend; `gpu`
+/// is the device of the Gpu back end and decides Auto). Cost: docs/RADIOSITY.md (rays per
+/// gathered texel, or one hemicube per gathered texel).
+std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
+                                                             const PreparedMesh& mesh, const Atlas& atlas,
+                                                             const RadiosityResult& radiosity,
                                                              const std::vector<PageSplat>& pages,
                                                              const GatherOptions& options, LightmapReport& report,
                                                              const Progress& progress);

@@ -94,7 +94,6 @@ glm::vec3 pixelDirection(const Frame& f, const HemicubeLayout& L, uint32_t x, ui
   return fw + u * r + h * up;
 }
 
-// Exposed to the GPU back end through this declaration (hemicube_gpu.cpp).
 void hemicubeFaceAxes(const Frame& f, int face, glm::vec3& forward, glm::vec3& right, glm::vec3& up) {
   faceAxes(f, face, forward, right, up);
 }

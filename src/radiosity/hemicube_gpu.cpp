@@ -9,8 +9,6 @@
 
 namespace radatlas::rad {
 
-void hemicubeFaceAxes(const Frame& f, int face, glm::vec3& forward, glm::vec3& right, glm::vec3& up);
-
 struct GpuHemicubes::Impl {
   gpu::Context& ctx;
   const ElementSet& set;

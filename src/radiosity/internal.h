@@ -109,6 +109,11 @@ struct Frame {
 };
 Frame frameOf(const ElementSet& set, size_t i, float offset);
 
+/// Axes of hemicube face `face` (0 = top, 1..4 = the sides in strip order) of frame f: the
+/// raster back ends (form factors, the lightmap's final gather) draw with these, the ray back
+/// end casts pixelDirection, which uses the same axes.
+void hemicubeFaceAxes(const Frame& f, int face, glm::vec3& forward, glm::vec3& right, glm::vec3& up);
+
 /// Direction (not normalised; its component along the face's forward axis is 1) of the centre
 /// of strip pixel (x, y). Both visibility back ends use exactly this mapping.
 glm::vec3 pixelDirection(const Frame& f, const HemicubeLayout& L, uint32_t x, uint32_t y);
