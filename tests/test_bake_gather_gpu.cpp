@@ -166,7 +166,10 @@ TEST(FinalGatherGpu, AgreesWithEmbreeOnTheCornellBoxChartMeans) {
 
 // A closed box whose inside emits Le and reflects rho everywhere: the irradiance is
 // pi Le / (1 - rho) at every point (direct pi Le plus the indirect rho pi Le / (1 - rho)), so the
-// lightmap value (H / pi) is Le / (1 - rho) on both back ends.
+// lightmap value (H / pi) is Le / (1 - rho) on both back ends. Pass 1's area-light samples are
+// noisy near the box's edges (cos cos' / d^2 of the neighbouring wall), the same on both back
+// ends; with them off (areaLightSamples 0) pass 2 alone reads the element solution's indirect,
+// rho pi Le / (1 - rho), and the value is rho^2 Le / (1 - rho): that one isolates the back ends.
 TEST(FinalGatherGpu, ClosedBoxReachesTheFurnaceValueOnBothBackEnds) {
   const float Le = 1.0f, rho = 0.6f, s = 1.0f;
   Scene scene;
@@ -182,23 +185,28 @@ TEST(FinalGatherGpu, ClosedBoxReachesTheFurnaceValueOnBothBackEnds) {
   addQuad(box, p[0], p[3], p[7], p[4], 0);
   addQuad(box, p[1], p[5], p[6], p[2], 0);
   scene.objects = {box};
-  const double want = Le / (1 - rho);
-  for (GatherBackend b : {GatherBackend::Cpu, GatherBackend::Gpu}) {
-    BakeOptions o = gatherBake(64, b);
-    // Direct light is area-sampled; many samples keep its noise (not what this test is about) small.
-    o.lightmap.gather.areaLightSamples = 256;
-    BakeResult r = bakeScene(test::gpu(), scene, o);
-    const auto m = chartMeans(r);
-    double mean = 0, worst = 0;
-    for (auto& [c, v] : m[0]) {
-      const double x = v / 3.0;   // chartMeans sums rgb
-      mean += x / double(m[0].size());
-      worst = std::max(worst, std::abs(x / want - 1));
+  for (uint32_t samples : {256u, 0u}) {
+    const double want = samples ? Le / (1 - rho) : rho * rho * Le / (1 - rho);
+    std::vector<std::map<uint32_t, double>> means[2];
+    for (GatherBackend b : {GatherBackend::Cpu, GatherBackend::Gpu}) {
+      BakeOptions o = gatherBake(64, b);
+      o.lightmap.gather.areaLightSamples = samples;
+      BakeResult r = bakeScene(test::gpu(), scene, o);
+      const auto m = chartMeans(r);
+      double mean = 0, worst = 0;
+      for (auto& [c, v] : m[0]) {
+        const double x = v / 3.0;   // chartMeans sums rgb
+        mean += x / double(m[0].size());
+        worst = std::max(worst, std::abs(x / want - 1));
+      }
+      std::printf("furnace %s, %u area samples: mean %.4f (exact %.4f, %+.2f%%), worst chart %.2f%%\n",
+                  r.lightmapReport.backend.c_str(), samples, mean, want, 100 * (mean / want - 1), 100 * worst);
+      EXPECT_NEAR(mean, want, (samples ? 0.015 : 0.01) * want) << r.lightmapReport.backend;
+      EXPECT_LT(worst, samples ? 0.06 : 0.01) << r.lightmapReport.backend;
+      means[b == GatherBackend::Gpu] = m;
     }
-    std::printf("furnace %s: mean %.4f (exact %.4f, %+.2f%%), worst chart %.2f%%\n", r.lightmapReport.backend.c_str(),
-                mean, want, 100 * (mean / want - 1), 100 * worst);
-    EXPECT_NEAR(mean, want, 0.01 * want) << r.lightmapReport.backend;
-    EXPECT_LT(worst, 0.02) << r.lightmapReport.backend;
+    // What the back ends add to the shared pass 1 differs far less than pass 1's noise.
+    for (auto& [c, v] : means[0][0]) EXPECT_NEAR(means[1][0].at(c), v, 0.01 * v) << "chart " << c;
   }
   test::expectNoValidationMessages();
 }
