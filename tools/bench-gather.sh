@@ -13,7 +13,7 @@ cli="$build/radatlas"
 [ -x "$cli" ] || { echo "bench-gather.sh: $cli not built (cmake --build $build --target radatlas_cli)" >&2; exit 2; }
 out=$(mktemp -d /tmp/bench-gather.XXXXXX)
 trap 'rm -rf "$out"' EXIT
-device=$("$cli" devices 2>/dev/null | head -1 || true)
+device=$("$cli" devices 2>/dev/null | awk '$4 == "*" { $1 = $3 = $4 = ""; print }' | sed 's/^ *//' || true)
 echo "# $(date -u +%FT%TZ), $(nproc) cores, device: ${device:-?}"
 echo "| res | backend | lightmap s | total s | gathered | interpolated | rays | load before | load after |"
 echo "|---|---|---|---|---|---|---|---|---|"
