@@ -332,6 +332,7 @@ TEST(CliRobust, OptionsBeyondTheirRangeNameTheFlag) {
       {"bake cornell -o " + d + "/b --refine-hemicube 4096", "--refine-hemicube"},
       {"bake cornell -o " + d + "/b --res 16384", "--res"},
       {"bake cornell -o " + d + "/b --element-budget 0", "--element-budget"},
+      {"bake cornell -o " + d + "/b --gather-backend opengl", "--gather-backend"},
       {"render cornell -o " + d + "/r.png --res 9000", "--res"},
   };
   for (const auto& [args, flag] : cases) {

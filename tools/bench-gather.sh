@@ -15,8 +15,8 @@ out=$(mktemp -d /tmp/bench-gather.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 device=$("$cli" devices 2>/dev/null | awk '$4 == "*" { $1 = $3 = $4 = ""; print }' | sed 's/^ *//' || true)
 echo "# $(date -u +%FT%TZ), $(nproc) cores, device: ${device:-?}"
-echo "| res | backend | lightmap s | total s | gathered | interpolated | rays | load before | load after |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| res | backend | lightmap s | of which GPU submissions s | total s | gathered | interpolated | rays | load before | load after |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for res in "${sizes[@]}"; do
   for backend in cpu gpu; do
     before=$(cut -d' ' -f1-3 /proc/loadavg)
@@ -26,7 +26,7 @@ for res in "${sizes[@]}"; do
 import json, sys
 j = json.load(open(sys.argv[1]))
 l, s = j["lightmap"], j["seconds"]
-print(f"| {sys.argv[2]} | {l['backend']} | {s['lightmap']:.2f} | {s['total']:.2f} | {l['gathered']} | "
+print(f"| {sys.argv[2]} | {l['backend']} | {s['lightmap']:.2f} | {l['gpuSeconds']:.2f} | {s['total']:.2f} | {l['gathered']} | "
       f"{l['interpolated']} | {l['rays']:.3g} | {sys.argv[4]} | {sys.argv[5]} |")
 PY
   done

@@ -167,7 +167,8 @@ void registerBake(CLI::App& app, Globals& g) {
                         {"warnings", rr.warnings}};
       const LightmapReport& lr = r.lightmapReport;
       j["lightmap"] = {{"method", lr.method}, {"backend", lr.backend}, {"texels", lr.texels}, {"gathered", lr.gathered},
-                       {"interpolated", lr.interpolated}, {"invalid", lr.invalid}, {"rays", lr.rays}};
+                       {"interpolated", lr.interpolated}, {"invalid", lr.invalid}, {"rays", lr.rays},
+                       {"hemicubes", lr.hemicubes}, {"gpuSeconds", lr.secondsGpu}};
       nlohmann::ordered_json groups = nlohmann::ordered_json::array();
       for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
       j["groups"] = groups;

@@ -3,8 +3,9 @@
 // neighbours when they agree, else evaluated):
 //   1. direct light: validity (is the texel's point inside geometry?), punctual lights exactly,
 //      emitting surfaces by stratified shadow rays;
-//   2. indirect light: cosine-distributed rays whose hits read (direct + coarse indirect) of the
-//      texel they land on, times its albedo; rays that escape see the sky.
+//   2. indirect light: what the hemisphere sees reads (direct + coarse indirect) of the texel it
+//      lands on, times its albedo, and the sky where nothing is seen; by cosine-distributed Embree
+//      rays here, or by raster hemicubes on the GPU (gather_gpu.h), per GatherOptions::backend.
 // Invalid texels are filled from valid texels of the same chart after each pass.
 #include "lightmap/gather.h"
 
