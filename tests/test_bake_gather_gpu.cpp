@@ -122,17 +122,20 @@ double worstChartDifference(const BakeResult& a, const BakeResult& b, const char
 
 }  // namespace
 
-TEST(FinalGatherGpu, AutoPicksEmbreeOnACpuDeviceAndReportsIt) {
+// Auto is Embree on a CPU device (lavapipe, where these tests run by default) and the GPU on a
+// real one: the same bytes as the back end it names.
+TEST(FinalGatherGpu, AutoPicksEmbreeOnACpuDeviceAndTheGpuElsewhereAndReportsIt) {
   const Scene scene = floorCubeUnderLight();
+  const bool cpuDevice = test::gpu().info().type == "cpu";
   BakeResult autoPick = bakeScene(test::gpu(), scene, gatherBake(48, GatherBackend::Auto));
-  BakeResult cpu = bakeScene(test::gpu(), scene, gatherBake(48, GatherBackend::Cpu));
-  ASSERT_EQ(test::gpu().info().type, "cpu") << "these tests expect lavapipe";
-  EXPECT_EQ(autoPick.lightmapReport.backend, "cpu");
-  EXPECT_EQ(autoPick.lightmapReport.hemicubes, 0u);
+  BakeResult named = bakeScene(test::gpu(), scene, gatherBake(48, cpuDevice ? GatherBackend::Cpu : GatherBackend::Gpu));
+  EXPECT_EQ(autoPick.lightmapReport.backend, cpuDevice ? "cpu" : "gpu");
+  EXPECT_EQ(named.lightmapReport.backend, autoPick.lightmapReport.backend);
+  EXPECT_EQ(autoPick.lightmapReport.hemicubes, cpuDevice ? 0u : autoPick.lightmapReport.gathered);
   const auto& ta = autoPick.lightmaps[0].levels[0].texels;
-  const auto& tc = cpu.lightmaps[0].levels[0].texels;
-  ASSERT_EQ(ta.size(), tc.size());
-  EXPECT_EQ(0, std::memcmp(ta.data(), tc.data(), ta.size() * sizeof(glm::vec4)));
+  const auto& tn = named.lightmaps[0].levels[0].texels;
+  ASSERT_EQ(ta.size(), tn.size());
+  EXPECT_EQ(0, std::memcmp(ta.data(), tn.data(), ta.size() * sizeof(glm::vec4)));
   test::expectNoValidationMessages();
 }
 

@@ -22,6 +22,7 @@ struct BakeArgs {
   bool noGather = false;
   uint32_t gatherRays = GatherOptions{}.indirectRays;
   std::string gatherBackend = "auto";
+  CLI::Option* gatherRaysFlag = nullptr;   // to tell a given --gather-rays from the default
 };
 
 // Upper bounds of the bake's options, from what a bake can use (docs/CLI.md):
@@ -88,7 +89,7 @@ void registerBake(CLI::App& app, Globals& g) {
       ->capture_default_str();
   cmd->add_flag("--no-gather", a->noGather,
                 "Lightmaps from the splat of the element solution only (no per-texel final gather)");
-  cmd->add_option("--gather-rays", a->gatherRays, "Hemisphere rays per gathered texel")
+  a->gatherRaysFlag = cmd->add_option("--gather-rays", a->gatherRays, "Hemisphere rays per gathered texel (cpu back end)")
       ->check(CLI::Range(1u, 4096u))->capture_default_str();
   cmd->add_option("--gather-backend", a->gatherBackend,
                   "Final gather's indirect pass: cpu (Embree rays), gpu (raster hemicubes), auto (gpu on a GPU, "
@@ -145,6 +146,11 @@ void registerBake(CLI::App& app, Globals& g) {
     auto gpu = makeGpu(g);
     BakeResult r = bakeScene(*gpu, scene, o, cb);
     for (const std::string& w : r.radiosity.report.warnings) warn(g, w);
+    // The GPU back end has no rays: say so rather than ignore the flag.
+    if (a->gatherRaysFlag->count() > 0 && r.lightmapReport.backend == "gpu")
+      warn(g, "--gather-rays has no effect on the gpu back end of the final gather (one hemicube of " +
+                  std::to_string(o.lightmap.gather.hemicubeResolution) +
+                  "^2 per gathered texel); --gather-backend cpu uses it");
     report(cb, "write", 0.0);
     writeBakeDirectory(a->out, scene, r, o);
     report(cb, "write", 1.0);
