@@ -164,6 +164,17 @@ TEST(FinalGatherGpu, AgreesWithEmbreeOnTheCornellBoxChartMeans) {
   const double worst = worstChartDifference(cpu, gpu, "cornell");
   std::printf("cornell: worst chart difference %.2f%%\n", 100 * worst);
   EXPECT_LT(worst, 0.03);
+  // A finer gather hemicube is another estimate (other bytes), as close to the rays.
+  BakeOptions fine = gatherBake(48, GatherBackend::Gpu);
+  fine.lightmap.gather.hemicubeResolution = 64;
+  BakeResult gpu64 = bakeScene(test::gpu(), scene, fine);
+  const auto& t32 = gpu.lightmaps[0].levels[0].texels;
+  const auto& t64 = gpu64.lightmaps[0].levels[0].texels;
+  ASSERT_EQ(t32.size(), t64.size());
+  EXPECT_NE(0, std::memcmp(t32.data(), t64.data(), t32.size() * sizeof(glm::vec4)));
+  const double worst64 = worstChartDifference(cpu, gpu64, "cornell R=64");
+  std::printf("cornell, gather hemicube 64: worst chart difference %.2f%%\n", 100 * worst64);
+  EXPECT_LT(worst64, 0.03);
   test::expectNoValidationMessages();
 }
 

@@ -32,9 +32,10 @@ struct ReducePush {
 // maxColorAttachments any Vulkan device has), or 1 for a single group so that lavapipe does not
 // fill 3 attachments nobody reads.
 constexpr uint32_t kSlotsWide = 4;
-// Hemicubes per submission: enough to amortise a submission, few enough that the batch image of
-// R = 32 stays under 32 MiB per attachment.
+// Hemicubes per submission: enough to amortise a submission (256 at R = 32), few enough that a
+// batch image holds at most 2^22 pixels (64 MiB per RGBA32F attachment) at larger resolutions.
 constexpr uint32_t kMaxBatch = 256;
+constexpr uint64_t kMaxBatchPixels = uint64_t(1) << 22;
 
 }  // namespace
 
@@ -78,9 +79,10 @@ struct GpuGather::Impl {
       throw Error("lightmap: too many triangles for the GPU final gather's vertex buffer; use --gather-backend cpu",
                   Error::System);
     const uint32_t maxDim = std::min<uint32_t>(lim.maxImageDimension2D, 8192);
-    tilesX = std::max<uint32_t>(1, std::min<uint32_t>(kMaxBatch, maxDim / L.width));
-    tilesY = std::max<uint32_t>(1, std::min<uint32_t>((kMaxBatch + tilesX - 1) / tilesX, maxDim / L.height));
-    batch = std::min(kMaxBatch, tilesX * tilesY);
+    const uint32_t want = uint32_t(std::clamp<uint64_t>(kMaxBatchPixels / L.pixels(), 1, kMaxBatch));
+    tilesX = std::max<uint32_t>(1, std::min<uint32_t>(want, maxDim / L.width));
+    tilesY = std::max<uint32_t>(1, std::min<uint32_t>((want + tilesX - 1) / tilesX, maxDim / L.height));
+    batch = std::min(want, tilesX * tilesY);
     tilesY = (batch + tilesX - 1) / tilesX;
 
     const VkBufferUsageFlags su = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
