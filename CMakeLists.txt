@@ -217,6 +217,13 @@ if(RADATLAS_FUZZ)
     target_sources(fuzz_lights PRIVATE ${PROJECT_SOURCE_DIR}/src/radiosity/lights.cpp)
     target_link_libraries(fuzz_lights PRIVATE nlohmann_json::nlohmann_json)
   endif()
+  # The bake-directory loader the same way: load.cpp and the lightmap EXR reader/writer compiled
+  # in (instrumented), scene.glb through the instrumented radatlas_io; no GPU stage linked.
+  if(TARGET fuzz_bake_json)
+    target_sources(fuzz_bake_json PRIVATE ${PROJECT_SOURCE_DIR}/src/bake/load.cpp
+                   ${PROJECT_SOURCE_DIR}/src/lightmap/files.cpp)
+    target_link_libraries(fuzz_bake_json PRIVATE nlohmann_json::nlohmann_json OpenEXR::OpenEXR PkgConfig::STB)
+  endif()
 endif()
 
 if(RADATLAS_BUILD_TOOLS)

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "support/test_support.h"
 
 namespace {
@@ -275,13 +277,39 @@ TEST(CliRobust, LightsFileNumbersAndCountsAreInputErrorsNamingTheFile) {
   CliResult r = run("bake cornell -o " + d + "/bake --lights " + d + "/lights.json");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_TRUE(has(r.err, "lights.json: line 2") && has(r.err, "out of range")) << r.err;
+  // The cap is 65536 (many lights are sampled, not one ray each: punctual.h); one more is refused
+  // at import, before any work.
   std::string many = "[";
-  for (int i = 0; i < 1100; ++i) many += std::string(i ? "," : "") + R"({"type":"point","position":[0,1,0],"intensity":1})";
+  for (int i = 0; i < 65537; ++i) many += std::string(i ? "," : "") + R"({"type":"point","position":[0,1,0],"intensity":1})";
   put(d + "/many.json", many + "]");
   r = run("bake cornell -o " + d + "/bake --lights " + d + "/many.json");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_TRUE(has(r.err, "many.json") && has(r.err, "1100 lights")) << r.err;
+  EXPECT_TRUE(has(r.err, "many.json") && has(r.err, "65537 lights") && has(r.err, "65536")) << r.err;
   EXPECT_FALSE(fs::exists(d + "/bake"));
+}
+
+// A bake whose estimated peak exceeds --memory-limit is refused before the atlas (exit 2, the
+// estimate, the limit and the flag to lower named), leaving nothing behind; a limit above the
+// estimate bakes and reports the estimate.
+TEST(CliRobust, MemoryEstimateAboveTheLimitIsRefusedBeforeTheWork) {
+  const std::string d = radatlas::test::tempDir();
+  CliResult r = run("bake cornell -o " + d + "/bake --res 4096 --memory-limit 64M");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "estimated peak memory") && has(r.err, "0.06 GiB available") && has(r.err, "--memory-limit") &&
+              has(r.err, "--res") && has(r.err, "4096x4096"))
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(d + "/bake"));
+  r = run("bake cornell -o " + d + "/bake --res 64x32 --memory-limit 1.5x");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "--memory-limit 1.5x")) << r.err;
+  r = run("--json bake cornell -o " + d + "/bake --res 32 --element-texels 16 --hemicube 16 --bounces 1 --memory-limit 4G");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["memory"]["availableBytes"].get<double>(), 4.0 * 1024 * 1024 * 1024);
+  EXPECT_GT(j["memory"]["estimatedBytes"].get<double>(), 50e6);   // at least the process's own base
+  const auto bj = nlohmann::json::parse(slurp(d + "/bake/bake.json"));
+  EXPECT_EQ(bj["memory"]["estimatedBytes"], j["memory"]["estimatedBytes"]);
 }
 
 TEST(CliRobust, CoordinatesBeyondTheRangeAreRefusedAtImportWithTheLine) {

@@ -9,7 +9,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SECONDS_PER=${1:-20}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(obj ply off stl gltf lights)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(obj ply off stl gltf lights bake_json)
 BUILD=$ROOT/build/fuzz
 JOBS=${JOBS:-2}
 
@@ -31,6 +31,7 @@ seeds() {  # the fixtures each parser understands
     stl) echo "$ROOT"/tests/data/io/*.stl ;;
     gltf) echo "$ROOT"/tests/data/io/*.gltf "$ROOT"/tests/data/io/*.glb ;;
     lights) echo "$ROOT"/tests/data/lights/*.json ;;
+    bake_json) echo "$ROOT"/tests/data/bake/*.json ;;
   esac
 }
 
@@ -52,7 +53,7 @@ for t in "${TARGETS[@]}"; do
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
   crashes=$(ls "$findings" 2>/dev/null | grep -c -E '^(crash|leak|timeout|oom)-' || true)
   [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ] && crashes=1
-  printf 'fuzz_%-5s runs %10s  seconds %4d  crashes %d\n' "$t" "${runs:-?}" "$secs" "$crashes"
+  printf 'fuzz_%-9s runs %10s  seconds %4d  crashes %d\n' "$t" "${runs:-?}" "$secs" "$crashes"
   if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ]; then
     status=1
     grep -m3 -E 'ERROR|SUMMARY|Test unit written' "$log" | sed 's/^/    /'

@@ -39,6 +39,22 @@ struct BakeOptions {
   /// The GLB's images do not depend on it (each is normalised by its maximum, docs/LIGHTMAPS.md).
   float exposure = 1.0f;
   bool writeObj = false;         // also scene.obj (+ scene.mtl) in the bake directory
+  /// Peak memory a bake may use, in bytes: bakeScene estimates its peak (estimateBakeMemory)
+  /// after preparing the mesh and before the atlas, and refuses when the estimate exceeds this.
+  /// 0 (default) = what the machine has: host MemAvailable (/proc/meminfo), and for the device
+  /// part the largest device-local heap (on a CPU device such as lavapipe that heap is host
+  /// memory, so host and device parts are added and compared with host memory).
+  uint64_t memoryLimitBytes = 0;
+};
+
+/// bakeScene's estimate of its own peak memory, and what it was compared with.
+struct MemoryEstimate {
+  double hostBytes = 0;          // host (process) memory at the peak, device allocations excluded
+  double deviceBytes = 0;        // GPU allocations at the peak (splat images, hemicube buffers, solver rows)
+  double estimatedBytes = 0;     // what is compared: host + device when the device heap is host memory, else host
+  double availableBytes = 0;     // the host limit: BakeOptions::memoryLimitBytes, or MemAvailable
+  double deviceAvailableBytes = 0;   // the device heap (0: not compared, the heap is host memory)
+  std::string largest;           // the part that dominates, with the option that lowers it
 };
 
 /// Seconds per stage (wall clock; never written into files that must be byte-identical).
@@ -53,6 +69,7 @@ struct BakeResult {
   RadiosityResult radiosity;
   std::vector<Lightmap> lightmaps;                              // one per light group (page 0)
   LightmapReport lightmapReport;                                // splat / final gather figures
+  MemoryEstimate memory;                                        // estimated peak, checked before the atlas
   std::vector<std::vector<glm::vec2>> lightmapUVs;              // per object, 3 per input triangle
   std::vector<std::vector<std::vector<glm::vec3>>> vertexValues;  // inputVertexValues
   BakeTimings timings;
@@ -65,11 +82,27 @@ struct BakeResult {
 /// called from the calling thread; the call blocks until done (CPU stages use several threads).
 /// Throws Error (Input) when the scene has no triangles or none with an area, when
 /// BakeOptions::atlas.width/height is 0, when BakeOptions::exposure is not finite and >= 0, when
+/// the estimated peak memory exceeds what is available (checkBakeMemory, before the atlas), when
 /// the atlas needs more than one page, and as the stages do. Cost: the sum of the stages, in
 /// practice the radiosity's form factors and the lightmaps' final gather (rays per gathered
 /// texel, LightmapOptions::gather; docs/RADIOSITY.md).
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options = {},
                      const Progress& progress = {});
+
+/// Estimated peak memory of bakeScene for this prepared mesh (from the prepared triangles, the
+/// page size, the light groups, the mip chain, the gather's per-texel buffers, the radiosity
+/// element/unit counts the budget allows and Embree's BVH; calibrated against measured peaks,
+/// docs/BENCHMARKS.md "Memory estimate"), and the memory it is compared with
+/// (options.memoryLimitBytes, else host MemAvailable and the device's heap). Cost: one
+/// /proc/meminfo read and one Vulkan query.
+MemoryEstimate estimateBakeMemory(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh,
+                                  const BakeOptions& options);
+
+/// Throws Error(Input) when the estimate exceeds the memory available to the bake (host, or the
+/// device heap where it is separate), naming the estimate, the available memory and the
+/// options that lower it (BakeOptions::atlas.width/height, the light groups,
+/// BakeOptions::memoryLimitBytes). Cost: none.
+void checkBakeMemory(const MemoryEstimate& estimate);
 
 /// File name stem of a light group in a bake directory: the name with every character outside
 /// [A-Za-z0-9_-] replaced by '_' ("default" -> "default", "" -> "default"); "lightmap_<stem>.exr".

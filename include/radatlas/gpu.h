@@ -64,4 +64,14 @@ uint64_t validationMessageCount(const Context& context);
 /// The validation messages of error severity among them.
 uint64_t validationErrorCount(const Context& context);
 
+/// Size in bytes of the largest device-local memory heap (VkPhysicalDeviceMemoryProperties), and
+/// whether that heap is host memory (a CPU device such as lavapipe reports
+/// VK_PHYSICAL_DEVICE_TYPE_CPU: its "device" allocations are the process's own memory).
+/// What a bake's memory estimate compares its device part with. Cost: one Vulkan query.
+struct DeviceMemory {
+  uint64_t heapBytes = 0;
+  bool hostMemory = false;
+};
+DeviceMemory deviceMemory(const Context& context);
+
 }  // namespace radatlas::gpu

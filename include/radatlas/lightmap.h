@@ -47,6 +47,11 @@ struct GatherOptions {
   uint32_t interpolationStep = 4;    // lattice stride in texels (a power of two; 1 = gather every texel)
   float interpolationThreshold = 0.1f;   // largest relative spread of the neighbours that interpolate
   uint64_t seed = 1;                 // of the stratified samples: same seed, same bytes
+  /// Many punctual lights, per evaluated texel: as RadiosityOptions::exactLights / lightSamples
+  /// (every light exactly up to exactLights lit lights; beyond, the significant ones exactly and
+  /// lightSamples of the rest sampled by their unshadowed contribution; docs/LIGHTS.md).
+  uint32_t exactLights = 64;
+  uint32_t lightSamples = 32;
   unsigned threads = 0;              // CPU threads; 0 = hardware concurrency
 };
 

@@ -67,6 +67,14 @@ struct RadiosityOptions {
   /// Extra quadtree levels allowed where direct light from punctual lights changes fast across
   /// an element (hard shadow borders), before the solve.
   uint32_t shadowRefineLevels = 3;
+  /// Many lights (docs/LIGHTS.md, "Many lights"): with at most this many lit punctual lights every
+  /// one is evaluated exactly at every element sample point (one shadow ray each); with more, a
+  /// point evaluates exactly the lights whose unshadowed contribution there is at least
+  /// 1 / lightSamples of the total, and picks lightSamples of the rest by stratified sampling
+  /// proportional to their unshadowed contribution (unbiased; seeded by the point: same bytes
+  /// every run). Cost per point: O(lights) without rays, plus at most 2 * lightSamples rays.
+  uint32_t exactLights = 64;
+  uint32_t lightSamples = 32;
   unsigned threads = 0;              // CPU threads for Embree work; 0 = hardware concurrency
 };
 

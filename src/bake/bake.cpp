@@ -27,6 +27,10 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   report(progress, "prepare", 1.0);
   r.timings.prepare = since(t);
   if (r.mesh.triangles.empty()) throw Error(scene.source + ": no triangle with an area is left to bake");
+  // The peak memory, estimated and checked before the atlas: a bake that cannot fit is refused
+  // in milliseconds rather than swapping or being killed minutes later.
+  r.memory = estimateBakeMemory(gpu, scene, r.mesh, options);
+  checkBakeMemory(r.memory);
 
   t = Clock::now();
   r.atlas = buildAtlas(gpu, r.mesh, options.atlas, progress);

@@ -67,6 +67,12 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                    {"invalid", lr.invalid},
                    {"unfilled", lr.unfilled},
                    {"rays", lr.rays}};
+  // The estimate depends on the inputs, options and device kind only; what it was compared with
+  // (MemAvailable) changes from run to run, so it is in bake-timings.json.
+  j["memory"] = {{"estimatedBytes", std::llround(r.memory.estimatedBytes)},
+                 {"hostBytes", std::llround(r.memory.hostBytes)},
+                 {"deviceBytes", std::llround(r.memory.deviceBytes)},
+                 {"availableBytes", "bake-timings.json"}};
   j["mesh"] = {{"inputTriangles", r.mesh.inputTriangles},
                {"triangles", r.mesh.triangles.size()},
                {"zeroAreaRemoved", r.mesh.zeroAreaRemoved()},

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -205,6 +206,9 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
   tj["radiosity"] = {{"elements", rr.secondsElements}, {"formFactors", rr.secondsFormFactors},
                      {"solve", rr.secondsSolve},       {"direct", rr.secondsDirect},
                      {"total", rr.secondsTotal},       {"hemicubePixelsPerSecond", rr.hemicubePixelsPerSecond}};
+  tj["memory"] = {{"estimatedBytes", std::llround(r.memory.estimatedBytes)},
+                  {"availableBytes", std::llround(r.memory.availableBytes)},
+                  {"deviceAvailableBytes", std::llround(r.memory.deviceAvailableBytes)}};
   const std::string ts = tj.dump(2) + "\n";
   writeFileAtomic((d / "bake-timings.json").string(), ts.data(), ts.size());
 }

@@ -1,6 +1,7 @@
 // `radatlas bake [SCENE] -o OUTDIR`: import, prepare, atlas, radiosity, lightmaps; writes the
 // bake directory (docs/LIGHTMAPS.md).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -11,7 +12,7 @@ namespace radatlas::cli {
 namespace {
 
 struct BakeArgs {
-  std::string scene, out, lights, res = "1024";
+  std::string scene, out, lights, res = "1024", memoryLimit = "0";
   float padding = 2.0f, exposure = 1.0f;
   int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   bool obj = false, noMips = false, cpuVisibility = false;
@@ -56,6 +57,27 @@ void refuseInputsInside(const std::string& outDir, const std::vector<std::string
   }
 }
 
+// "--memory-limit N[K|M|G]": bytes, or binary kilo/mega/gigabytes; 0 = the machine's available memory.
+uint64_t parseMemoryLimit(const std::string& text) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  double scale = 1;
+  const std::string rest = text.substr(used);
+  if (rest == "K" || rest == "k") scale = 1024.0;
+  else if (rest == "M" || rest == "m") scale = 1024.0 * 1024.0;
+  else if (rest == "G" || rest == "g") scale = 1024.0 * 1024.0 * 1024.0;
+  else if (!rest.empty()) used = 0;
+  const double bytes = v * scale;
+  if (used == 0 || !std::isfinite(bytes) || bytes < 0 || bytes > 1e18)
+    throw Error("--memory-limit " + text + ": expected bytes with an optional K, M or G suffix (0 = available memory)");
+  return uint64_t(bytes);
+}
+
 }  // namespace
 
 void registerBake(CLI::App& app, Globals& g) {
@@ -89,6 +111,9 @@ void registerBake(CLI::App& app, Globals& g) {
                 "Lightmaps from the splat of the element solution only (no per-texel final gather)");
   cmd->add_option("--gather-rays", a->gatherRays, "Hemisphere rays per gathered texel")
       ->check(CLI::Range(1u, 4096u))->capture_default_str();
+  cmd->add_option("--memory-limit", a->memoryLimit,
+                  "Refuse the bake when its estimated peak memory exceeds this (bytes, or N K/M/G; 0 = available memory)")
+      ->capture_default_str();
   cmd->add_flag("--cpu-visibility", a->cpuVisibility, "Form factors by Embree ray casting instead of GPU hemicubes");
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
@@ -118,6 +143,7 @@ void registerBake(CLI::App& app, Globals& g) {
     o.radiosity.useGpuVisibility = !a->cpuVisibility;
     o.lightmap.gather.enabled = !a->noGather;
     o.lightmap.gather.indirectRays = a->gatherRays;
+    o.memoryLimitBytes = parseMemoryLimit(a->memoryLimit);
 
     ProgressPrinter progress(g);
     auto cb = progress.callback();
@@ -163,6 +189,8 @@ void registerBake(CLI::App& app, Globals& g) {
       nlohmann::ordered_json groups = nlohmann::ordered_json::array();
       for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
       j["groups"] = groups;
+      j["memory"] = {{"estimatedBytes", std::llround(r.memory.estimatedBytes)},
+                     {"availableBytes", std::llround(r.memory.availableBytes)}};
       j["seconds"] = {{"import", importSeconds},    {"prepare", r.timings.prepare}, {"atlas", r.timings.atlas},
                       {"radiosity", r.timings.radiosity}, {"lightmap", r.timings.lightmap}, {"total", total}};
       std::printf("%s\n", j.dump(2).c_str());
@@ -176,12 +204,14 @@ void registerBake(CLI::App& app, Globals& g) {
                   "  radiosity     %zu elements in %zu units of <= %.3g, %zu iterations, residual %.3g\n"
                   "  lightmap      %s: %zu texels, %zu gathered, %zu interpolated, %zu invalid (filled)\n"
                   "  light groups  %zu\n"
+                  "  memory        estimated peak %.0f MiB of %.0f MiB available\n"
                   "  seconds       import %.2f  prepare %.2f  atlas %.2f  radiosity %.2f  lightmap %.2f  total %.2f\n",
                   scene.source.c_str(), a->out.c_str(), r.mesh.triangles.size(), r.mesh.inputTriangles,
                   r.atlas.width, r.atlas.height, ar.charts, 100.0 * ar.utilization, ar.texelsPerUnit, rr.elements,
                   rr.units, rr.elementSize, rr.iterations, rr.residuals.empty() ? 0.0 : rr.residuals.back(), r.lightmapReport.method.c_str(),
                   r.lightmapReport.texels, r.lightmapReport.gathered, r.lightmapReport.interpolated,
-                  r.lightmapReport.invalid, r.lightmaps.size(), importSeconds,
+                  r.lightmapReport.invalid, r.lightmaps.size(), r.memory.estimatedBytes / 1048576.0,
+                  r.memory.availableBytes / 1048576.0, importSeconds,
                   r.timings.prepare, r.timings.atlas, r.timings.radiosity, r.timings.lightmap, total);
     print(g, buf);
   });

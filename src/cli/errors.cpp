@@ -19,6 +19,7 @@ constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
     {"GatherOptions::enabled", "--no-gather"},
     {"ImportOptions::allowOutsidePaths", "--allow-outside-paths"},
     {"BakeOptions::atlas.width/height", "--res"},
+    {"BakeOptions::memoryLimitBytes", "--memory-limit"},
     {"BakeOptions::atlas.padding", "--padding"},
     {"BakeOptions::atlas.seed", "--seed"},
     {"BakeOptions::exposure", "--exposure"},

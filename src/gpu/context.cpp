@@ -532,4 +532,16 @@ uint64_t validationMessageCount(const Context& context) { return context.validat
 
 uint64_t validationErrorCount(const Context& context) { return context.validationErrors(); }
 
+DeviceMemory deviceMemory(const Context& context) {
+  VkPhysicalDeviceMemoryProperties mp;
+  vkGetPhysicalDeviceMemoryProperties(context.physicalDevice(), &mp);
+  DeviceMemory m;
+  for (uint32_t i = 0; i < mp.memoryHeapCount; ++i)
+    if (mp.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) m.heapBytes = std::max<uint64_t>(m.heapBytes, mp.memoryHeaps[i].size);
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(context.physicalDevice(), &props);
+  m.hostMemory = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  return m;
+}
+
 }  // namespace radatlas::gpu

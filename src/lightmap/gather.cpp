@@ -336,13 +336,13 @@ struct Gather {
     }
     rayCount += o.validityRays;
     valid[page][i] = float(backs) <= o.invalidBackFraction * float(o.validityRays) ? 1 : 0;
-    // Punctual lights: exact, one shadow ray each.
+    // Punctual lights: exact, one shadow ray each (many lights: the significant ones exactly,
+    // the rest sampled; punctual.h).
     std::vector<glm::vec3> out(G, glm::vec3(0));
     uint64_t visible = 0, blocked = 0;
     if (!scene.lights.empty()) {
-      rad::Punctual P{scene, *rays, lightGroup, G, eps};
-      P.at(p, n, out.data(), &visible, &blocked);
-      rayCount += double(scene.lights.size());
+      const rad::Punctual P{scene, *rays, lightGroup, G, eps, o.exactLights, o.lightSamples};
+      rayCount += double(P.at(p, n, out.data(), &visible, &blocked));
     }
     uint64_t sig = mix64(visible);
     bool penumbra = false;

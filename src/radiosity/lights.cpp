@@ -13,10 +13,12 @@ namespace radatlas {
 namespace {
 using nlohmann::json;
 
-// Each light is one more direct-lighting pass over every element (about 20 ms on the Cornell
-// box at the default element size, so 1024 lights cost some 20 s); ten thousand lights took
-// minutes and gigabytes. Scenes with more lights than this need clustering first.
-constexpr size_t kMaxLights = 1024;
+// Beyond RadiosityOptions / GatherOptions::exactLights lights a point casts at most
+// 2 * lightSamples shadow rays whatever the count (punctual.h), but still weighs every light
+// without a ray (~10 ns each): 65,536 lights cost ~0.7 ms per evaluated point, some minutes for a
+// 1024^2 lightmap, and the file itself some 10 MB of JSON. More than that wants a light
+// hierarchy (a light tree), which radatlas does not have.
+constexpr size_t kMaxLights = 65536;
 
 [[noreturn]] void fail(const std::string& name, const std::string& where, const std::string& what) {
   throw Error(name + ": " + where + (where.empty() ? "" : ": ") + what);
@@ -159,7 +161,7 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
   if (!list->is_array()) fail(name, "", "'lights' must be an array");
   if (list->size() > kMaxLights)
     fail(name, "", std::to_string(list->size()) + " lights, more than the " + std::to_string(kMaxLights) +
-                       " supported (each light is one more direct-lighting pass over every element)");
+                       " supported (every light is weighed at every evaluated point; docs/LIGHTS.md)");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
     lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i]));

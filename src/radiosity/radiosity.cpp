@@ -292,7 +292,9 @@ struct Solver {
 
   size_t groups() const { return groupNames.size(); }
 
-  Punctual punctual() const { return Punctual{scene, *rays, lightGroup, groups(), eps}; }
+  Punctual punctual() const {
+    return Punctual{scene, *rays, lightGroup, groups(), eps, o.exactLights, o.lightSamples};
+  }
 
   // Rows of the units `which` (unit ids; the same as element ids when units are trivial): the
   // hemicube of each unit's representative element, columns summed per unit.
