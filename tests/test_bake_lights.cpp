@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "radatlas/bake.h"
 #include "radatlas/io.h"
@@ -54,7 +55,7 @@ glm::dvec3 coveredMean(const Lightmap& lm) {
   glm::dvec3 s(0);
   size_t n = 0;
   for (const glm::vec4& t : lm.levels[0].texels)
-    if (t.a > 0) s += glm::dvec3(t), ++n;
+    if (t.w > 0) s += glm::dvec3(t), ++n;
   return n ? s / double(n) : s;
 }
 
@@ -66,6 +67,7 @@ TEST(ManyLights, SampledMeanMatchesTheExactEvaluation) {
   const BakeResult sampled = bakeScene(test::gpu(), scene, quickBake(64));
   const glm::dvec3 me = coveredMean(group(exact, "lamps")), ms = coveredMean(group(sampled, "lamps"));
   ASSERT_GT(me.x, 0.0);
+  std::printf("sampled / exact covered mean: %.4f %.4f %.4f\n", ms.x / me.x, ms.y / me.y, ms.z / me.z);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(ms[c] / me[c], 1.0, 0.03) << "channel " << c;
   // The sampled path really ran (the texels differ, by noise only), and cast far fewer rays.
   EXPECT_NE(group(exact, "lamps").levels[0].texels, group(sampled, "lamps").levels[0].texels);
