@@ -20,10 +20,20 @@
 
 namespace {
 
+std::filesystem::path gDirectory;
+
+// Removed at exit, so that runs leave nothing in the temporary folder.
+void removeDirectory() {
+  std::error_code ec;
+  std::filesystem::remove_all(gDirectory, ec);
+}
+
 std::string makeDirectory() {
   namespace fs = std::filesystem;
   const fs::path d = fs::temp_directory_path() / ("radatlas-fuzz-bake-" + std::to_string(::getpid()));
   fs::create_directories(d);
+  gDirectory = d;
+  std::atexit(removeDirectory);
   radatlas::Scene s;
   s.materials.push_back(radatlas::Material{});
   radatlas::Object o;
