@@ -15,8 +15,9 @@ using nlohmann::json;
 
 // Beyond RadiosityOptions / GatherOptions::exactLights lights a point casts at most
 // 2 * lightSamples shadow rays whatever the count (punctual.h), but still weighs every light
-// without a ray (~10 ns each): 65,536 lights cost ~0.7 ms per evaluated point, some minutes for a
-// 1024^2 lightmap, and the file itself some 10 MB of JSON. More than that wants a light
+// without a ray (tens of ns each: 10,000 lights added ~1-5 s to the Cornell box at --res 64, ~5,300
+// evaluated points, under load), so 65,536 lights cost a few ms per evaluated point, minutes for
+// a 1024^2 lightmap, and the file itself some 6 MB of JSON. More than that wants a light
 // hierarchy (a light tree), which radatlas does not have.
 constexpr size_t kMaxLights = 65536;
 
