@@ -13,6 +13,7 @@ layout(push_constant) uniform Push {
   uint mode;
   float exposure;
   uint textures;
+  uint firstLayer; // layer of group 0 on this draw's page (pages after one another, groups within)
 } pc;
 
 layout(location = 0) in vec2 vUV0;
@@ -31,7 +32,8 @@ void main() {
   if ((pc.textures & 1u) != 0u) base *= texture(albedoTexture, vUV0).rgb;
   vec3 light = vec3(0.0);
   if (pc.mode == 0u) {
-    for (uint l = 0u; l < pc.layers; ++l) light += weights[l] * texture(lightmaps, vec3(vUV1, float(l))).rgb;
+    for (uint l = 0u; l < pc.layers; ++l)
+      light += weights[l] * texture(lightmaps, vec3(vUV1, float(pc.firstLayer + l))).rgb;
   } else {
     light = vColor;
   }

@@ -14,6 +14,7 @@ layout(push_constant) uniform Push {
   uint mode;       // 0 lightmap, 1 vertex
   float exposure;
   uint textures;   // bit 0: albedo texture, bit 1: emission texture
+  uint firstLayer; // layer of group 0 on this draw's page (pages after one another, groups within)
 } pc;
 
 layout(location = 0) out vec2 vUV0;

@@ -7,6 +7,8 @@
 # extras against `--weights default=0.5,lamp=2`. Each pair must differ by a mean absolute RGB
 # difference of at most 2 (of 255) with at most 1% of pixels off by more than 8 (docs/LIGHTMAPS.md
 # explains the bound). glTF-Validator must report 0 errors and 0 warnings on the bake's scene.glb.
+# Then the same for a multi-page bake (--texels-per-unit with --max-res 64: several pages, each
+# primitive pointing at its page's images): MOZ_lightmap alone and the mixed groups.
 # Needs: apt-get install chromium; (cd tools/threejs && npm ci); (cd tools/gltf && npm ci).
 # Usage: bash tests/render_threejs.sh CLI_PATH SOURCE_DIR
 set -euo pipefail
@@ -32,19 +34,28 @@ cat > "$TMP/lamp.json" <<'JSON'
              "intensity": 0.2, "group": "lamp"}]}
 JSON
 "$CLI" --quiet bake -o "$TMP/bake" --lights "$TMP/lamp.json" --res 64 --element-texels 16 --hemicube 32 --bounces 4
-# Khronos glTF-Validator on the bake's scene.glb (installed by `cd tools/gltf && npm ci`).
+# The Cornell box is 0.55 units across: 200 texels per unit make charts that need several 64^2 pages.
+"$CLI" --quiet bake -o "$TMP/pages" --lights "$TMP/lamp.json" --texels-per-unit 200 --max-res 64 \
+  --element-texels 16 --hemicube 32 --bounces 4
+pages=$(node -e 'console.log(JSON.parse(require("fs").readFileSync(process.argv[1], "utf8")).atlas.pages)' \
+  "$TMP/pages/bake.json")
+echo "multi-page bake: $pages pages"
+[ "$pages" -ge 2 ] || { echo "FAIL: the multi-page bake has $pages page(s)"; exit 1; }
+# Khronos glTF-Validator on the bakes' scene.glb (installed by `cd tools/gltf && npm ci`).
 if [ -d "$SRC/tools/gltf/node_modules/gltf-validator" ]; then
-  node "$SRC/tools/validate-gltf.js" "$TMP/bake/scene.glb" | tee "$TMP/validator.txt"
-  grep -q ': 0 errors, 0 warnings' "$TMP/validator.txt" || { echo "FAIL: glTF-Validator reports errors or warnings"; exit 1; }
+  for b in bake pages; do
+    node "$SRC/tools/validate-gltf.js" "$TMP/$b/scene.glb" | tee "$TMP/validator.txt"
+    grep -q ': 0 errors, 0 warnings' "$TMP/validator.txt" || { echo "FAIL: glTF-Validator reports errors or warnings"; exit 1; }
+  done
 else
   echo "note: tools/gltf not installed, glTF-Validator not run"
 fi
 
 status=0
-# compare NAME RADATLAS_WEIGHTS THREE_WEIGHTS: renders both and compares them.
+# compare NAME RADATLAS_WEIGHTS THREE_WEIGHTS [BAKE]: renders both and compares them.
 compare() {
-  local name=$1 ours=$2 three=$3
-  "$CLI" --json render "$TMP/bake" -o "$TMP/ours-$name.png" --size 160x160 ${ours:+--weights "$ours"} > "$TMP/render.json"
+  local name=$1 ours=$2 three=$3 bake=${4:-bake}
+  "$CLI" --json render "$TMP/$bake" -o "$TMP/ours-$name.png" --size 160x160 ${ours:+--weights "$ours"} > "$TMP/render.json"
   local query
   query=$(node -e '
     const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
@@ -52,7 +63,7 @@ compare() {
     console.log(`glb=file://${process.argv[2]}&w=${r.width}&h=${r.height}&eye=${c.eye.join(",")}` +
                 `&target=${c.target.join(",")}&up=${c.up.join(",")}&fov=${c.verticalFovDegrees}` +
                 (process.argv[3] ? `&weights=${process.argv[3]}` : ""));
-  ' "$TMP/render.json" "$TMP/bake/scene.glb" "$three")
+  ' "$TMP/render.json" "$TMP/$bake/scene.glb" "$three")
   # Software WebGL (SwiftShader); file:// modules and fetches need --allow-file-access-from-files.
   # Chromium dumps the page when its virtual-time budget runs out, which on a loaded machine can come
   # before the render ("pending", see docs/LIGHTMAPS.md): then it is asked again, at most 3 times.
@@ -83,10 +94,12 @@ compare moz "" ""                                       # MOZ_lightmap alone: th
 compare default "default=1,lamp=0" "default:1,lamp:0"   # each group alone, from the extras
 compare lamp "default=0,lamp=1" "default:0,lamp:1"
 compare mix "default=0.5,lamp=2" "default:0.5,lamp:2"   # both, mixed by three.js
+compare pages-moz "" "" pages                           # multi-page: each primitive its page's mix
+compare pages-mix "default=0.5,lamp=2" "default:0.5,lamp:2" pages
 # The groups differ enough that a viewer showing the wrong one would fail: the lamp alone is
 # not the ceiling light alone.
 if node "$TJS/compare.mjs" "$TMP/ours-default.png" "$TMP/ours-lamp.png" 2 0.01 > /dev/null; then
   echo "FAIL: the two light groups render alike; the test cannot tell them apart"; status=1
 fi
-if [ $status = 0 ]; then echo "4 passed, 0 failed"; else echo "some failed"; fi
+if [ $status = 0 ]; then echo "6 passed, 0 failed"; else echo "some failed"; fi
 exit $status

@@ -142,6 +142,13 @@ Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& m
 std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const PreparedMesh& mesh,
                                                      const Atlas& atlas);
 
+/// The atlas page of every *input* triangle, result[object][t]: the page of the chart whose UVs
+/// inputLightmapUVs gives it (a kept triangle's own, a duplicate's twin's, a removed zero-area
+/// triangle's chart point's; 0 when it takes none). What an export's lightmapPages needs.
+/// Preconditions and cost: as inputLightmapUVs.
+std::vector<std::vector<uint32_t>> inputLightmapPages(const Scene& scene, const PreparedMesh& mesh,
+                                                      const Atlas& atlas);
+
 /// Report as JSON text (what `radatlas atlas --report` writes). Cost: O(charts).
 std::string atlasReportJson(const Atlas& atlas);
 

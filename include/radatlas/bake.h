@@ -25,9 +25,18 @@ namespace radatlas {
 /// `radatlas bake` (whose flags set the fields named in docs/CLI.md).
 struct BakeOptions {
   PrepareOptions prepare;        // welding and removal (defaults: mesh.h)
-  /// The atlas. A bake holds one lightmap page: width x height texels (default 1024 x 1024), both
-  /// > 0 (texelsPerUnit is not used); a scene whose charts need more pages is an Error.
+  /// The atlas, in one of two modes (docs/CLI.md: --res, --texels-per-unit):
+  /// - fixed page (the default): width x height texels (1024 x 1024), both > 0; one page, at the
+  ///   largest uniform density at which every chart fits it (texelsPerUnit is not used);
+  /// - density: width = height = 0 and texelsPerUnit > 0: the charts at that density on as many
+  ///   pages of at most maxResolution (default 4096) a side as they need; when they fit one, that
+  ///   page is cut to the box they use. Atlas::report.pageChoice says what was chosen.
   AtlasOptions atlas;
+  /// Density mode: the most pages a bake fills (each holds a lightmap per light group, 16 bytes a
+  /// texel before mips: 256 MiB per group at 4096^2, and the final gather's buffers beside it).
+  /// Charts that need more are baked at the lower density that fits this many pages, with a
+  /// warning (BakeResult::warnings). >= 1.
+  uint32_t maxPages = 16;
   /// Radiosity. texelSize 0 (the default) is set to the atlas's texel size (1 / texels per unit),
   /// so that elements are elementTexels texels across. Defaults: finalGatherRadiosityOptions()
   /// (no shadow or radiosity refinement: the final gather resolves both at texel size).
@@ -51,9 +60,15 @@ struct BakeResult {
   PreparedMesh mesh;
   Atlas atlas;
   RadiosityResult radiosity;
-  std::vector<Lightmap> lightmaps;                              // one per light group (page 0)
+  /// One per (light group, atlas page), in bakeLightmaps' order: pages ascending, and within a
+  /// page the groups in RadiosityResult order (one page: one per group). Lightmap::page says which.
+  std::vector<Lightmap> lightmaps;
   LightmapReport lightmapReport;                                // splat / final gather figures
   std::vector<std::vector<glm::vec2>> lightmapUVs;              // per object, 3 per input triangle
+  std::vector<std::vector<uint32_t>> lightmapPages;             // per object, page of each input triangle
+  /// What the bake changed of what was asked (the density, to stay within maxPages), one line
+  /// each, naming the option; also in bake.json's "warnings".
+  std::vector<std::string> warnings;
   std::vector<std::vector<std::vector<glm::vec3>>> vertexValues;  // inputVertexValues
   BakeTimings timings;
 };
@@ -64,8 +79,11 @@ struct BakeResult {
 /// Returns every stage's result. Deterministic for given scene, options and device. Progress is
 /// called from the calling thread; the call blocks until done (CPU stages use several threads).
 /// Throws Error (Input) when the scene has no triangles or none with an area, when
-/// BakeOptions::atlas.width/height is 0, when BakeOptions::exposure is not finite and >= 0, when
-/// the atlas needs more than one page, and as the stages do. Cost: the sum of the stages, in
+/// BakeOptions::atlas is in neither mode (one of width/height 0, or both 0 without a positive
+/// finite texelsPerUnit), when BakeOptions::maxPages is 0, when BakeOptions::exposure is not
+/// finite and >= 0, and as the stages do. Density mode: a scene whose charts need more than
+/// maxPages pages is baked at a lower density (BakeResult::warnings); building the atlas again
+/// for it costs up to 4 more atlas builds. Cost: the sum of the stages, in
 /// practice the radiosity's form factors and the lightmaps' final gather (rays per gathered
 /// texel, LightmapOptions::gather; docs/RADIOSITY.md).
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options = {},
@@ -76,16 +94,25 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
 /// Cost: O(name length).
 std::string groupFileStem(const std::string& group);
 
-/// Checks, before the work, that a bake directory of these light groups can be written at
-/// `directory`: every group's file stem at most 200 bytes and no two groups on one stem; the
-/// directory absent, or a directory holding only files of a bake (so replacing it loses
-/// nothing else). Throws Error(Input) naming the groups or the foreign file.
-void checkBakeDirectory(const std::string& directory, const std::vector<std::string>& groups);
+/// File name stem of one lightmap of a bake directory: groupFileStem(group) on page 0 (a one-page
+/// bake keeps the names it always had), groupFileStem(group) + "_p<page>" on page p > 0
+/// ("default", 2 -> "default_p2"): lightmap_<stem>.exr and lightmap_<stem>.png. Cost: O(name length).
+std::string lightmapFileStem(const std::string& group, uint32_t page);
 
-/// Writes a bake directory: lightmap_<g>.exr/.png, vertex_<g>.bin, scene.glb (TEXCOORD_1;
-/// MOZ_lightmap on the mix of all groups, or the only group; every group's image in the
-/// materials' extras.radatlas.lightmaps; each image normalised by its maximum, the scale in the
-/// intensity), scene.obj when asked, bake.json (deterministic: same inputs, same bytes) and
+/// Checks, before the work, that a bake directory of these light groups on `pages` atlas pages can
+/// be written at `directory`: every group's file stem at most 200 bytes and no two lightmaps on
+/// one file name (two groups on one stem, or a group whose stem is another's with a page suffix,
+/// "a_p1" beside "a" on 2 pages); the directory absent, or a directory holding only files of a
+/// bake (so replacing it loses nothing else). pages 0: not known yet (density mode, before the
+/// atlas): any page count, so "a_p1" beside "a" is refused. Throws Error(Input) naming the
+/// groups or the foreign file.
+void checkBakeDirectory(const std::string& directory, const std::vector<std::string>& groups, uint32_t pages = 1);
+
+/// Writes a bake directory: lightmap_<stem>.exr/.png per (group, page) (lightmapFileStem),
+/// vertex_<g>.bin, scene.glb (TEXCOORD_1; a primitive per (material, page), each page's
+/// materials with MOZ_lightmap on the mix of all groups of that page, or the only group, and every
+/// group's image of that page in extras.radatlas.lightmaps; each image normalised by its maximum,
+/// the scale in the intensity), scene.obj when asked, bake.json (deterministic: same inputs, same bytes) and
 /// bake-timings.json (wall-clock seconds: the only file that differs between two identical
 /// bakes). Formats: docs/LIGHTMAPS.md. Checks checkBakeDirectory first. The files go into a
 /// sibling temporary directory (".<name>.tmp<pid>") that replaces the old directory as a whole
@@ -118,8 +145,10 @@ struct BakeLoadOptions {
 
 /// Loads a bake directory (bake.json + scene.glb + lightmap_*.exr + vertex_*.bin) as the
 /// renderer's input. The scene is scene.glb as importScene reads it (objects and triangles in
-/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. Only regular
-/// files are opened; a group listed twice is refused, and a vertex file's count is checked
+/// the GLB's order), with its TEXCOORD_1 as lightmapUVs and bake.json's camera. A bake with
+/// "pages" (density mode) gives a lightmap per (group, page) and each triangle's page from
+/// bake.json's "objects" (primitives in the GLB's order); without it, one page. Only regular
+/// files are opened; a group listed twice, a (group, page) or a lightmap file listed twice are refused, and a vertex file's count is checked
 /// against its size before anything is allocated. Throws Error naming the file (and the JSON
 /// path in bake.json) that is missing or bad. Cost: reading the files (the EXRs dominate).
 RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options = {});

@@ -76,7 +76,7 @@ struct LightmapReport {
 
 /// Splats every element's illumination triangle (corner colours) into the atlas page(s) with
 /// conservative coverage, dilates, builds push-pull mips, on `gpu`. Returns one Lightmap per
-/// (group, page), groups in RadiosityResult order, pages ascending within a group. Preconditions:
+/// (group, page): pages ascending, and within a page the groups in RadiosityResult order. Preconditions:
 /// atlas and radiosity were computed from `mesh` (element triangles and UV counts are checked:
 /// Error otherwise); page size at most the device's image limit. Deterministic. Cost: one GPU
 /// submission per page, O(elements + texels); read-back and push-pull on the CPU, O(texels).

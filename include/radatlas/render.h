@@ -32,7 +32,12 @@ struct RenderOptions {
 struct RenderInput {
   Scene scene;
   std::vector<std::vector<glm::vec2>> lightmapUVs;          // per object, 3 per triangle
-  std::vector<Lightmap> lightmaps;                          // per group (page 0)
+  /// One per (light group, atlas page), any order (Lightmap::group and ::page say which); every
+  /// group on every page 0..max page. Groups in order of first appearance (vertexColors' order).
+  std::vector<Lightmap> lightmaps;
+  /// Atlas page of every triangle, [object][t], which selects that page's lightmaps; empty (or an
+  /// object's list empty): page 0.
+  std::vector<std::vector<uint32_t>> lightmapPages;
   std::vector<std::vector<std::vector<glm::vec3>>> vertexColors;  // [group][object][3*t+k], Mode::Vertex
 };
 
@@ -48,9 +53,11 @@ Camera defaultCamera(const Scene& scene);
 /// radiance)); no other tone mapping. Background is black, alpha 255 where geometry is drawn and
 /// 0 elsewhere. Deterministic for given input, options and device. Preconditions: lightmapUVs has
 /// 3 per triangle of every object; the lightmaps share one size and mip count. Throws Error
-/// (Input) for missing lightmaps/colours/UVs, RenderOptions::width/height of 0 or above 16384, a
+/// (Input) for missing lightmaps/colours/UVs, a (group, page) missing or given twice, a
+/// triangle's page without lightmaps, lightmapPages of a wrong size, RenderOptions::width/height of 0 or above 16384, a
 /// bad exposure, weights naming no group or not finite, a degenerate camera; System for Vulkan
-/// failures. Cost: one GPU submission (upload of the lightmaps and the mesh, one draw per object),
+/// failures. Cost: one GPU submission (upload of the lightmaps and the mesh, one draw per
+/// (material, page)),
 /// plus decoding the material textures.
 std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& input, const RenderOptions& options);
 

@@ -44,8 +44,15 @@ glm::vec2 exactCorner(glm::vec2 uv, const Atlas& atlas) {
 
 }  // namespace
 
-std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const PreparedMesh& mesh, const Atlas& atlas) {
+namespace {
+
+// inputLightmapUVs and inputLightmapPages: one walk, so that a triangle's page is always the page
+// of the chart its UVs came from. `pages` may be null.
+std::vector<std::vector<glm::vec2>> inputLightmap(const Scene& scene, const PreparedMesh& mesh, const Atlas& atlas,
+                                                  std::vector<std::vector<uint32_t>>* pages) {
   std::vector<std::vector<glm::vec2>> out(scene.objects.size());
+  if (pages) pages->assign(scene.objects.size(), {});
+  auto pageOfPrepared = [&](uint32_t t) { return t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0u; };
   // Corner k of prepared triangle t that sits at input position p (prepared corners keep the
   // input order, but welding may move a point, so match by nearest position).
   auto matchCorners = [&](uint32_t t, const Object& obj, const glm::uvec3& in, glm::vec2* uv) {
@@ -80,16 +87,31 @@ std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const P
       if (vertexCorner[*it] != ~0u && vertexCorner[*it] < atlas.cornerUV.size()) return atlas.cornerUV[vertexCorner[*it]];
     return glm::vec2(0.0f);
   };
+  // The page of the corner pointAt(p) takes (0 when it takes none).
+  auto pageAt = [&](const glm::vec3& p) {
+    auto it = std::lower_bound(byPos.begin(), byPos.end(), p,
+                               [&](uint32_t v, const glm::vec3& q) { return less(mesh.positions[v], q); });
+    for (; it != byPos.end() && mesh.positions[*it] == p; ++it)
+      if (vertexCorner[*it] != ~0u && vertexCorner[*it] < atlas.cornerUV.size()) return pageOfPrepared(vertexCorner[*it] / 3);
+    return 0u;
+  };
   for (size_t o = 0; o < scene.objects.size(); ++o) {
     const Object& obj = scene.objects[o];
     std::vector<glm::vec2>& uv = out[o];
     uv.assign(obj.triangles.size() * 3, glm::vec2(0.0f));
+    std::vector<uint32_t> noPages;
+    std::vector<uint32_t>& page = pages ? (*pages)[o] : noPages;
+    if (pages) page.assign(obj.triangles.size(), 0);
+    auto setPage = [&](size_t i, uint32_t p) {
+      if (pages) page[i] = p;
+    };
     for (size_t i = 0; i < obj.triangles.size(); ++i) {
       const int32_t code = o < mesh.sourceToPrepared.size() && i < mesh.sourceToPrepared[o].size()
                                ? mesh.sourceToPrepared[o][i]
                                : std::numeric_limits<int32_t>::min();
       if (code >= 0 && size_t(code) < mesh.triangles.size() && atlas.cornerUV.size() >= 3 * mesh.triangles.size()) {
         matchCorners(uint32_t(code), obj, obj.triangles[i], &uv[3 * i]);
+        setPage(i, pageOfPrepared(uint32_t(code)));
         continue;
       }
       if (code < 0 && code != std::numeric_limits<int32_t>::min() && size_t(-1 - code) < mesh.removed.size()) {
@@ -97,11 +119,13 @@ std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const P
         const RemovedTriangle& r = mesh.removed[ri];
         if (ri < atlas.removedHasChart.size() && atlas.removedHasChart[ri] && 3 * ri + 2 < atlas.removedUV.size()) {
           for (int k = 0; k < 3; ++k) uv[3 * i + k] = atlas.removedUV[3 * ri + k];
+          setPage(i, ri < atlas.removedPage.size() ? atlas.removedPage[ri] : 0u);
           continue;
         }
         if (r.reason == RemovalReason::Duplicate && r.twin < mesh.triangles.size() &&
             atlas.cornerUV.size() >= 3 * mesh.triangles.size()) {
           matchCorners(r.twin, obj, obj.triangles[i], &uv[3 * i]);
+          setPage(i, pageOfPrepared(r.twin));
           continue;
         }
       }
@@ -110,9 +134,22 @@ std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const P
       // when one matches exactly, else at the page origin.
       const glm::vec2 point = exactCorner(pointAt(obj.positions[obj.triangles[i].x]), atlas);
       uv[3 * i] = uv[3 * i + 1] = uv[3 * i + 2] = point;
+      setPage(i, pageAt(obj.positions[obj.triangles[i].x]));
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<glm::vec2>> inputLightmapUVs(const Scene& scene, const PreparedMesh& mesh, const Atlas& atlas) {
+  return inputLightmap(scene, mesh, atlas, nullptr);
+}
+
+std::vector<std::vector<uint32_t>> inputLightmapPages(const Scene& scene, const PreparedMesh& mesh, const Atlas& atlas) {
+  std::vector<std::vector<uint32_t>> pages;
+  inputLightmap(scene, mesh, atlas, &pages);
+  return pages;
 }
 
 std::string atlasReportJson(const Atlas& atlas) {

@@ -2,6 +2,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "bake/pages.h"
 #include "core/timer.h"
 #include "radatlas/bake.h"
 
@@ -16,8 +17,7 @@ std::string groupFileStem(const std::string& group) {
 
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options, const Progress& progress) {
   if (scene.triangleCount() == 0) throw Error(scene.source + ": the scene has no triangles to bake");
-  if (options.atlas.width == 0 || options.atlas.height == 0)
-    throw Error("bakeScene: BakeOptions::atlas.width/height must be > 0: a bake holds one lightmap page of a fixed size");
+  bake::checkPageOptions(options);
   if (!(options.exposure >= 0) || !std::isfinite(options.exposure)) throw Error("bakeScene: BakeOptions::exposure must be finite and >= 0");
   BakeResult r;
   const auto start = Clock::now();
@@ -29,11 +29,8 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   if (r.mesh.triangles.empty()) throw Error(scene.source + ": no triangle with an area is left to bake");
 
   t = Clock::now();
-  r.atlas = buildAtlas(gpu, r.mesh, options.atlas, progress);
+  r.atlas = bake::buildBakeAtlas(gpu, r.mesh, options, progress, r.warnings);
   r.timings.atlas = since(t);
-  if (r.atlas.pages != 1)
-    throw Error("bakeScene: the atlas needs " + std::to_string(r.atlas.pages) +
-                " pages, a bake holds one: raise BakeOptions::atlas.width/height");
 
   t = Clock::now();
   RadiosityOptions ro = options.radiosity;
@@ -46,6 +43,7 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   if (lo.dilation == 0) lo.dilation = std::max(2u, uint32_t(std::ceil(std::max(0.0f, options.atlas.padding))));
   r.lightmaps = bakeLightmaps(gpu, scene, r.mesh, r.atlas, r.radiosity, lo, progress, &r.lightmapReport);
   r.lightmapUVs = inputLightmapUVs(scene, r.mesh, r.atlas);
+  r.lightmapPages = inputLightmapPages(scene, r.mesh, r.atlas);
   r.vertexValues = inputVertexValues(scene, r.mesh, r.radiosity);
   r.timings.lightmap = since(t);
   r.timings.total = since(start);

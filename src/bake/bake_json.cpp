@@ -1,10 +1,12 @@
 // bake.json: the bake directory's description, deterministic text (same inputs, same bytes).
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
 #include "bake/json_number.h"
 #include "radatlas/bake.h"
+#include "radatlas/export.h"
 
 namespace radatlas {
 
@@ -23,12 +25,16 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                           "filled texels have rgb but alpha 0)"},
                 {"png", "rgb * exposure, clamped to [0,1], sRGB-encoded, alpha 255"},
                 {"glb", "scene.glb's images: srgb(rgb / gltfMaxValue), MOZ_lightmap and extras intensity = pi * gltfMaxValue"}};
-  j["gltf"] = {{"mozLightmap", r.lightmaps.size() > 1 ? "mix of all groups at weight 1" : "the only group"},
+  // Groups in RadiosityResult order: page 0's lightmaps; every page has the same groups.
+  std::vector<const Lightmap*> page0;
+  for (const Lightmap& lm : r.lightmaps)
+    if (lm.page == 0) page0.push_back(&lm);
+  j["gltf"] = {{"mozLightmap", page0.size() > 1 ? "mix of all groups at weight 1" : "the only group"},
                {"groups", "materials' extras.radatlas.lightmaps: [{group, index, texCoord, intensity}]"}};
   j["exposure"] = r6(o.exposure);
   ordered_json groups = ordered_json::array();
-  for (size_t g = 0; g < r.lightmaps.size(); ++g) {
-    const Lightmap& lm = r.lightmaps[g];
+  for (size_t g = 0; g < page0.size(); ++g) {
+    const Lightmap& lm = *page0[g];
     const std::string stem = groupFileStem(lm.group);
     double power = g < r.radiosity.groups.size() ? r.radiosity.groups[g].emittedPower : 0;
     groups.push_back({{"name", lm.group},
@@ -92,6 +98,51 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                    {"verticalFovDegrees", c.verticalFovDegrees}};
   }
   j["files"] = {{"scene", "scene.glb"}, {"obj", o.writeObj ? "scene.obj" : ""}, {"timings", "bake-timings.json"}};
+  // Density mode (docs/LIGHTMAPS.md): the pages, their files, and the page of every triangle. A
+  // fixed-page bake leaves them out, so that its bake.json is the one it always was.
+  if (o.atlas.width == 0 || r.atlas.pages > 1) {
+    j["atlas"]["pageChoice"] = a.pageChoice;
+    j["options"].erase("res");
+    j["options"]["texelsPerUnit"] = r6(o.atlas.texelsPerUnit);
+    j["options"]["maxRes"] = o.atlas.maxResolution;
+    j["options"]["maxPages"] = o.maxPages;
+    ordered_json pages = ordered_json::array();
+    for (uint32_t p = 0; p < std::max(1u, r.atlas.pages); ++p) {
+      ordered_json files = ordered_json::array();
+      for (const Lightmap& lm : r.lightmaps)
+        if (lm.page == p) {
+          const std::string stem = lightmapFileStem(lm.group, p);
+          files.push_back({{"group", lm.group},
+                           {"exr", "lightmap_" + stem + ".exr"},
+                           {"png", "lightmap_" + stem + ".png"},
+                           {"gltfMaxValue", r6(lightmapMaxValue(lm))}});
+        }
+      pages.push_back({{"index", p}, {"width", r.atlas.width}, {"height", r.atlas.height}, {"lightmaps", files}});
+    }
+    j["pages"] = pages;
+    // scene.glb's nodes (objects with triangles, in order) and their primitives (gltfTriangleOrder:
+    // runs of one material and page), so that a reader knows the page of every triangle.
+    ordered_json objects = ordered_json::array();
+    static const std::vector<uint32_t> kNone;
+    for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
+      const Object& obj = scene.objects[oi];
+      if (obj.triangles.empty()) continue;
+      const std::vector<uint32_t>& tp = oi < r.lightmapPages.size() ? r.lightmapPages[oi] : kNone;
+      auto pageOf = [&](uint32_t t) { return t < tp.size() ? tp[t] : 0u; };
+      auto materialOf = [&](uint32_t t) { return t < obj.triangleMaterial.size() ? obj.triangleMaterial[t] : 0u; };
+      ordered_json prims = ordered_json::array();
+      const std::vector<uint32_t> order = gltfTriangleOrder(obj, r.atlas.pages > 1 ? tp : kNone);
+      for (size_t i = 0; i < order.size();) {
+        size_t k = i;
+        while (k < order.size() && pageOf(order[k]) == pageOf(order[i]) && materialOf(order[k]) == materialOf(order[i])) ++k;
+        prims.push_back({{"material", materialOf(order[i])}, {"page", pageOf(order[i])}, {"triangles", k - i}});
+        i = k;
+      }
+      objects.push_back({{"name", obj.name}, {"primitives", prims}});
+    }
+    j["objects"] = objects;
+  }
+  if (!r.warnings.empty()) j["warnings"] = r.warnings;
   return j.dump(2) + "\n";
 }
 

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -102,7 +103,11 @@ void swapIn(const std::string& shown, const fs::path& tmp, const fs::path& targe
 static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& r, const BakeOptions& o,
                        Clock::time_point t);
 
-void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& groups) {
+std::string lightmapFileStem(const std::string& group, uint32_t page) {
+  return page == 0 ? groupFileStem(group) : groupFileStem(group) + "_p" + std::to_string(page);
+}
+
+void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& groups, uint32_t pages) {
   std::map<std::string, std::string> seen;
   for (const std::string& g : groups) {
     const std::string stem = groupFileStem(g);
@@ -113,6 +118,20 @@ void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& 
       throw Error(dir + ": light groups '" + seen[stem] + "' and '" + g + "' map to the same file name lightmap_" +
                   stem + ".exr");
     seen[stem] = g;
+  }
+  // Page p > 0 of group "a" is lightmap_a_p<p>: it collides with page 0 of a group whose stem is
+  // "a_p<p>" (pages with digits only after the last "_p", so no other collision exists).
+  for (const auto& [stem, g] : seen) {
+    const size_t at = stem.rfind("_p");
+    if (at == std::string::npos || at + 2 >= stem.size()) continue;
+    const std::string digits = stem.substr(at + 2), base = stem.substr(0, at);
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits[0] == '0' || digits.size() > 9) continue;
+    const auto other = seen.find(base);
+    if (other == seen.end()) continue;
+    if (pages == 0 || std::stoul(digits) < pages)
+      throw Error(dir + ": light group '" + g + "' and page " + digits + " of light group '" + other->second +
+                  "' map to the same file name lightmap_" + stem + ".exr" +
+                  (pages == 0 ? " (a density-mode bake may fill several pages)" : ""));
   }
   const fs::path target = bakeTarget(dir);
   std::error_code ec;
@@ -129,8 +148,9 @@ void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& 
 void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeResult& r, const BakeOptions& o) {
   const auto t = Clock::now();
   std::vector<std::string> groups;
-  for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
-  checkBakeDirectory(dir, groups);
+  for (const Lightmap& lm : r.lightmaps)
+    if (lm.page == 0) groups.push_back(lm.group);
+  checkBakeDirectory(dir, groups, std::max(1u, r.atlas.pages));
   // The new bake goes into a sibling temporary directory that replaces the old one as a whole at
   // the end: after a kill the directory holds the complete old bake or the complete new one, and
   // no file of a group the new bake does not have.
@@ -159,17 +179,28 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
                        Clock::time_point t) {
   ExportOptions eo;
   eo.lightmapUVs = &r.lightmapUVs;
-  for (size_t g = 0; g < r.lightmaps.size(); ++g) {
-    const Lightmap& lm = r.lightmaps[g];
-    const std::string stem = groupFileStem(lm.group);
+  // One page: no page list, so that the GLB is the one a one-page bake always wrote.
+  const uint32_t pages = std::max(1u, r.atlas.pages);
+  const std::vector<std::vector<uint32_t>>* lightmapPages = pages > 1 ? &r.lightmapPages : nullptr;
+  eo.lightmapPages = lightmapPages;
+  for (const Lightmap& lm : r.lightmaps) {
+    const std::string stem = lightmapFileStem(lm.group, lm.page);
     writeLightmapExr((d / ("lightmap_" + stem + ".exr")).string(), lm);
     const std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
     writeFileAtomic((d / ("lightmap_" + stem + ".png")).string(), png.data(), png.size());
     eo.lightmaps.push_back(glbLightmap(lm, false));
+  }
+  // Groups in RadiosityResult order: page 0's lightmaps (r.vertexValues has the same order).
+  std::vector<std::string> groups;
+  for (const Lightmap& lm : r.lightmaps)
+    if (lm.page == 0) groups.push_back(lm.group);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const std::string stem = groupFileStem(groups[g]);
     // vertex_<g>.bin: "RAVX", u32 version 1, u32 vertex count, then float32 rgb per vertex of
-    // scene.glb (little-endian).
-    std::vector<glm::vec3> vv = g < r.vertexValues.size() ? vertexValuesInGltfOrder(scene, r.vertexValues[g])
-                                                          : std::vector<glm::vec3>{};
+    // scene.glb (little-endian), in the GLB's vertex order (which follows the pages' primitives).
+    std::vector<glm::vec3> vv = g < r.vertexValues.size()
+                                    ? vertexValuesInGltfOrder(scene, r.vertexValues[g], lightmapPages)
+                                    : std::vector<glm::vec3>{};
     std::vector<uint8_t> bin(12 + vv.size() * 12);
     const uint32_t head[3] = {0x58564152u /* "RAVX" */, 1u, uint32_t(vv.size())};
     std::memcpy(bin.data(), head, 12);
@@ -178,7 +209,13 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
   }
   // With several groups MOZ_lightmap shows their mix at weight 1 (what `radatlas render` shows by
   // default); each group stays reachable through the materials' extras.radatlas.lightmaps.
-  if (r.lightmaps.size() > 1) eo.lightmaps.push_back(glbLightmap(mixLightmaps(r.lightmaps), true));
+  if (groups.size() > 1)
+    for (uint32_t p = 0; p < pages; ++p) {
+      std::vector<Lightmap> page;
+      for (const Lightmap& lm : r.lightmaps)
+        if (lm.page == p) page.push_back(lm);
+      eo.lightmaps.push_back(glbLightmap(mixLightmaps(page), true));
+    }
   // glTF requires TEXCOORD_n to be continuous from 0: an object without material UVs would carry
   // TEXCOORD_1 alone (a glTF-Validator error), so it gets the lightmap UVs as TEXCOORD_0 too. Its
   // materials have no UVs to use, so nothing it shows changes.

@@ -113,12 +113,90 @@ RenderInput loadBake(const std::string& directory, const BakeLoadOptions& option
     if (!names.insert(g["name"].get<std::string>()).second)
       throw Error(jsonPath + ": " + at + ": group '" + g["name"].get<std::string>() + "' is listed twice");
   }
+  // Which lightmap files to read: with "pages" (density mode) every page lists one per group,
+  // else the groups' own "exr" is page 0, the only page. Checked whole before anything is read.
+  struct LightmapFile {
+    std::string group, path;
+    uint32_t page;
+  };
+  std::vector<LightmapFile> lightmapFiles;
+  uint32_t pageCount = 1;
+  if (j.contains("pages")) {
+    const auto& pages = j["pages"];
+    if (!pages.is_array() || pages.empty()) throw Error(jsonPath + ": pages must be a non-empty array");
+    pageCount = uint32_t(pages.size());
+    std::set<std::pair<std::string, uint32_t>> seen;
+    for (size_t p = 0; p < pages.size(); ++p) {
+      const std::string at = "pages[" + std::to_string(p) + "]";
+      const auto& pg = pages[p];
+      if (!pg.is_object() || !pg.contains("index") || !pg["index"].is_number_unsigned() || pg["index"].get<uint64_t>() != p)
+        throw Error(jsonPath + ": " + at + ".index must be " + std::to_string(p));
+      if (!pg.contains("lightmaps") || !pg["lightmaps"].is_array() || pg["lightmaps"].size() != names.size())
+        throw Error(jsonPath + ": " + at + ".lightmaps must list one lightmap per group (" + std::to_string(names.size()) + ")");
+      for (size_t k = 0; k < pg["lightmaps"].size(); ++k) {
+        const auto& e = pg["lightmaps"][k];
+        const std::string ek = at + ".lightmaps[" + std::to_string(k) + "]";
+        if (!e.is_object() || !e.contains("group") || !e["group"].is_string() || !e.contains("exr"))
+          throw Error(jsonPath + ": " + ek + " lacks group or exr");
+        const std::string group = e["group"].get<std::string>();
+        if (!names.count(group)) throw Error(jsonPath + ": " + ek + ": group '" + group + "' is not in groups");
+        if (!seen.insert({group, uint32_t(p)}).second)
+          throw Error(jsonPath + ": " + ek + ": group '" + group + "' is listed twice on page " + std::to_string(p));
+        lightmapFiles.push_back({group, bakeFile(jsonPath, e["exr"], ek + ".exr", options), uint32_t(p)});
+      }
+    }
+  } else {
+    for (size_t gi = 0; gi < j["groups"].size(); ++gi) {
+      const auto& g = j["groups"][gi];
+      lightmapFiles.push_back({g["name"].get<std::string>(),
+                               bakeFile(jsonPath, g["exr"], "groups[" + std::to_string(gi) + "].exr", options), 0});
+    }
+  }
+  // One file for two lightmaps would be read twice: as many reads as files in the directory.
+  {
+    std::set<std::string> paths;
+    for (const LightmapFile& f : lightmapFiles)
+      if (!paths.insert(f.path).second) throw Error(jsonPath + ": " + f.path + " is named for two lightmaps");
+  }
+  // The page of every triangle: "objects" lists scene.glb's nodes and their primitives in order.
+  if (j.contains("objects")) {
+    const auto& objs = j["objects"];
+    if (!objs.is_array() || objs.size() != in.scene.objects.size())
+      throw Error(jsonPath + ": objects must list scene.glb's " + std::to_string(in.scene.objects.size()) + " objects");
+    in.lightmapPages.resize(objs.size());
+    for (size_t o = 0; o < objs.size(); ++o) {
+      const std::string at = "objects[" + std::to_string(o) + "]";
+      if (!objs[o].is_object() || !objs[o].contains("primitives") || !objs[o]["primitives"].is_array())
+        throw Error(jsonPath + ": " + at + " lacks primitives");
+      std::vector<uint32_t>& tp = in.lightmapPages[o];
+      const size_t n = in.scene.objects[o].triangles.size();
+      for (const auto& prim : objs[o]["primitives"]) {
+        if (!prim.is_object() || !prim.contains("page") || !prim["page"].is_number_unsigned() ||
+            !prim.contains("triangles") || !prim["triangles"].is_number_unsigned())
+          throw Error(jsonPath + ": " + at + ".primitives: each needs page and triangles (unsigned integers)");
+        const uint64_t page = prim["page"].get<uint64_t>(), count = prim["triangles"].get<uint64_t>();
+        if (page >= pageCount)
+          throw Error(jsonPath + ": " + at + ": page " + std::to_string(page) + " of " + std::to_string(pageCount) + " pages");
+        if (count > n - tp.size())
+          throw Error(jsonPath + ": " + at + ": primitives hold more triangles than scene.glb's " + std::to_string(n));
+        tp.insert(tp.end(), size_t(count), uint32_t(page));
+      }
+      if (tp.size() != n)
+        throw Error(jsonPath + ": " + at + ": primitives hold " + std::to_string(tp.size()) + " triangles, scene.glb " +
+                    std::to_string(n));
+    }
+  } else if (pageCount > 1) {
+    throw Error(jsonPath + ": " + std::to_string(pageCount) + " pages but no objects (the page of each triangle)");
+  }
+  for (const LightmapFile& f : lightmapFiles) {
+    Lightmap lm = readLightmapExr(f.path);
+    lm.group = f.group;
+    lm.page = f.page;
+    in.lightmaps.push_back(std::move(lm));
+  }
   for (size_t gi = 0; gi < j["groups"].size(); ++gi) {
     const auto& g = j["groups"][gi];
     const std::string at = "groups[" + std::to_string(gi) + "]";
-    Lightmap lm = readLightmapExr(bakeFile(jsonPath, g["exr"], at + ".exr", options));
-    lm.group = g["name"].get<std::string>();
-    in.lightmaps.push_back(std::move(lm));
     std::vector<std::vector<glm::vec3>> perObject;
     if (g.contains("vertex") && g["vertex"].is_string()) {
       const std::string vp = bakeFile(jsonPath, g["vertex"], at + ".vertex", options);
@@ -141,6 +219,7 @@ RenderInput renderInputFromBake(const Scene& scene, const BakeResult& bake) {
   in.scene = scene;
   in.lightmapUVs = bake.lightmapUVs;
   in.lightmaps = bake.lightmaps;
+  if (bake.atlas.pages > 1) in.lightmapPages = bake.lightmapPages;
   in.vertexColors = bake.vertexValues;
   return in;
 }

@@ -1,6 +1,7 @@
 // `radatlas bake [SCENE] -o OUTDIR`: import, prepare, atlas, radiosity, lightmaps; writes the
 // bake directory (docs/LIGHTMAPS.md).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -12,6 +13,8 @@ namespace {
 
 struct BakeArgs {
   std::string scene, out, lights, res = "1024";
+  double texelsPerUnit = 0;  // density mode when given (instead of --res)
+  uint32_t maxRes = AtlasOptions{}.maxResolution, maxPages = BakeOptions{}.maxPages;
   float padding = 2.0f, exposure = 1.0f;
   int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   bool obj = false, noMips = false, cpuVisibility = false;
@@ -35,7 +38,10 @@ struct BakeArgs {
 //   multiplies the visibility time by 4 (4096 ran for minutes).
 // - --element-budget 1048576: each element is one hemicube render and one row of form
 //   factors; a million is already minutes of visibility and gigabytes of rows.
+// - --max-pages 256: the device's guaranteed image array layers (the renderer holds every page of
+//   every group in one array), and 256 pages of 4096^2 are already 64 GiB of float texels.
 constexpr uint32_t kMaxBakeRes = 8192, kMaxBounces = 10000, kMaxHemicube = 1024, kMaxElementBudget = 1u << 20;
+constexpr uint32_t kMaxBakePages = 256;
 
 // Refuses an output directory that holds one of the inputs: the bake writes its files there
 // (scene.glb, bake.json, lightmap_*, ...), and replaces the directory as a whole.
@@ -63,7 +69,16 @@ void registerBake(CLI::App& app, Globals& g) {
   auto* a = new BakeArgs;  // lives as long as the app (CLI11 binds by reference)
   cmd->add_option("SCENE", a->scene, "OBJ, PLY, OFF, STL, glTF or GLB; omitted or 'cornell' = built-in Cornell box");
   cmd->add_option("-o,--output", a->out, "Output directory (created)")->required();
-  cmd->add_option("--res", a->res, "Lightmap size: N or WxH texels (one page)")->capture_default_str();
+  CLI::Option* resOpt =
+      cmd->add_option("--res", a->res, "Lightmap size: N or WxH texels (one page)")->capture_default_str();
+  CLI::Option* tpuOpt = cmd->add_option("--texels-per-unit", a->texelsPerUnit,
+                                        "Texel density instead of --res: as many pages as the charts need");
+  CLI::Option* maxResOpt =
+      cmd->add_option("--max-res", a->maxRes, "With --texels-per-unit: largest page side, texels")->capture_default_str();
+  CLI::Option* maxPagesOpt =
+      cmd->add_option("--max-pages", a->maxPages,
+                      "With --texels-per-unit: most pages; more lower the density (with a warning)")
+          ->capture_default_str();
   cmd->add_option("--padding", a->padding, "Gutter between charts, texels")->check(CLI::Range(0.0, 64.0))->capture_default_str();
   cmd->add_option("--lights", a->lights, "Lights file (JSON, docs/LIGHTS.md)");
   cmd->add_option("--seed", a->seed, "Atlas segmentation seed")->capture_default_str();
@@ -91,9 +106,28 @@ void registerBake(CLI::App& app, Globals& g) {
       ->check(CLI::Range(1u, 4096u))->capture_default_str();
   cmd->add_flag("--cpu-visibility", a->cpuVisibility, "Form factors by Embree ray casting instead of GPU hemicubes");
   addInputFlags(cmd, g);
-  cmd->callback([&g, a] {
+  cmd->callback([&g, a, resOpt, tpuOpt, maxResOpt, maxPagesOpt] {
     BakeOptions o;
-    parseResolution("--res", a->res, 16, kMaxBakeRes, o.atlas.width, o.atlas.height);
+    const bool density = tpuOpt->count() > 0;
+    if (density && resOpt->count() > 0)
+      throw Error("--res and --texels-per-unit exclude each other (a fixed page, or a density on as many pages as needed)");
+    if (!density && (maxResOpt->count() > 0 || maxPagesOpt->count() > 0))
+      throw Error(std::string(maxResOpt->count() ? "--max-res" : "--max-pages") + " needs --texels-per-unit");
+    if (density) {
+      if (!(a->texelsPerUnit > 0) || !std::isfinite(float(a->texelsPerUnit)))
+        throw Error("--texels-per-unit must be a positive number");
+      // The same bound as --res: a page of 8192^2 float texels is 1 GiB per light group.
+      if (a->maxRes < 16 || a->maxRes > kMaxBakeRes)
+        throw Error("--max-res " + std::to_string(a->maxRes) + " is outside 16.." + std::to_string(kMaxBakeRes));
+      if (a->maxPages < 1 || a->maxPages > kMaxBakePages)
+        throw Error("--max-pages " + std::to_string(a->maxPages) + " is outside 1.." + std::to_string(kMaxBakePages));
+      o.atlas.width = o.atlas.height = 0;
+      o.atlas.texelsPerUnit = float(a->texelsPerUnit);
+      o.atlas.maxResolution = a->maxRes;
+      o.maxPages = a->maxPages;
+    } else {
+      parseResolution("--res", a->res, 16, kMaxBakeRes, o.atlas.width, o.atlas.height);
+    }
     o.atlas.padding = a->padding;
     if (a->seed < 0) throw Error("--seed must be >= 0");
     o.atlas.seed = uint64_t(a->seed);
@@ -131,11 +165,12 @@ void registerBake(CLI::App& app, Globals& g) {
     }
     if (!a->lights.empty()) loadLightsFile(a->lights, scene);
     // File names and the directory to replace, checked before the work rather than after it.
-    checkBakeDirectory(a->out, lightGroups(scene));
+    checkBakeDirectory(a->out, lightGroups(scene), density ? 0 : 1);
     report(cb, "import", 1.0);
     const double importSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     auto gpu = makeGpu(g);
     BakeResult r = bakeScene(*gpu, scene, o, cb);
+    for (const std::string& w : r.warnings) warn(g, w);
     for (const std::string& w : r.radiosity.report.warnings) warn(g, w);
     report(cb, "write", 0.0);
     writeBakeDirectory(a->out, scene, r, o);
@@ -151,8 +186,9 @@ void registerBake(CLI::App& app, Globals& g) {
       j["source"] = scene.source;
       j["device"] = gpu::deviceName(*gpu);
       j["triangles"] = r.mesh.triangles.size();
-      j["atlas"] = {{"width", r.atlas.width}, {"height", r.atlas.height}, {"charts", ar.charts},
-                    {"utilization", ar.utilization}, {"texelsPerUnit", ar.texelsPerUnit}};
+      j["atlas"] = {{"width", r.atlas.width}, {"height", r.atlas.height}, {"pages", r.atlas.pages},
+                    {"charts", ar.charts}, {"utilization", ar.utilization}, {"texelsPerUnit", ar.texelsPerUnit},
+                    {"pageChoice", ar.pageChoice}};
       j["radiosity"] = {{"elements", rr.elements}, {"units", rr.units}, {"elementSize", rr.elementSize},
                         {"iterations", rr.iterations},
                         {"finalResidual", rr.residuals.empty() ? 0.0 : rr.residuals.back()},
@@ -161,27 +197,29 @@ void registerBake(CLI::App& app, Globals& g) {
       j["lightmap"] = {{"method", lr.method}, {"texels", lr.texels}, {"gathered", lr.gathered},
                        {"interpolated", lr.interpolated}, {"invalid", lr.invalid}, {"rays", lr.rays}};
       nlohmann::ordered_json groups = nlohmann::ordered_json::array();
-      for (const Lightmap& lm : r.lightmaps) groups.push_back(lm.group);
+      for (const Lightmap& lm : r.lightmaps)
+        if (lm.page == 0) groups.push_back(lm.group);
       j["groups"] = groups;
       j["seconds"] = {{"import", importSeconds},    {"prepare", r.timings.prepare}, {"atlas", r.timings.atlas},
                       {"radiosity", r.timings.radiosity}, {"lightmap", r.timings.lightmap}, {"total", total}};
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
+    const std::string pagesText = r.atlas.pages > 1 ? std::to_string(r.atlas.pages) + " pages of " : "";
     char buf[1024];
     std::snprintf(buf, sizeof buf,
                   "baked %s -> %s\n"
                   "  triangles     %zu (of %u input)\n"
-                  "  atlas         %ux%u, %zu charts, utilization %.1f%%, %.4g texels/unit\n"
+                  "  atlas         %s%ux%u, %zu charts, utilization %.1f%%, %.4g texels/unit\n"
                   "  radiosity     %zu elements in %zu units of <= %.3g, %zu iterations, residual %.3g\n"
                   "  lightmap      %s: %zu texels, %zu gathered, %zu interpolated, %zu invalid (filled)\n"
                   "  light groups  %zu\n"
                   "  seconds       import %.2f  prepare %.2f  atlas %.2f  radiosity %.2f  lightmap %.2f  total %.2f\n",
                   scene.source.c_str(), a->out.c_str(), r.mesh.triangles.size(), r.mesh.inputTriangles,
-                  r.atlas.width, r.atlas.height, ar.charts, 100.0 * ar.utilization, ar.texelsPerUnit, rr.elements,
+                  pagesText.c_str(), r.atlas.width, r.atlas.height, ar.charts, 100.0 * ar.utilization, ar.texelsPerUnit, rr.elements,
                   rr.units, rr.elementSize, rr.iterations, rr.residuals.empty() ? 0.0 : rr.residuals.back(), r.lightmapReport.method.c_str(),
                   r.lightmapReport.texels, r.lightmapReport.gathered, r.lightmapReport.interpolated,
-                  r.lightmapReport.invalid, r.lightmaps.size(), importSeconds,
+                  r.lightmapReport.invalid, r.lightmaps.size() / std::max(1u, r.atlas.pages), importSeconds,
                   r.timings.prepare, r.timings.atlas, r.timings.radiosity, r.timings.lightmap, total);
     print(g, buf);
   });

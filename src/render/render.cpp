@@ -1,5 +1,6 @@
-// The Vulkan preview renderer: offscreen colour + depth, one draw per material, read back to
-// RGBA8. Light groups are layers of one mipmapped RGBA16F array texture mixed in the shader.
+// The Vulkan preview renderer: offscreen colour + depth, one draw per (material, page), read back
+// to RGBA8. Light groups of every atlas page are layers of one mipmapped RGBA16F array texture,
+// page after page, mixed in the shader.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -31,8 +32,9 @@ struct Push {
   uint32_t layers, mode;
   float exposure;
   uint32_t textures;
+  uint32_t firstLayer;
 };
-static_assert(sizeof(Push) == 112);
+static_assert(sizeof(Push) == 116);
 
 struct Rgba8 {
   uint32_t width = 1, height = 1;
@@ -101,15 +103,37 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
   const Scene& scene = in.scene;
   const bool vertexMode = opt.mode == RenderOptions::Mode::Vertex;
 
+  // Light groups (order of first appearance) and pages: layer p * groups + g of the array.
+  std::vector<std::string> groups;
+  uint32_t pages = 1;
+  for (const Lightmap& lm : in.lightmaps) {
+    if (std::find(groups.begin(), groups.end(), lm.group) == groups.end()) groups.push_back(lm.group);
+    pages = std::max(pages, lm.page + 1);
+  }
+  std::vector<const Lightmap*> layerMap;
+  if (!vertexMode) {
+    if (in.lightmaps.empty()) throw Error("render: no lightmaps to draw");
+    if (uint64_t(pages) * groups.size() != in.lightmaps.size())
+      throw Error("render: " + std::to_string(in.lightmaps.size()) + " lightmaps for " + std::to_string(groups.size()) +
+                  " light groups on " + std::to_string(pages) + " pages: every group needs one lightmap per page");
+    layerMap.assign(in.lightmaps.size(), nullptr);
+    for (const Lightmap& lm : in.lightmaps) {
+      const size_t g = size_t(std::find(groups.begin(), groups.end(), lm.group) - groups.begin());
+      const Lightmap*& slot = layerMap[size_t(lm.page) * groups.size() + g];
+      if (slot) throw Error("render: light group '" + lm.group + "' has two lightmaps for page " + std::to_string(lm.page));
+      slot = &lm;
+    }
+  } else {
+    pages = 1;  // vertex values do not depend on the atlas
+  }
   // Group names and weights (missing: 1).
   std::vector<std::string> names;
   if (vertexMode) {
     if (in.vertexColors.empty()) throw Error("render: no per-vertex values to draw in vertex mode");
     for (size_t g = 0; g < in.vertexColors.size(); ++g)
-      names.push_back(g < in.lightmaps.size() ? in.lightmaps[g].group : "group" + std::to_string(g));
+      names.push_back(g < groups.size() ? groups[g] : "group" + std::to_string(g));
   } else {
-    if (in.lightmaps.empty()) throw Error("render: no lightmaps to draw");
-    for (const Lightmap& lm : in.lightmaps) names.push_back(lm.group);
+    names = groups;
   }
   std::vector<float> weights(names.size(), 1.0f);
   for (const auto& [name, w] : opt.weights) {
@@ -119,17 +143,30 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     weights[size_t(it - names.begin())] = w;
   }
 
-  // Vertices grouped by material (draw order: material index, then object, then triangle).
+  // Vertices grouped by (material, page) (draw order: material index, page, then object, then
+  // triangle); one page keeps the order of one draw per material.
   const size_t nMat = std::max<size_t>(1, scene.materials.size());
-  std::vector<std::vector<Vertex>> byMat(nMat);
+  if (in.lightmapPages.size() > scene.objects.size())
+    throw Error("render: lightmapPages has " + std::to_string(in.lightmapPages.size()) + " objects, the scene " +
+                std::to_string(scene.objects.size()));
+  std::vector<std::vector<Vertex>> byMat(nMat * pages);
   for (size_t o = 0; o < scene.objects.size(); ++o) {
     const Object& obj = scene.objects[o];
     const bool hasUV1 = o < in.lightmapUVs.size() && in.lightmapUVs[o].size() == 3 * obj.triangles.size();
     if (!vertexMode && !hasUV1 && !obj.triangles.empty())
       throw Error("render: object '" + obj.name + "' has no lightmap UVs");
+    static const std::vector<uint32_t> kNoPages;
+    const std::vector<uint32_t>& tp = o < in.lightmapPages.size() ? in.lightmapPages[o] : kNoPages;
+    if (!tp.empty() && tp.size() != obj.triangles.size())
+      throw Error("render: object '" + obj.name + "' has " + std::to_string(tp.size()) + " lightmap pages for " +
+                  std::to_string(obj.triangles.size()) + " triangles");
     for (size_t t = 0; t < obj.triangles.size(); ++t) {
       uint32_t m = t < obj.triangleMaterial.size() ? obj.triangleMaterial[t] : 0;
       if (m >= nMat) m = 0;
+      const uint32_t page = vertexMode || tp.empty() ? 0 : tp[t];
+      if (page >= pages)
+        throw Error("render: object '" + obj.name + "' triangle " + std::to_string(t) + " is on page " +
+                    std::to_string(page) + ", the lightmaps cover " + std::to_string(pages));
       for (int k = 0; k < 3; ++k) {
         const size_t c = 3 * t + k;
         Vertex v{};
@@ -145,15 +182,15 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
               sum += weights[g] * in.vertexColors[g][o][c];
           v.color = glm::vec4(sum, 1);
         }
-        byMat[m].push_back(v);
+        byMat[m * pages + page].push_back(v);
       }
     }
   }
   std::vector<Vertex> verts;
-  std::vector<std::pair<uint32_t, uint32_t>> ranges(nMat);  // first vertex, count
-  for (size_t m = 0; m < nMat; ++m) {
-    ranges[m] = {uint32_t(verts.size()), uint32_t(byMat[m].size())};
-    verts.insert(verts.end(), byMat[m].begin(), byMat[m].end());
+  std::vector<std::pair<uint32_t, uint32_t>> ranges(byMat.size());  // first vertex, count
+  for (size_t b = 0; b < byMat.size(); ++b) {
+    ranges[b] = {uint32_t(verts.size()), uint32_t(byMat[b].size())};
+    verts.insert(verts.end(), byMat[b].begin(), byMat[b].end());
   }
 
   // Camera.
@@ -182,7 +219,7 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     lmW = in.lightmaps[0].levels.empty() ? 0 : in.lightmaps[0].levels[0].width;
     lmH = in.lightmaps[0].levels.empty() ? 0 : in.lightmaps[0].levels[0].height;
     lmLevels = uint32_t(in.lightmaps[0].levels.size());
-    layers = uint32_t(in.lightmaps.size());
+    layers = uint32_t(layerMap.size());
     for (const Lightmap& lm : in.lightmaps) {
       if (lm.levels.size() != lmLevels || lmLevels == 0 || lm.levels[0].width != lmW || lm.levels[0].height != lmH)
         throw Error("render: lightmaps of the light groups differ in size or mip count");
@@ -193,8 +230,8 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     }
     lmData.resize(lmLevels);
     for (uint32_t k = 0; k < lmLevels; ++k)
-      for (const Lightmap& lm : in.lightmaps)
-        for (const glm::vec4& v : lm.levels[k].texels) {
+      for (const Lightmap* lm : layerMap)
+        for (const glm::vec4& v : lm->levels[k].texels) {
           glm::uvec2 p = glm::uvec2(glm::packHalf2x16(glm::vec2(v.x, v.y)), glm::packHalf2x16(glm::vec2(v.z, 1.0f)));
           lmData[k].push_back(uint16_t(p.x & 0xffff));
           lmData[k].push_back(uint16_t(p.x >> 16));
@@ -234,9 +271,12 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     return texSlot[ti] = slot;
   };
   std::vector<std::pair<size_t, size_t>> matTex(nMat, {0, 0});
-  for (size_t m = 0; m < nMat; ++m)
-    if (ranges[m].second && m < scene.materials.size())
+  for (size_t m = 0; m < nMat; ++m) {
+    bool used = false;
+    for (uint32_t p = 0; p < pages; ++p) used = used || ranges[m * pages + p].second;
+    if (used && m < scene.materials.size())
       matTex[m] = {slotOf(scene.materials[m].albedoTexture), slotOf(scene.materials[m].emissionTexture)};
+  }
 
   gpu::Buffer vbuf(gpu, std::max<size_t>(1, verts.size()) * sizeof(Vertex), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   if (!verts.empty()) vbuf.write(verts.data(), verts.size() * sizeof(Vertex));
@@ -275,8 +315,10 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     rt.width = W;
     rt.height = H;
     gpu::beginRendering(gpu, cmd, rt);
-    for (size_t m = 0; m < nMat; ++m) {
-      if (!ranges[m].second) continue;
+    for (size_t b = 0; b < ranges.size(); ++b) {
+      if (!ranges[b].second) continue;
+      const size_t m = b / pages;
+      const uint32_t page = uint32_t(b % pages);
       const Material mat = m < scene.materials.size() ? scene.materials[m] : Material{};
       pipe.bind(cmd,
                 {gpu::Binding::storage(vbuf), gpu::Binding::sampled(lmImg.view(), linearMip.handle(), ro),
@@ -288,12 +330,13 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
       p.viewProj = viewProj;
       p.albedo = glm::vec4(mat.albedo, 1);
       p.emission = glm::vec4(mat.emission, 0);
-      p.layers = vertexMode ? 0 : layers;
+      p.layers = vertexMode ? 0 : uint32_t(groups.size());
+      p.firstLayer = vertexMode ? 0 : page * uint32_t(groups.size());
       p.mode = vertexMode ? 1 : 0;
       p.exposure = opt.exposure;
       p.textures = (matTex[m].first ? 1u : 0u) | (matTex[m].second ? 2u : 0u);
       pipe.pushConstants(cmd, &p, sizeof p);
-      vkCmdDraw(cmd, ranges[m].second, 1, ranges[m].first, 0);
+      vkCmdDraw(cmd, ranges[b].second, 1, ranges[b].first, 0);
     }
     gpu::endRendering(gpu, cmd);
   });

@@ -1,0 +1,112 @@
+// `radatlas bake --texels-per-unit`: the flags of the density mode, its warnings, and a multi-page
+// bake directory that `radatlas render` draws.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "support/test_support.h"
+
+namespace {
+
+struct CliResult {
+  int status = -1;
+  std::string out, err;
+};
+
+CliResult run(const std::string& args) {
+  std::string dir = radatlas::test::tempDir();
+  std::string cmd = std::string(RADATLAS_CLI_PATH) + " " + args + " >" + dir + "/out 2>" + dir + "/err";
+  int raw = std::system(cmd.c_str());
+  CliResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  r.out = slurp(dir + "/out");
+  r.err = slurp(dir + "/err");
+  return r;
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// Four unit boxes 2 units apart, as OBJ text (one `o` per box).
+std::string boxesObj() {
+  std::string s;
+  const int q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (int b = 0; b < 4; ++b) {
+    s += "o box" + std::to_string(b) + "\n";
+    for (int i = 0; i < 8; ++i)
+      s += "v " + std::to_string(3 * b + (i & 1)) + " " + std::to_string((i >> 1) & 1) + " " + std::to_string((i >> 2) & 1) + "\n";
+    for (auto& f : q)
+      s += "f " + std::to_string(8 * b + f[0] + 1) + " " + std::to_string(8 * b + f[1] + 1) + " " +
+           std::to_string(8 * b + f[2] + 1) + " " + std::to_string(8 * b + f[3] + 1) + "\n";
+  }
+  return s;
+}
+
+const char* kQuick = " --element-texels 16 --hemicube 32 --bounces 3 --gather-rays 16";
+
+}  // namespace
+
+TEST(CliPages, ResAndTexelsPerUnitExcludeEachOther) {
+  const std::string out = radatlas::test::tempDir() + "/bake";
+  CliResult r = run("bake cornell -o " + out + " --res 64 --texels-per-unit 10");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("--res"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--texels-per-unit"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const char* flag : {"--max-res 64", "--max-pages 2"}) {
+    r = run("bake cornell -o " + out + " " + flag);
+    EXPECT_EQ(r.status, 2) << flag;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("needs --texels-per-unit"), std::string::npos) << r.err;
+  }
+  for (const char* bad : {"--texels-per-unit 0", "--texels-per-unit -3", "--texels-per-unit 10 --max-res 9000",
+                          "--texels-per-unit 10 --max-pages 0"}) {
+    r = run("bake cornell -o " + out + " " + bad);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
+  }
+}
+
+TEST(CliPages, DensityBakeFillsPagesAndRenderDrawsThem) {
+  const std::string dir = radatlas::test::tempDir();
+  const std::string obj = dir + "/boxes.obj";
+  std::ofstream(obj) << boxesObj();
+  CliResult r = run("--quiet bake " + obj + " -o " + dir + "/bake --texels-per-unit 20 --max-res 64" + kQuick);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  std::ifstream jf(dir + "/bake/bake.json");
+  const nlohmann::json j = nlohmann::json::parse(jf);
+  const size_t pages = j["atlas"]["pages"].get<size_t>();
+  EXPECT_GE(pages, 2u);
+  ASSERT_EQ(j["pages"].size(), pages);
+  for (size_t p = 0; p < pages; ++p) {
+    const std::string exr = j["pages"][p]["lightmaps"][0]["exr"].get<std::string>();
+    EXPECT_EQ(exr, p == 0 ? "lightmap_default.exr" : "lightmap_default_p" + std::to_string(p) + ".exr");
+    EXPECT_TRUE(std::filesystem::exists(dir + "/bake/" + exr)) << exr;
+  }
+  r = run("--json render " + dir + "/bake -o " + dir + "/bake.png --size 64x48");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/bake.png"));
+
+  // Too few pages allowed: the density goes down, with one warning naming the flags.
+  r = run("--quiet bake " + obj + " -o " + dir + "/one --texels-per-unit 20 --max-res 64 --max-pages 1" + kQuick);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("warning: --texels-per-unit 20 needs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--max-pages 1"), std::string::npos) << r.err;
+  std::ifstream jf1(dir + "/one/bake.json");
+  const nlohmann::json j1 = nlohmann::json::parse(jf1);
+  EXPECT_EQ(j1["atlas"]["pages"], 1);
+  EXPECT_LT(j1["atlas"]["texelsPerUnit"].get<double>(), 20.0);
+  EXPECT_EQ(j1["warnings"].size(), 1u);
+}
