@@ -11,7 +11,7 @@ for run in a b; do
   "$CLI" --quiet bake -o "$TMP/$run" --res 48 --element-texels 16 --hemicube 32 --bounces 3 --obj
   "$CLI" --quiet render "$TMP/$run" -o "$TMP/$run.png" --size 96x64
   "$CLI" --quiet render "$TMP/$run" -o "$TMP/$run-vertex.png" --size 96x64 --mode vertex
-  "$CLI" --quiet bake -o "$TMP/$run-pages" --texels-per-unit 200 --max-res 64 --element-texels 16 --hemicube 32 \
+  "$CLI" --quiet bake -o "$TMP/$run-pages" --texels-per-unit 90 --max-res 64 --element-texels 16 --hemicube 32 \
     --bounces 3
   "$CLI" --quiet render "$TMP/$run-pages" -o "$TMP/$run-pages.png" --size 96x64
 done

@@ -34,8 +34,8 @@ cat > "$TMP/lamp.json" <<'JSON'
              "intensity": 0.2, "group": "lamp"}]}
 JSON
 "$CLI" --quiet bake -o "$TMP/bake" --lights "$TMP/lamp.json" --res 64 --element-texels 16 --hemicube 32 --bounces 4
-# The Cornell box is 0.55 units across: 200 texels per unit make charts that need several 64^2 pages.
-"$CLI" --quiet bake -o "$TMP/pages" --lights "$TMP/lamp.json" --texels-per-unit 200 --max-res 64 \
+# The Cornell box is 0.55 units across: 90 texels per unit (a wall: 50 texels) need 7 pages of 64^2.
+"$CLI" --quiet bake -o "$TMP/pages" --lights "$TMP/lamp.json" --texels-per-unit 90 --max-res 64 \
   --element-texels 16 --hemicube 32 --bounces 4
 pages=$(node -e 'console.log(JSON.parse(require("fs").readFileSync(process.argv[1], "utf8")).atlas.pages)' \
   "$TMP/pages/bake.json")

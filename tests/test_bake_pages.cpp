@@ -118,8 +118,14 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
   EXPECT_NE(r.atlas.report.pageChoice.find("pages of"), std::string::npos) << r.atlas.report.pageChoice;
   EXPECT_FLOAT_EQ(float(r.atlas.report.texelsPerUnit), kDensity);
   EXPECT_TRUE(r.warnings.empty());
-  ASSERT_EQ(r.lightmaps.size(), pages);  // one group
-  for (uint32_t p = 0; p < pages; ++p) EXPECT_EQ(r.lightmaps[p].page, p);
+  const size_t groups = r.radiosity.groups.size();  // the lamp's and the sky's
+  ASSERT_EQ(groups, 2u);
+  ASSERT_EQ(r.lightmaps.size(), pages * groups);
+  for (size_t i = 0; i < r.lightmaps.size(); ++i) {
+    EXPECT_EQ(r.lightmaps[i].page, i / groups);
+    EXPECT_EQ(r.lightmaps[i].group, r.radiosity.groups[i % groups].name);
+  }
+  auto lightmapOf = [&](uint32_t page, size_t g) -> const Lightmap& { return r.lightmaps[page * groups + g]; };
 
   // Every kept input triangle's page is its prepared triangle's atlas page.
   ASSERT_EQ(r.lightmapPages.size(), scene.objects.size());
@@ -137,11 +143,14 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
 
   const std::string dir = test::tempDir() + "/pages";
   writeBakeDirectory(dir, scene, r, o);
-  EXPECT_TRUE(std::filesystem::exists(dir + "/lightmap_default.exr"));  // page 0 keeps the one-page names
-  for (uint32_t p = 1; p < pages; ++p)
-    for (const char* ext : {".exr", ".png"})
-      EXPECT_TRUE(std::filesystem::exists(dir + "/lightmap_default_p" + std::to_string(p) + ext)) << p << ext;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/lightmap_default_p" + std::to_string(pages) + ".exr"));
+  for (size_t g = 0; g < groups; ++g) {
+    const std::string stem = groupFileStem(r.radiosity.groups[g].name);
+    EXPECT_TRUE(std::filesystem::exists(dir + "/lightmap_" + stem + ".exr"));  // page 0 keeps the one-page names
+    for (uint32_t p = 1; p < pages; ++p)
+      for (const char* ext : {".exr", ".png"})
+        EXPECT_TRUE(std::filesystem::exists(dir + "/lightmap_" + stem + "_p" + std::to_string(p) + ext)) << p << ext;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/lightmap_" + stem + "_p" + std::to_string(pages) + ".exr"));
+  }
 
   // bake.json: the pages with their files, and per object the primitives (GLB order) with their page.
   const nlohmann::json j = readJson(dir + "/bake.json");
@@ -153,8 +162,11 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
   for (uint32_t p = 0; p < pages; ++p) {
     EXPECT_EQ(j["pages"][p]["index"], p);
     EXPECT_EQ(j["pages"][p]["width"], r.atlas.width);
-    ASSERT_EQ(j["pages"][p]["lightmaps"].size(), 1u);
-    EXPECT_EQ(j["pages"][p]["lightmaps"][0]["exr"], "lightmap_" + lightmapFileStem("default", p) + ".exr");
+    ASSERT_EQ(j["pages"][p]["lightmaps"].size(), groups);
+    for (size_t g = 0; g < groups; ++g) {
+      EXPECT_EQ(j["pages"][p]["lightmaps"][g]["group"], r.radiosity.groups[g].name);
+      EXPECT_EQ(j["pages"][p]["lightmaps"][g]["exr"], "lightmap_" + lightmapFileStem(r.radiosity.groups[g].name, p) + ".exr");
+    }
   }
   ASSERT_EQ(j["objects"].size(), scene.objects.size());
   std::vector<std::vector<uint32_t>> jsonPages(scene.objects.size());  // GLB triangle order
@@ -166,7 +178,8 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
     for (size_t i = 0; i < order.size(); ++i) EXPECT_EQ(jsonPages[ob][i], r.lightmapPages[ob][order[i]]) << ob << " " << i;
   }
 
-  // scene.glb: each primitive's material names its page, and its MOZ_lightmap is that page's image.
+  // scene.glb: each primitive's material names its page, its MOZ_lightmap is that page's mix and
+  // its extras list that page's group images.
   tinygltf::TinyGLTF loader;
   tinygltf::Model m;
   std::string err, warn;
@@ -182,9 +195,17 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
       EXPECT_EQ(m.accessors[size_t(prim.indices)].count, 3 * prims[k]["triangles"].get<size_t>());
       EXPECT_EQ(uint32_t(mat.extras.Get("radatlas").Get("lightmapPage").GetNumberAsInt()), page);
       const int moz = mat.extensions.at("MOZ_lightmap").Get("index").GetNumberAsInt();
-      const Lightmap& lm = r.lightmaps[page];
-      EXPECT_EQ(imageBytes(m, moz), encodeLightmapPng(lm, 1.0f / lightmapMaxValue(lm))) << ob << " " << k;
-      EXPECT_EQ(mat.extras.Get("radatlas").Get("lightmaps").Get(0).Get("index").GetNumberAsInt(), moz);
+      const Lightmap mix = mixLightmaps({lightmapOf(page, 0), lightmapOf(page, 1)});
+      EXPECT_EQ(imageBytes(m, moz), encodeLightmapPng(mix, 1.0f / lightmapMaxValue(mix))) << ob << " " << k;
+      const tinygltf::Value& list = mat.extras.Get("radatlas").Get("lightmaps");
+      ASSERT_EQ(list.ArrayLen(), groups);
+      for (size_t g = 0; g < groups; ++g) {
+        const Lightmap& lm = lightmapOf(page, g);
+        EXPECT_EQ(list.Get(int(g)).Get("group").Get<std::string>(), lm.group);
+        EXPECT_EQ(imageBytes(m, list.Get(int(g)).Get("index").GetNumberAsInt()),
+                  encodeLightmapPng(lm, 1.0f / lightmapMaxValue(lm)))
+            << ob << " " << k << " " << g;
+      }
     }
   }
 
@@ -192,8 +213,8 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
   // as the in-memory bake (up to the EXR's half floats); vertex mode reads the vertex file in the
   // GLB's order (an order mismatch would scramble it).
   const RenderInput fromFiles = loadBake(dir);
-  ASSERT_EQ(fromFiles.lightmaps.size(), pages);
-  for (uint32_t p = 0; p < pages; ++p) EXPECT_EQ(fromFiles.lightmaps[p].page, p);
+  ASSERT_EQ(fromFiles.lightmaps.size(), pages * groups);
+  for (const Lightmap& lm : fromFiles.lightmaps) EXPECT_LT(lm.page, pages);
   EXPECT_EQ(fromFiles.lightmapPages, jsonPages);
   const RenderInput inMemory = renderInputFromBake(scene, r);
   RenderOptions ro;

@@ -75,6 +75,13 @@ TEST(CliPages, ResAndTexelsPerUnitExcludeEachOther) {
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
   }
+  // A Cornell wall is one quad, 0.55 units long: 110 texels at 200 per unit, more than a 64 page,
+  // and no split makes a triangle shorter. The message names the flags to change.
+  r = run("bake cornell -o " + out + " --texels-per-unit 200 --max-res 64");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("lower --texels-per-unit or raise --max-res"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(CliPages, DensityBakeFillsPagesAndRenderDrawsThem) {

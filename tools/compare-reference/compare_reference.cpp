@@ -186,7 +186,8 @@ int run(const Options& o) {
 
   // The groups must agree, or the comparison means nothing.
   std::vector<std::string> bakeGroups;
-  for (const Lightmap& lm : in.lightmaps) bakeGroups.push_back(lm.group);
+  for (const Lightmap& lm : in.lightmaps)
+    if (lm.page == 0) bakeGroups.push_back(lm.group);  // every group has a page 0
   const std::vector<std::string> refGroups = ref::emittingGroups(scene);
   for (const std::string& g : bakeGroups)
     if (std::find(refGroups.begin(), refGroups.end(), g) == refGroups.end())
@@ -273,8 +274,15 @@ int run(const Options& o) {
     if (noiseY) *noiseY = std::sqrt(seY / std::max(bY, 1e-300));
     if (correctedY) *correctedY = std::sqrt(std::max(0.0, dY - seY) / std::max(bY, 1e-300));
   };
+  // A multi-page bake: each hit samples the lightmap of its triangle's page (loadBake checked that
+  // every group has every page).
+  std::map<std::pair<std::string, uint32_t>, const Lightmap*> onPage;
+  for (const Lightmap& l : in.lightmaps) {
+    if (l.levels.empty()) throw Error(o.bake + ": lightmap of group '" + l.group + "' has no level");
+    onPage[{l.group, l.page}] = &l;
+  }
   for (const Lightmap& lm : in.lightmaps) {
-    if (lm.levels.empty()) throw Error(o.bake + ": lightmap of group '" + lm.group + "' has no level");
+    if (lm.page != 0) continue;
     std::vector<glm::dvec3> a(N, glm::dvec3(0.0));
     for (size_t p = 0; p < N; ++p) {
       const ref::Hit& h = hits[p];
@@ -283,7 +291,13 @@ int run(const Options& o) {
       const Material& m = scene.materials[obj.triangleMaterial[h.triangle]];
       const glm::vec2* uv = &in.lightmapUVs[h.object][3 * size_t(h.triangle)];
       const glm::vec2 luv = (1.0f - h.bary.x - h.bary.y) * uv[0] + h.bary.x * uv[1] + h.bary.y * uv[2];
-      a[p] = glm::dvec3(m.albedo) * glm::dvec3(bilinear(lm.levels[0], luv));
+      const uint32_t page = h.object < in.lightmapPages.size() && size_t(h.triangle) < in.lightmapPages[h.object].size()
+                                ? in.lightmapPages[h.object][size_t(h.triangle)]
+                                : 0u;
+      const auto it = onPage.find({lm.group, page});
+      if (it == onPage.end())
+        throw Error(o.bake + ": no lightmap of group '" + lm.group + "' on page " + std::to_string(page));
+      a[p] = glm::dvec3(m.albedo) * glm::dvec3(bilinear(it->second->levels[0], luv));
       if (m.lightGroup == lm.group) emissionA[p] += glm::dvec3(m.emission);   // the renderer adds it on both sides
     }
     ro.group = lm.group;
