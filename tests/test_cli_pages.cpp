@@ -88,7 +88,10 @@ TEST(CliPages, DensityBakeFillsPagesAndRenderDrawsThem) {
   const std::string dir = radatlas::test::tempDir();
   const std::string obj = dir + "/boxes.obj";
   std::ofstream(obj) << boxesObj();
-  CliResult r = run("--quiet bake " + obj + " -o " + dir + "/bake --texels-per-unit 20 --max-res 64" + kQuick);
+  const std::string lights = dir + "/lamp.json";
+  std::ofstream(lights) << R"({"lights": [{"type": "point", "position": [0.5, 2.5, 1.5], "intensity": 4}]})";
+  const std::string scene = obj + " --lights " + lights;
+  CliResult r = run("--quiet bake " + scene + " -o " + dir + "/bake --texels-per-unit 20 --max-res 64" + kQuick);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   std::ifstream jf(dir + "/bake/bake.json");
@@ -106,7 +109,7 @@ TEST(CliPages, DensityBakeFillsPagesAndRenderDrawsThem) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/bake.png"));
 
   // Too few pages allowed: the density goes down, with one warning naming the flags.
-  r = run("--quiet bake " + obj + " -o " + dir + "/one --texels-per-unit 20 --max-res 64 --max-pages 1" + kQuick);
+  r = run("--quiet bake " + scene + " -o " + dir + "/one --texels-per-unit 20 --max-res 64 --max-pages 1" + kQuick);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("warning: --texels-per-unit 20 needs"), std::string::npos) << r.err;

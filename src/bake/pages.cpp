@@ -54,9 +54,9 @@ Atlas buildBakeAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const BakeOpti
   }
   std::snprintf(b, sizeof b,
                 "BakeOptions::atlas.texelsPerUnit %.6g needs %u pages of at most %ux%u, more than "
-                "BakeOptions::maxPages %u: baked at %.6g texels per unit on %u pages",
+                "BakeOptions::maxPages %u: baked at %.6g texels per unit on %u page%s",
                 double(o.atlas.texelsPerUnit), asked, o.atlas.maxResolution, o.atlas.maxResolution, o.maxPages,
-                double(ao.texelsPerUnit), atlas.pages);
+                double(ao.texelsPerUnit), atlas.pages, atlas.pages == 1 ? "" : "s");
   warnings.emplace_back(b);
   atlas.report.pageChoice += std::string(" (") + b + ")";
   return atlas;
