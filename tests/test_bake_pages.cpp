@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -224,6 +225,28 @@ TEST(BakePages, SeparatedBoxesFillSeveralPagesAndEveryOutputNamesThePage) {
   for (size_t ob = 0; ob < a.size(); ++ob) EXPECT_NEAR(a[ob], b[ob], 0.5) << "box " << ob;
   ro.mode = RenderOptions::Mode::Vertex;
   EXPECT_EQ(renderPreview(test::gpu(), fromFiles, ro), renderPreview(test::gpu(), inMemory, ro));
+
+  // A broken page description is one error naming bake.json and what is wrong, before any read.
+  auto expectRefused = [&](const std::function<void(nlohmann::json&)>& breakIt, const std::string& says) {
+    nlohmann::json b = j;
+    breakIt(b);
+    std::ofstream(dir + "/bake.json") << b.dump(2);
+    try {
+      loadBake(dir);
+      ADD_FAILURE() << "no throw: " << says;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bake.json"), std::string::npos) << e.what();
+    }
+  };
+  expectRefused([](nlohmann::json& b) { b.erase("objects"); }, "no objects");
+  expectRefused([&](nlohmann::json& b) { b["objects"][0]["primitives"][0]["page"] = pages; }, "page " + std::to_string(pages));
+  expectRefused([](nlohmann::json& b) { b["objects"][1]["primitives"][0]["triangles"] = 1000; }, "more triangles");
+  expectRefused([](nlohmann::json& b) { b["pages"][1]["lightmaps"][0]["exr"] = b["pages"][0]["lightmaps"][0]["exr"]; },
+                "named for two lightmaps");
+  expectRefused([](nlohmann::json& b) { b["pages"][1]["lightmaps"][1]["group"] = b["pages"][1]["lightmaps"][0]["group"]; },
+                "listed twice on page 1");
+  expectRefused([](nlohmann::json& b) { b["pages"][1]["index"] = 5; }, "pages[1].index must be 1");
   test::expectNoValidationMessages();
 }
 
