@@ -64,18 +64,31 @@ double hostAvailableBytes() {
 
 MemoryEstimate estimateBakeMemory(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh,
                                   const BakeOptions& o) {
-  const double T = double(o.atlas.width) * double(o.atlas.height);
+  // Texels of every page together (the gather holds all pages at once). Density mode: the surface
+  // at texelsPerUnit^2, over a utilization of at least 0.5 (the atlas reaches 0.5-0.85), within
+  // maxPages pages of maxResolution^2.
+  double T = double(o.atlas.width) * double(o.atlas.height);
+  if (T == 0) {
+    double area = 0;
+    for (const glm::uvec3& tr : mesh.triangles) {
+      const glm::vec3 a = mesh.positions[tr.x], b = mesh.positions[tr.y], c = mesh.positions[tr.z];
+      area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+    }
+    const double side = double(o.atlas.maxResolution);
+    T = std::min(double(std::max(1u, o.maxPages)) * side * side, area * o.atlas.texelsPerUnit * o.atlas.texelsPerUnit / 0.5);
+  }
   // A scene with no light group still allocates one group's buffers in the splat.
   const double G = double(std::max<size_t>(1, lightGroups(scene).size()));
   const double tris = double(mesh.triangles.size());
   const double mip = o.lightmap.mipmaps ? 4.0 / 3.0 : 1.0;
 
-  // Radiosity: at most elementBudget units, a sixteenth of it when the element size is derived
-  // and nothing refines (bakeScene's defaults); one row of at most min(units, hemicube pixels)
-  // 8-byte entries per unit.
+  // Radiosity: at most elementBudget units, uniformBudgetShare of it when the element size is
+  // derived and nothing refines (bakeScene's defaults); one row of at most min(units, hemicube
+  // pixels) 8-byte entries per unit.
   const RadiosityOptions& ro = o.radiosity;
   const bool capped = ro.maxElementSize <= 0 && ro.refinePasses == 0 && ro.shadowRefineLevels == 0;
-  const double units = std::max(1.0, double(capped ? std::max(1u, ro.elementBudget / 16) : ro.elementBudget));
+  const double units = std::max(1.0, capped ? std::max(1.0, double(ro.elementBudget) * ro.uniformBudgetShare)
+                                            : double(ro.elementBudget));
   const double pixels = 3.0 * double(ro.hemicubeResolution) * double(ro.hemicubeResolution);
   const double rows = units * std::min(units, pixels) * 8.0 + units * G * 16.0 * 6.0;
 
@@ -102,9 +115,11 @@ MemoryEstimate estimateBakeMemory(gpu::Context& gpu, const Scene& scene, const P
   m.deviceAvailableBytes = dm.hostMemory ? 0.0 : double(dm.heapBytes);
   const double page = std::max(gatherHost, splatHost + splatDevice);
   if (page >= tris * kBytesPerTriangle && page >= rows)
-    m.largest = "the lightmap page: " + std::to_string(o.atlas.width) + "x" + std::to_string(o.atlas.height) +
-                " texels x " + std::to_string(size_t(G)) + " light group" + (G > 1 ? "s" : "") + ", " + gib(page) +
-                " (lower BakeOptions::atlas.width/height" + (G > 1 ? ", or merge light groups)" : ")");
+    m.largest = (o.atlas.width ? "the lightmap page: " + std::to_string(o.atlas.width) + "x" + std::to_string(o.atlas.height)
+                               : "the lightmap pages: about " + std::to_string(size_t(T)))
+                + " texels x " + std::to_string(size_t(G)) + " light group" + (G > 1 ? "s" : "") + ", " + gib(page) +
+                (o.atlas.width ? " (lower BakeOptions::atlas.width/height" : " (lower BakeOptions::atlas.texelsPerUnit or BakeOptions::maxPages")
+                + (G > 1 ? ", or merge light groups)" : ")");
   else if (rows > tris * kBytesPerTriangle)
     m.largest = "the form-factor rows: " + std::to_string(size_t(units)) + " units, " + gib(rows) +
                 " (lower BakeOptions::radiosity.elementBudget or BakeOptions::radiosity.hemicubeResolution)";
