@@ -434,11 +434,13 @@ TEST(Atlas, EveryInputTriangleGetsUVs) {
 TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
   // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart
-  // there). The point of a removed zero-area triangle must be a corner exact in float.
+  // there). The point of a removed zero-area triangle must be a corner exact in float. These two
+  // touch the quad at one corner only (no edge of theirs is the quad's), so they stay points.
   Scene s;
   Object o;
-  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0, 0}, {1, 0.5f, 0}};
-  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 1}, {1, 5, 2}};
+  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-0.5f, -0.5f, 0}, {-0.5f, -0.5f, 0},
+                 {1.5f, -0.5f, 0}, {1.5f, -0.5f, 0}};
+  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 5}, {1, 6, 7}};
   o.triangleMaterial.assign(4, 0);
   o.triangleFace = {0, 1, 2, 3};
   s.objects.push_back(o);
@@ -449,6 +451,8 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
     AtlasOptions ao;
     ao.width = size.x, ao.height = size.y;
     const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    EXPECT_EQ(a.report.zeroAreaPoints, 2u);
+    EXPECT_EQ(a.report.zeroAreaOnEdges, 0u);
     const auto uvs = inputLightmapUVs(s, m, a);
     for (size_t t = 2; t < 4; ++t)
       for (int k = 0; k < 3; ++k) {
@@ -457,6 +461,52 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
         EXPECT_EQ(x, std::round(x)) << size.x << "x" << size.y;
         EXPECT_EQ(y, std::round(y)) << size.x << "x" << size.y;
       }
+  }
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, ZeroAreaTrianglesOnAKeptEdgeJoinThatChart) {
+  // A quad and three degenerate triangles along its edges: two T-junction fillers (a corner in
+  // the middle of a quad edge; it copies an end, a tie going to the edge's second end) and a
+  // needle with two corners at one point. As points they would be charts of their own
+  // without a texel centre (atlas-metrics joins triangles by shared edges with equal UVs); on the
+  // edge they copy the chart's UVs there, have zero UV area, and cover no centre.
+  Scene s;
+  Object o;
+  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0, 0}, {1, 1, 0}, {0, 0.25f, 0}};
+  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 1}, {1, 5, 2}, {3, 6, 0}};
+  o.triangleMaterial.assign(5, 0);
+  o.triangleFace = {0, 1, 2, 3, 4};
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  ASSERT_EQ(m.removed.size(), 3u);
+  for (const glm::uvec2 size : {glm::uvec2(256, 256), glm::uvec2(1000, 1537)}) {
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    EXPECT_EQ(a.report.zeroAreaOnEdges, 3u);
+    EXPECT_EQ(a.report.zeroAreaPoints, 0u);
+    for (uint8_t h : a.removedHasChart) EXPECT_EQ(h, 2);
+    const auto uvs = inputLightmapUVs(s, m, a);
+    // Each corner's UV is the chart's UV of a kept corner at the same point or at the nearer end
+    // of the shared edge (never a new point), and the UV area is exactly zero.
+    auto uvAt = [&](const glm::vec3& p) {
+      for (size_t c = 0; c < 6; ++c)
+        if (o.positions[o.triangles[c / 3][c % 3]] == p) return uvs[0][c];
+      return glm::vec2(-1.0f);
+    };
+    const size_t expectCorner[3][3] = {{0, 1, 1}, {1, 2, 2}, {3, 0, 0}};  // input vertex each corner copies
+    for (size_t t = 2; t < 5; ++t) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(uvs[0][3 * t + k], uvAt(o.positions[expectCorner[t - 2][k]])) << t << k;
+      const glm::dvec2 p(uvs[0][3 * t]), q(uvs[0][3 * t + 1]), r(uvs[0][3 * t + 2]);
+      EXPECT_EQ((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x), 0.0) << t;
+    }
+    std::vector<glm::vec2> corners;
+    for (const glm::vec2& uv : uvs[0]) corners.push_back(uv * glm::vec2(size));
+    const auto counts = gpu::countTrianglesCpu(corners, size.x, size.y, gpu::Coverage::Centre);
+    EXPECT_LE(*std::max_element(counts.begin(), counts.end()), 1u);
   }
   test::expectNoValidationMessages();
 }

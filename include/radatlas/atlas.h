@@ -80,6 +80,11 @@ struct AtlasReport {
   /// (only charts whose triangles are all degenerate, or that would outgrow the page).
   size_t shiftedCharts = 0, grownCharts = 0, chartsUnderMinimum = 0;
   size_t chartsWithoutCentre = 0;    // charts that cover no texel centre at all
+  /// Scene overload only: removed zero-area triangles (degenerate, no chart of their own) written
+  /// on an edge of a chart they share it with (removedHasChart == 2; they join that chart), and
+  /// those written as a point because no edge of theirs is an edge of a kept triangle (an
+  /// evaluator sees each such point as a chart without a texel centre).
+  size_t zeroAreaOnEdges = 0, zeroAreaPoints = 0;
   /// Times the final atlas had a texel centre that two triangles of one chart cover, and those
   /// charts were split and everything packed again (the per-texel fold test; usually 0).
   size_t foldRepacks = 0;
@@ -99,7 +104,8 @@ struct Atlas {
   /// their own charts (their own texels), so that a reversed duplicate is not a flipped copy
   /// of its twin and a thin sliver keeps a non-zero UV area; removedHasChart says which.
   /// The texels of these charts hold no radiosity of their own: a baker that wants them lit
-  /// samples the twin (Duplicate) or leaves them to dilation.
+  /// samples the twin (Duplicate) or leaves them to dilation. removedHasChart == 2: a degenerate
+  /// zero-area triangle on an edge of a chart (it copies that edge's UVs, see zeroAreaOnEdges).
   std::vector<glm::vec2> removedUV;
   std::vector<uint32_t> removedPage;
   std::vector<uint8_t> removedHasChart;

@@ -57,6 +57,7 @@ constexpr int kFoldPasses = 3;
 void clearPlacement(Atlas& atlas) {
   AtlasReport& r = atlas.report;
   atlas.charts.clear();
+  r.zeroAreaOnEdges = r.zeroAreaPoints = 0;
   r.removedCharts = r.shiftedCharts = r.grownCharts = r.chartsUnderMinimum = r.chartsWithoutCentre = 0;
   r.overlapTexels = 0;
   r.utilization = 0;
@@ -70,8 +71,15 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   const atlas::Settings settings = atlas::resolve(options);
 
   // ---- augment: removed triangles that need texels become extra triangles nt..
+  std::vector<atlas::EdgeAttachment> onEdges;
+  std::vector<uint8_t> onEdge;
+  if (scene) {
+    onEdges = atlas::attachableZeroArea(*scene, prepared);
+    onEdge.assign(prepared.removed.size(), 0);
+    for (const atlas::EdgeAttachment& e : onEdges) onEdge[e.removed] = 1;
+  }
   atlas::Augmented aug;
-  const bool augmented = scene && atlas::augment(*scene, prepared, aug);
+  const bool augmented = scene && atlas::augment(*scene, prepared, onEdge, aug);
   const PreparedMesh& mesh = augmented ? aug.mesh : prepared;
   const size_t ntPrepared = prepared.triangles.size();
   const size_t nt = mesh.triangles.size();  // including the extra ones
@@ -149,6 +157,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
     ++rep.foldRepacks;
   }
+  if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;

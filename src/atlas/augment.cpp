@@ -7,7 +7,7 @@
 
 namespace radatlas::atlas {
 
-bool augment(const Scene& scene, const PreparedMesh& pm, Augmented& out) {
+bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out) {
   const size_t nt = pm.triangles.size();
   double D = pm.boundsDiagonal;
   if (!(D > 0)) {
@@ -45,6 +45,11 @@ bool augment(const Scene& scene, const PreparedMesh& pm, Augmented& out) {
       // The evaluator's degenerate bound is 1e-12 D^2: keep a margin so that every triangle it
       // measures has texels (a point UV elsewhere would be "UV-degenerate" there).
       if (!(a >= 1e-13 * D * D) || !(a > 0)) continue;
+      // Under 1e-12 D^2 the evaluator calls it degenerate (no texels expected) and, when it lies
+      // along a chart edge, attach.cpp puts it on that edge: a chart of its own would be a sliver
+      // that covers no centre (fordFocus: about 100 of them). The factor 2 is a margin for
+      // rounding of the area (the evaluator computes it from the written positions).
+      if (r < onEdge.size() && onEdge[r] && a < 0.5e-12 * D * D) continue;
       const uint32_t base = firstNew + uint32_t(newPositions.size());
       for (int k = 0; k < 3; ++k) newPositions.push_back(p[k]);
       extra.push_back(glm::uvec3(base, base + 1, base + 2));

@@ -1,4 +1,5 @@
 // The steps of buildAtlas (src/atlas/atlas.cpp runs them in this order):
+//   attach   (attach.cpp)   removed zero-area triangles along a prepared edge (they copy its UVs);
 //   augment  (augment.cpp)  removed triangles that need texels become extra triangles;
 //   segment  (segment.cpp)  initial charts, then rounds of parameterise + CPU checks + GPU
 //                           validation (validate), splitting what fails, until all charts pass;
@@ -42,7 +43,24 @@ struct Augmented {
   std::vector<uint32_t> removedOf;   // per extra triangle: index in PreparedMesh::removed
 };
 /// Fills `out` and returns true when some removed triangle of `scene` needs a chart.
-bool augment(const Scene& scene, const PreparedMesh& pm, Augmented& out);
+/// `onEdge[r]` (empty, or one flag per PreparedMesh::removed entry): removed[r] is attachable
+/// (attachableZeroArea); such a triangle that is degenerate at the evaluator's scale gets no chart.
+bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out);
+
+/// A removed zero-area triangle with an edge that is also an edge of a prepared triangle (same
+/// end points, exactly): each of its corners copies the UV of prepared corner `corner[k]`
+/// (3 t + k), the third corner that of the nearer end, so that its UVs are a segment of that
+/// chart edge.
+struct EdgeAttachment {
+  uint32_t removed = 0;    // index in PreparedMesh::removed
+  uint32_t corner[3] = {0, 0, 0};
+};
+/// The attachable removed zero-area triangles of `pm` (input positions from `scene`), in removed
+/// order. Cost: O(triangles log triangles) when there is a removed zero-area triangle, else O(removed).
+std::vector<EdgeAttachment> attachableZeroArea(const Scene& scene, const PreparedMesh& pm);
+/// After place(): removedUV / removedPage of each attachment that got no chart of its own, with
+/// removedHasChart = 2, and the report's zeroAreaOnEdges / zeroAreaPoints counts.
+void attachZeroArea(const std::vector<EdgeAttachment>& attached, const PreparedMesh& pm, Atlas& atlas);
 
 /// The GPU context and validation raster, set up on a thread of their own (driver loading and
 /// shader compiling take tens of milliseconds on lavapipe) while the CPU makes the first charts.

@@ -150,6 +150,12 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("total", r.secondsTotal, true);
   s += "}, ";
   num("removed_charts", double(r.removedCharts));
+  // Degenerate zero-area triangles: on a chart's edge (part of that chart), or a lone point (a
+  // chart without a texel centre to an evaluator: none of its edges is a kept triangle's).
+  s += "\"zero_area\": {";
+  num("on_chart_edges", double(r.zeroAreaOnEdges));
+  num("points", double(r.zeroAreaPoints), true);
+  s += "}, ";
   s += "\"page_choice\": \"" + r.pageChoice + "\", ";
   s += "\"min_chart_texels\": {";
   num("shifted", double(r.shiftedCharts));

@@ -21,8 +21,11 @@ namespace {
 // probes a few scales inside and above its bracket.
 constexpr size_t kProbeCharts = 128;
 // packFixed's scale search stops when its bracket [lo, hi) is this narrow: up to kProbeCharts
-// charts, and more.
-constexpr double kBracketFew = 1.005, kBracketMany = 1.012;
+// charts, up to kManyCharts, and more. 1% of scale is up to 2% of utilization: the corpus's
+// scenes of a few hundred to a few thousand charts (poolTable, elephant-with-holes) are worth the
+// round or two more; at assembly sizes (7,586 charts at 1M triangles) each trial is a full packing.
+constexpr double kBracketFew = 1.005, kBracketMany = 1.004, kBracketHuge = 1.012;
+constexpr size_t kManyCharts = 4000;
 
 }  // namespace
 
@@ -99,7 +102,7 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
   // area must shrink by about sqrt(f). Each round tries two scales: before a bracket exists, the
   // estimate and a step beyond it; inside a bracket [lo, hi), points near the estimate or the
   // thirds (log scale), or for few charts a second opinion on hi. Stops when hi / lo is under
-  // kBracketFew (few charts: cheap trials) or kBracketMany (each trial is a full packing of many
+  // kBracketFew (few charts: cheap trials), kBracketMany or kBracketHuge (each trial is a full packing of many
   // charts, and the last 1% of scale is worth at most 2% of utilization). Success is not monotone
   // in the scale (a slightly larger scale can pack where a smaller one did not): hi is the
   // lowest failure above the best success.
@@ -185,7 +188,8 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
         if (!jobs[k].ok && jobs[k].s < fmin) fmin = jobs[k].s, loPlacedFail = jobs[k].placed;
     }
     const double h2 = hiAbove();
-    if (lo > 0 && (h2 <= lo * (secondOpinions ? kBracketFew : kBracketMany) || lo >= sMax * (1 - 1e-9))) break;
+    const double bracket = secondOpinions ? kBracketFew : pk.order.size() <= kManyCharts ? kBracketMany : kBracketHuge;
+    if (lo > 0 && (h2 <= lo * bracket || lo >= sMax * (1 - 1e-9))) break;
     if (round >= 20) break;  // non-monotone corner cases: keep the best found
   }
   // Few charts: trials are cheap and success is least monotone (one big chart decides), so probe
