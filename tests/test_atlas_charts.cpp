@@ -260,3 +260,42 @@ TEST(AtlasFold, BoundaryMeetsItselfOnlyWhereItFolds) {
   EXPECT_FALSE(boundaryMeetsItself(c, uv, 0.04));
   EXPECT_TRUE(boundaryMeetsItself(c, uv, 0.07));  // closer than eps counts as meeting
 }
+
+TEST(AtlasFold, FanOfMoreThanAFullTurnIsAFold) {
+  // The fold assembly_1m kept after three repacks (atlas-metrics --explain, texel (1752, 1924)):
+  // five triangles round one boundary vertex V whose corner angles sum to 361.3 degrees. The two
+  // boundary edges at V (V-D, V-F) share V and never cross, so only the angle sum sees it.
+  auto fan = [](const std::vector<glm::dvec2>& rim, bool closed, std::vector<glm::dvec2>& uv) {
+    ChartMesh c;
+    uv = {glm::dvec2(0.0)};
+    for (const glm::dvec2& p : rim) uv.push_back(p);
+    const uint32_t n = uint32_t(rim.size());
+    for (uint32_t i = 0; i + 1 < n + (closed ? 1 : 0); ++i) c.tri.push_back(glm::uvec3(0, 1 + i, 1 + (i + 1) % n));
+    c.pos.assign(uv.size(), glm::dvec3(0.0));
+    c.adj.assign(c.tri.size(), glm::ivec3(-1));
+    c.boundaryVertex.assign(uv.size(), 1);
+    c.boundaryVertex[0] = closed ? 0 : 1;
+    return c;
+  };
+  const glm::dvec2 V(1752.525390, 1924.192260);
+  const std::vector<glm::dvec2> rim = {{1752.414306, 1925.656861}, {1749.917237, 1925.686524}, {1751.508546, 1923.506348},
+                                       {1753.193359, 1922.902587}, {1755.759399, 1923.951782}, {1752.265746, 1926.836060}};
+  std::vector<glm::dvec2> rel;  // F, E, A, B, C, D round V, counter-clockwise
+  for (const glm::dvec2& p : rim) rel.push_back(p - V);
+  std::vector<glm::dvec2> uv;
+  ChartMesh c = fan(rel, false, uv);
+  EXPECT_TRUE(fanOverlaps(c, uv));
+  EXPECT_TRUE(boundaryMeetsItself(c, uv, 0.0));
+  // The same fan without its last triangle turns by about 262 degrees: no fold.
+  std::vector<glm::dvec2> shorter(rel.begin(), rel.end() - 1);
+  c = fan(shorter, false, uv);
+  EXPECT_FALSE(fanOverlaps(c, uv));
+  // An interior vertex: a closed fan of one turn is fine; one that winds round twice is not.
+  std::vector<glm::dvec2> ring, twice;
+  for (int i = 0; i < 8; ++i) ring.push_back({std::cos(i * kPi / 4), std::sin(i * kPi / 4)});
+  for (int i = 0; i < 16; ++i) twice.push_back({(1 + 0.01 * i) * std::cos(i * kPi / 4), (1 + 0.01 * i) * std::sin(i * kPi / 4)});
+  c = fan(ring, true, uv);
+  EXPECT_FALSE(fanOverlaps(c, uv));
+  c = fan(twice, true, uv);
+  EXPECT_TRUE(fanOverlaps(c, uv));
+}

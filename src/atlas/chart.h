@@ -103,7 +103,15 @@ void triangleSingularValues(const glm::dvec3& p0, const glm::dvec3& p1, const gl
 /// Does the chart's UV boundary meet itself: two boundary edges without a common vertex that
 /// cross or come closer than eps (chart units)? With no flipped triangle, this is what a fold-over
 /// of the chart needs (src/atlas/fold.cpp). Cost: about O(boundary edges) (a uniform grid).
+/// Also true when fanOverlaps(chart, uv).
 bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps);
+
+/// Does the fan of some vertex turn by more than a full turn in UV: a boundary vertex whose
+/// corner angles sum to 2 pi or more (its two boundary edges fold over each other, which the
+/// segment test cannot see: they share that vertex), or an interior vertex that winds round
+/// twice (a branch point)? Either covers points near the vertex twice without a flipped
+/// triangle. Cost: O(triangles).
+bool fanOverlaps(const ChartMesh& chart, std::span<const glm::dvec2> uv);
 
 // ------------------------------------------------------------------------------- geometry
 /// Minimal-area enclosing rectangle of a point set (rotating calipers over the convex hull).

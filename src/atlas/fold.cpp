@@ -31,7 +31,30 @@ bool segmentsMeet(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d, double
 
 }  // namespace
 
+bool fanOverlaps(const ChartMesh& chart, std::span<const glm::dvec2> uv) {
+  // Sum of the UV corner angles at each vertex. Two consecutive boundary edges (they share a
+  // vertex, so the segment test below skips them as neighbours) fold over each other exactly when
+  // the fan between them turns by more than a full turn; an interior fan of unflipped triangles
+  // turns by a whole number of turns, and two or more is a branch point. assembly_1m had one such
+  // boundary vertex (361.3 degrees) that left a texel covered twice after three repacks.
+  constexpr double kTurn = 6.283185307179586;
+  std::vector<double> sum(chart.pos.size(), 0.0);
+  for (const glm::uvec3& t : chart.tri)
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec2 o = uv[t[k]], a = uv[t[(k + 1) % 3]] - o, b = uv[t[(k + 2) % 3]] - o;
+      sum[t[k]] += std::abs(std::atan2(cross(a, b), glm::dot(a, b)));
+    }
+  for (size_t v = 0; v < sum.size(); ++v) {
+    // Boundary: a full turn less a margin (1e-6 rad) for the rounding of the sum: a fan that just
+    // closes on itself is split too. Interior: halfway between one turn and two.
+    const bool boundary = v < chart.boundaryVertex.size() && chart.boundaryVertex[v];
+    if (sum[v] > (boundary ? kTurn - 1e-6 : 1.5 * kTurn)) return true;
+  }
+  return false;
+}
+
 bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps) {
+  if (fanOverlaps(chart, uv)) return true;
   struct Edge { uint32_t a, b; glm::dvec2 lo, hi; };
   std::vector<Edge> edges;
   edges.reserve(chart.boundaryEdges);
