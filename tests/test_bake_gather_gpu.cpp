@@ -10,6 +10,7 @@
 
 #include "radatlas/bake.h"
 #include "radatlas/io.h"
+#include "lightmap/gather.h"
 #include "support/test_support.h"
 
 using namespace radatlas;
@@ -280,4 +281,17 @@ TEST(FinalGatherGpu, BadHemicubeResolutionIsAnInputErrorNamingTheOption) {
     EXPECT_EQ(e.kind(), Error::Input);
     EXPECT_NE(std::string(e.what()).find("GatherOptions::hemicubeResolution"), std::string::npos) << e.what();
   }
+}
+
+// Auto's choice without a GPU at hand: a real GPU takes the hemicubes for small scenes only (each
+// hemicube draws every triangle), a CPU device never; Cpu and Gpu are obeyed.
+TEST(FinalGatherGpu, AutoTakesTheGpuForSmallScenesOnARealGpuOnly) {
+  GatherOptions o;
+  EXPECT_TRUE(lightmap::gatherOnGpu(o, "discrete", o.gpuMaxTriangles));
+  EXPECT_FALSE(lightmap::gatherOnGpu(o, "discrete", size_t(o.gpuMaxTriangles) + 1));
+  EXPECT_FALSE(lightmap::gatherOnGpu(o, "cpu", 32));
+  o.backend = GatherBackend::Gpu;
+  EXPECT_TRUE(lightmap::gatherOnGpu(o, "cpu", 1000000));
+  o.backend = GatherBackend::Cpu;
+  EXPECT_FALSE(lightmap::gatherOnGpu(o, "discrete", 32));
 }

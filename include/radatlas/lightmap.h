@@ -41,7 +41,7 @@ struct Lightmap {
 /// The indirect pass (the hemisphere) runs on one of two back ends (`backend`): Embree rays on
 /// the CPU, or raster hemicubes on the GPU that read a radiance atlas (docs/RADIOSITY.md).
 enum class GatherBackend {
-  Auto,   // the GPU on a real GPU; Embree on a CPU Vulkan device (lavapipe), where it is faster
+  Auto,   // the GPU on a real GPU for up to gpuMaxTriangles triangles; else Embree (lavapipe: always)
   Cpu,    // Embree rays, `indirectRays` per texel, CPU threads
   Gpu,    // raster hemicubes of `hemicubeResolution`, many per submission
 };
@@ -63,6 +63,11 @@ struct GatherOptions {
   unsigned threads = 0;              // CPU threads; 0 = hardware concurrency
   GatherBackend backend = GatherBackend::Auto;   // who casts the indirect pass (see GatherBackend)
   uint32_t hemicubeResolution = 32;  // GPU back end: hemicube face size in pixels (even, 8..1024)
+  /// Auto takes the GPU only for scenes of at most this many prepared triangles: each GPU
+  /// hemicube draws every triangle 5 times (no culling), so its cost grows as triangles x gathered
+  /// texels, where Embree's BVH grows as log(triangles). A conservative bound: the GPU back end has
+  /// been measured on lavapipe only (docs/RADIOSITY.md, "Final gather").
+  uint32_t gpuMaxTriangles = 20000;
 };
 
 struct LightmapOptions {

@@ -606,6 +606,11 @@ struct Gather {
 
 }  // namespace
 
+bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, size_t triangles) {
+  return options.backend == GatherBackend::Gpu ||
+         (options.backend == GatherBackend::Auto && deviceType != "cpu" && triangles <= options.gpuMaxTriangles);
+}
+
 std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
                                                              const PreparedMesh& mesh, const Atlas& atlas,
                                                              const RadiosityResult& radiosity,
@@ -618,8 +623,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     throw Error("GatherOptions::hemicubeResolution must be even in 8..1024 (got " + std::to_string(res) + ")");
   // A raster hemicube per texel beats rays on a GPU; on a CPU device (lavapipe) the rasteriser
   // runs on the same cores as Embree and is much slower (docs/RADIOSITY.md, "Final gather").
-  const bool onGpu = options.backend == GatherBackend::Gpu ||
-                     (options.backend == GatherBackend::Auto && gpu.info().type != "cpu");
+  const bool onGpu = gatherOnGpu(options, gpu.info().type, mesh.triangles.size());
   report.backend = onGpu ? "gpu" : "cpu";
   Gather g{scene, mesh, atlas, pages, options};
   g.setUp(radiosity);

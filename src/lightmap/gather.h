@@ -2,6 +2,7 @@
 // the solved radiosity (docs/RADIOSITY.md, "Final gather"). Internal to the lightmap stage.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -20,6 +21,11 @@ struct PageSplat {
   std::vector<float> coverage;                   // per texel: covered fraction
   std::vector<std::vector<glm::vec3>> indirect;  // per group, per texel: lightmap value (H / pi)
 };
+
+/// Whether the indirect pass runs on the GPU back end: Gpu always, Cpu never, Auto on a device
+/// that is not a CPU (gpu::DeviceInfo::type != "cpu") for at most options.gpuMaxTriangles
+/// prepared triangles. Cost: O(1).
+bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, size_t triangles);
 
 /// Irradiance (W/m^2) per group and texel of every page: result[page][group][texel], defined on
 /// texels a chart touches (0 elsewhere). Deterministic for given inputs, options and seed,
