@@ -122,6 +122,16 @@ TEST(RenderBake, BrokenBakeDirectoriesGiveOneLineErrors) {
   }
   { std::ofstream(dir + "/bake.json") << R"({"format": "radatlas-bake", "formatVersion": 1, "files": {"scene": "scene.glb"}})"; }
   EXPECT_THROW(loadBake(dir), Error);  // scene.glb missing
+  // A value of the wrong JSON type (fuzz_bake_json's finding: an array for "format") is the file's
+  // error, naming it, not an internal one.
+  { std::ofstream(dir + "/bake.json") << R"({"format": ["radatlas-bake"], "formatVersion": 1})"; }
+  try {
+    loadBake(dir);
+    ADD_FAILURE() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bake.json"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+  }
 }
 
 TEST(BakeDirectory, ADirectoryWithoutBakeJsonIsRefused) {

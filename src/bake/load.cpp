@@ -46,12 +46,10 @@ std::string bakeFile(const std::string& jsonPath, const nlohmann::json& name, co
   return path;
 }
 
-}  // namespace
-
-RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options) {
+RenderInput loadBakeDirectory(const std::string& directory, const std::string& jsonPath,
+                              const BakeLoadOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(directory);
-  const std::string jsonPath = (dir / "bake.json").string();
   if (!fs::is_directory(dir)) throw Error(directory + ": not a bake directory");
   if (!fs::exists(fs::symlink_status(jsonPath))) throw Error(jsonPath + ": missing (not a bake directory?)");
   const std::string text = readRegularFile(jsonPath);
@@ -212,6 +210,21 @@ RenderInput loadBake(const std::string& directory, const BakeLoadOptions& option
     in.vertexColors.push_back(std::move(perObject));
   }
   return in;
+}
+
+}  // namespace
+
+RenderInput loadBake(const std::string& directory, const BakeLoadOptions& options) {
+  const std::string jsonPath = (std::filesystem::path(directory) / "bake.json").string();
+  // A value of the wrong JSON type anywhere the checks above do not look first (an array where a
+  // string belongs, ...) is the file's fault, named as such, never an internal error.
+  try {
+    return loadBakeDirectory(directory, jsonPath, options);
+  } catch (const nlohmann::json::exception& e) {
+    std::string m = e.what();
+    if (auto nl = m.find('\n'); nl != std::string::npos) m.resize(nl);
+    throw Error(jsonPath + ": a value of the wrong type or shape: " + m);
+  }
 }
 
 RenderInput renderInputFromBake(const Scene& scene, const BakeResult& bake) {

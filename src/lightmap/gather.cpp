@@ -356,16 +356,23 @@ struct Gather {
       const Emitters& e = emitters[g];
       if (e.triangle.empty() || o.areaLightSamples == 0) continue;
       const uint32_t N = o.areaLightSamples;
-      const float s0 = unitFloat(h = mix64(h)), s1 = unitFloat(h = mix64(h)), s2 = unitFloat(h = mix64(h));
+      h = mix64(h);   // (a third offset once picked the triangle; kept so the later streams stay put)
+      const float s1 = unitFloat(h = mix64(h)), s2 = unitFloat(h = mix64(h));
       glm::vec3 sum(0);
       uint32_t seen = 0, tried = 0;
       for (uint32_t k = 0; k < N; ++k) {
-        float pick = (float(k) + s0) / float(N);
-        const double target = double(pick) * e.area;
+        // One stratified 2D point over all emitting triangles together: its first coordinate picks
+        // the triangle by area and, rescaled within that triangle's share, is the first coordinate
+        // inside it. (Picking by k and placing by a Hammersley point of the same k correlated the
+        // two: each texel saw only a rotated part of every triangle, per-texel grain of up to 2x
+        // where the face's plane cuts the emitter.)
+        glm::vec2 u = hammersley(k, N, s1, s2);
+        const double target = double(u.x) * e.area;
         const size_t j = std::min(size_t(std::upper_bound(e.cdf.begin(), e.cdf.end(), target) - e.cdf.begin()),
                                   e.triangle.size() - 1);
         const uint32_t et = e.triangle[j];
-        glm::vec2 u = hammersley(k, N, s1, s2);
+        const double lo = j ? e.cdf[j - 1] : 0.0, share = e.cdf[j] - lo;
+        u.x = share > 0 ? float(std::clamp((target - lo) / share, 0.0, 1.0)) : 0.5f;
         const float su = std::sqrt(u.x);
         const glm::vec2 eb(su * (1.0f - u.y), su * u.y);
         const glm::vec3 q = position(et, eb);
