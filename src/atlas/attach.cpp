@@ -61,11 +61,8 @@ std::vector<EdgeAttachment> attachableZeroArea(const Scene& scene, const Prepare
 
   for (uint32_t r : candidates) {
     const RemovedTriangle& rt = pm.removed[r];
-    if (rt.object >= scene.objects.size() || rt.triangle >= scene.objects[rt.object].triangles.size()) continue;
-    const Object& obj = scene.objects[rt.object];
-    const glm::uvec3 in = obj.triangles[rt.triangle];
-    if (std::max({in.x, in.y, in.z}) >= obj.positions.size()) continue;
-    const glm::vec3 p[3] = {obj.positions[in.x], obj.positions[in.y], obj.positions[in.z]};
+    glm::vec3 p[3];
+    if (!removedCorners(scene, rt, p)) continue;
     const int64_t c[3] = {classOf(p[0]), classOf(p[1]), classOf(p[2])};
     for (int k = 0; k < 3; ++k) {
       const int j = (k + 1) % 3, o = (k + 2) % 3;

@@ -7,6 +7,15 @@
 
 namespace radatlas::atlas {
 
+bool removedCorners(const Scene& scene, const RemovedTriangle& rt, glm::vec3 (&p)[3]) {
+  if (rt.object >= scene.objects.size() || rt.triangle >= scene.objects[rt.object].triangles.size()) return false;
+  const Object& obj = scene.objects[rt.object];
+  const glm::uvec3 in = obj.triangles[rt.triangle];
+  if (std::max({in.x, in.y, in.z}) >= obj.positions.size()) return false;
+  p[0] = obj.positions[in.x], p[1] = obj.positions[in.y], p[2] = obj.positions[in.z];
+  return true;
+}
+
 bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out) {
   const size_t nt = pm.triangles.size();
   double D = pm.boundsDiagonal;
@@ -21,11 +30,9 @@ bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8
   const uint32_t firstNew = uint32_t(pm.positions.size());
   for (size_t r = 0; r < pm.removed.size(); ++r) {
     const RemovedTriangle& rt = pm.removed[r];
-    if (rt.object >= scene.objects.size() || rt.triangle >= scene.objects[rt.object].triangles.size()) continue;
+    glm::vec3 p[3];
+    if (!removedCorners(scene, rt, p)) continue;
     const Object& obj = scene.objects[rt.object];
-    const glm::uvec3 in = obj.triangles[rt.triangle];
-    if (std::max({in.x, in.y, in.z}) >= obj.positions.size()) continue;
-    const glm::vec3 p[3] = {obj.positions[in.x], obj.positions[in.y], obj.positions[in.z]};
     if (rt.reason == RemovalReason::Duplicate && rt.twin < nt) {
       const glm::uvec3 tw = pm.triangles[rt.twin];
       glm::uvec3 d;

@@ -47,6 +47,10 @@ struct Augmented {
 /// (attachableZeroArea); such a triangle that is degenerate at the evaluator's scale gets no chart.
 bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out);
 
+/// The input corners of a removed triangle (PreparedMesh::removed entry), or false when its
+/// object, triangle or vertex indices are out of range. Cost: O(1).
+bool removedCorners(const Scene& scene, const RemovedTriangle& rt, glm::vec3 (&p)[3]);
+
 /// A removed zero-area triangle with an edge that is also an edge of a prepared triangle (same
 /// end points, exactly): each of its corners copies the UV of prepared corner `corner[k]`
 /// (3 t + k), the third corner that of the nearer end, so that its UVs are a segment of that

@@ -535,13 +535,13 @@ struct Gather {
             what[k] = kEvaluate;
           }
         });
-        std::vector<uint32_t> todo;
+        std::vector<uint32_t> toEvaluate;
         for (size_t k = 0; k < list.size(); ++k) {
           if (what[k] == kInterpolated) ++interpolatedCount;
-          if (what[k] == kEvaluate) todo.push_back(list[k]);
+          if (what[k] == kEvaluate) toEvaluate.push_back(list[k]);
         }
-        evalBatch(page, todo, rayCount);
-        evaluated += todo.size();
+        evalBatch(page, toEvaluate, rayCount);
+        evaluated += toEvaluate.size();
         // Mark this level done only now: its texels never read each other.
         for (uint32_t i : list)
           if (!skip(page, i)) done[page][i] = 1;
@@ -554,11 +554,11 @@ struct Gather {
 
   // A batch on CPU threads: eval(page, texel, rays) per texel, chunks in parallel.
   template <class Eval>
-  void cpuBatch(uint32_t page, const std::vector<uint32_t>& todo, double& rayCount, Eval eval) const {
-    const size_t chunks = (todo.size() + kChunk - 1) / kChunk;
+  void cpuBatch(uint32_t page, const std::vector<uint32_t>& toEvaluate, double& rayCount, Eval eval) const {
+    const size_t chunks = (toEvaluate.size() + kChunk - 1) / kChunk;
     std::vector<double> rays(chunks, 0);
     rad::parallelFor(chunks, o.threads, [&](size_t c) {
-      for (size_t k = c * kChunk; k < std::min(todo.size(), (c + 1) * kChunk); ++k) eval(page, todo[k], rays[c]);
+      for (size_t k = c * kChunk; k < std::min(toEvaluate.size(), (c + 1) * kChunk); ++k) eval(page, toEvaluate[k], rays[c]);
     });
     for (double r : rays) rayCount += r;   // whole numbers: exact in any order
   }
@@ -591,22 +591,22 @@ struct Gather {
 
   // The indirect pass of a batch of texels by GPU hemicubes: the eye eps above the texel's
   // point, the frame from its normal (as the CPU back end's rays).
-  void gpuIndirect(uint32_t page, const std::vector<uint32_t>& todo) {
-    std::vector<rad::Frame> frames(todo.size());
-    for (size_t k = 0; k < todo.size(); ++k) {
-      const uint32_t t = points[page].triangle[todo[k]];
+  void gpuIndirect(uint32_t page, const std::vector<uint32_t>& toEvaluate) {
+    std::vector<rad::Frame> frames(toEvaluate.size());
+    for (size_t k = 0; k < toEvaluate.size(); ++k) {
+      const uint32_t t = points[page].triangle[toEvaluate[k]];
       rad::Frame& f = frames[k];
       f.n = tris.normal[t];
       basis(f.n, f.t, f.b);
-      f.eye = position(t, points[page].bary[todo[k]]) + eps * f.n;
+      f.eye = position(t, points[page].bary[toEvaluate[k]]) + eps * f.n;
     }
     const std::vector<glm::vec4> res = gpuGather->gather(frames);
-    for (size_t k = 0; k < todo.size(); ++k)
+    for (size_t k = 0; k < toEvaluate.size(); ++k)
       for (size_t g = 0; g < G; ++g) {
         const glm::vec4 v = res[k * G + g];
         glm::vec3 e(v);
         if (int(g) == skyGroup) e += kPi * scene.sky * v.w;
-        indirect[page][g][todo[k]] = e;
+        indirect[page][g][toEvaluate[k]] = e;
       }
   }
 };
@@ -654,8 +654,8 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   size_t interpolatedDirect = 0;
   g.adaptive(
       "lightmap: direct light", 0.0, 0.3,
-      [&](uint32_t p, const std::vector<uint32_t>& todo, double& r) {
-        g.cpuBatch(p, todo, r, [&](uint32_t q, size_t i, double& rr) { g.evalDirect(q, i, rr); });
+      [&](uint32_t p, const std::vector<uint32_t>& toEvaluate, double& r) {
+        g.cpuBatch(p, toEvaluate, r, [&](uint32_t q, size_t i, double& rr) { g.evalDirect(q, i, rr); });
       },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpDirect(p, i, par, n); },
       [](uint32_t, size_t) { return false; }, report.directEvaluated, interpolatedDirect, report.rays, progress);
@@ -666,12 +666,12 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   if (onGpu) g.setUpGpu(gpu);
   g.adaptive(
       "lightmap: final gather", 0.3, 0.7,
-      [&](uint32_t p, const std::vector<uint32_t>& todo, double& r) {
+      [&](uint32_t p, const std::vector<uint32_t>& toEvaluate, double& r) {
         if (onGpu) {
-          g.gpuIndirect(p, todo);
-          report.hemicubes += todo.size();
+          g.gpuIndirect(p, toEvaluate);
+          report.hemicubes += toEvaluate.size();
         } else {
-          g.cpuBatch(p, todo, r, [&](uint32_t q, size_t i, double& rr) { g.evalIndirect(q, i, rr); });
+          g.cpuBatch(p, toEvaluate, r, [&](uint32_t q, size_t i, double& rr) { g.evalIndirect(q, i, rr); });
         }
       },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpIndirect(p, i, par, n); },

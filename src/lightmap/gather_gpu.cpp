@@ -13,8 +13,7 @@ namespace {
 
 // C++ twins of shaders/gather_hemicube.glsl's block and struct (std430 / push-constant layout).
 struct GatherRasterPush {
-  glm::vec4 eye, right, up, fwd;
-  glm::vec4 params;   // sy, oy, near, far
+  rad::HemicubeFaceView view;   // the face's projection (hemicube_project.glsl)
   glm::uvec4 groups;  // first group of this pass, groups in the scene, 0, 0
 };
 static_assert(sizeof(GatherRasterPush) == 96, "matches the GLSL push block");
@@ -171,22 +170,10 @@ struct GpuGather::Impl {
           const rad::Frame& f = frames[h];
           const uint32_t tx = h % tilesX, ty = h / tilesX;
           for (int face = 0; face < 5; ++face) {
-            glm::vec3 fw, r, up;
-            rad::hemicubeFaceAxes(f, face, fw, r, up);
             GatherRasterPush pc;
-            pc.eye = glm::vec4(f.eye, 1);
-            pc.right = glm::vec4(r, 0);
-            pc.up = glm::vec4(up, 0);
-            pc.fwd = glm::vec4(fw, 0);
-            pc.params = face == 0 ? glm::vec4(1, 0, nearPlane, farPlane) : glm::vec4(2, -1, nearPlane, farPlane);
+            pc.view = rad::hemicubeFaceView(f, face, nearPlane, farPlane);
             pc.groups = glm::uvec4(g0, uint32_t(G), 0, 0);
-            const float x = float(tx * L.width);
-            const float y = float(ty * L.height + (face == 0 ? 0 : L.R + (face - 1) * (L.R / 2)));
-            const uint32_t vh = face == 0 ? L.R : L.R / 2;
-            VkViewport vp{x, y, float(L.R), float(vh), 0.0f, 1.0f};
-            vkCmdSetViewport(cmd, 0, 1, &vp);
-            VkRect2D sc{{int32_t(x), int32_t(y)}, {L.R, vh}};
-            vkCmdSetScissor(cmd, 0, 1, &sc);
+            rad::setHemicubeFaceViewport(cmd, L, tx, ty, face);
             raster.pushConstants(cmd, &pc, sizeof(pc));
             vkCmdDraw(cmd, uint32_t(3 * n), 1, 0, 0);
           }

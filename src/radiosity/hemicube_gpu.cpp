@@ -104,21 +104,8 @@ struct GpuHemicubes::Impl {
         const Frame f = frameOf(set, i, p.eyeOffset);
         const uint32_t tx = h % tilesX, ty = h / tilesX;
         for (int face = 0; face < 5; ++face) {
-          glm::vec3 fw, r, up;
-          hemicubeFaceAxes(f, face, fw, r, up);
-          struct { glm::vec4 eye, right, up, fwd, params; } pc;
-          pc.eye = glm::vec4(f.eye, 1);
-          pc.right = glm::vec4(r, 0);
-          pc.up = glm::vec4(up, 0);
-          pc.fwd = glm::vec4(fw, 0);
-          pc.params = face == 0 ? glm::vec4(1, 0, p.nearPlane, p.farPlane) : glm::vec4(2, -1, p.nearPlane, p.farPlane);
-          const float x = float(tx * L.width);
-          const float y = float(ty * L.height + (face == 0 ? 0 : L.R + (face - 1) * (L.R / 2)));
-          const uint32_t vh = face == 0 ? L.R : L.R / 2;
-          VkViewport vp{x, y, float(L.R), float(vh), 0.0f, 1.0f};
-          vkCmdSetViewport(cmd, 0, 1, &vp);
-          VkRect2D sc{{int32_t(x), int32_t(y)}, {L.R, vh}};
-          vkCmdSetScissor(cmd, 0, 1, &sc);
+          const HemicubeFaceView pc = hemicubeFaceView(f, face, p.nearPlane, p.farPlane);
+          setHemicubeFaceViewport(cmd, L, tx, ty, face);
           raster.pushConstants(cmd, &pc, sizeof(pc));
           vkCmdDraw(cmd, 3 * n, 1, 0, 0);
         }
@@ -152,6 +139,28 @@ struct GpuHemicubes::Impl {
     }
   }
 };
+
+HemicubeFaceView hemicubeFaceView(const Frame& f, int face, float nearPlane, float farPlane) {
+  glm::vec3 fw, r, up;
+  hemicubeFaceAxes(f, face, fw, r, up);
+  HemicubeFaceView v;
+  v.eye = glm::vec4(f.eye, 1);
+  v.right = glm::vec4(r, 0);
+  v.up = glm::vec4(up, 0);
+  v.fwd = glm::vec4(fw, 0);
+  v.params = face == 0 ? glm::vec4(1, 0, nearPlane, farPlane) : glm::vec4(2, -1, nearPlane, farPlane);
+  return v;
+}
+
+void setHemicubeFaceViewport(VkCommandBuffer cmd, const HemicubeLayout& L, uint32_t tx, uint32_t ty, int face) {
+  const float x = float(tx * L.width);
+  const float y = float(ty * L.height + (face == 0 ? 0 : L.R + (face - 1) * (L.R / 2)));
+  const uint32_t vh = face == 0 ? L.R : L.R / 2;
+  VkViewport vp{x, y, float(L.R), float(vh), 0.0f, 1.0f};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  VkRect2D sc{{int32_t(x), int32_t(y)}, {L.R, vh}};
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+}
 
 GpuHemicubes::GpuHemicubes(gpu::Context& ctx, const ElementSet& set, const HemicubeParams& p)
     : impl_(std::make_unique<Impl>(ctx, set, p)) {}

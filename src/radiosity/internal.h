@@ -113,6 +113,15 @@ Frame frameOf(const ElementSet& set, size_t i, float offset);
 /// raster back ends (form factors, the lightmap's final gather) draw with these, the ray back
 /// end casts pixelDirection, which uses the same axes.
 void hemicubeFaceAxes(const Frame& f, int face, glm::vec3& forward, glm::vec3& right, glm::vec3& up);
+/// The projection of one hemicube face, as shaders/hemicube_project.glsl reads it (the first 80
+/// bytes of every hemicube push block): eye, right, up, forward; params = (sy, oy, near, far).
+struct HemicubeFaceView {
+  glm::vec4 eye, right, up, fwd, params;
+};
+HemicubeFaceView hemicubeFaceView(const Frame& f, int face, float nearPlane, float farPlane);
+/// Sets the viewport and scissor of face `face` of the hemicube in tile (tx, ty) of a batch image
+/// laid out by L (top face R x R, then the 4 half side faces below it).
+void setHemicubeFaceViewport(VkCommandBuffer cmd, const HemicubeLayout& L, uint32_t tx, uint32_t ty, int face);
 
 /// Direction (not normalised; its component along the face's forward axis is 1) of the centre
 /// of strip pixel (x, y). Both visibility back ends use exactly this mapping.
