@@ -59,11 +59,15 @@ Scene floorCubeUnderLight(const char* lightGroup = "default") {
   return s;
 }
 
+// The back ends compared as estimators: the same lattice rule on both (the spread test; the
+// GPU back end has no hit distances for Ward's) and the same work per texel at every stride.
 BakeOptions gatherBake(uint32_t res, GatherBackend backend) {
   BakeOptions o;
   o.atlas.width = o.atlas.height = res;
   o.radiosity.hemicubeResolution = 32;
   o.lightmap.gather.backend = backend;
+  o.lightmap.gather.interpolationError = 0;
+  o.lightmap.gather.indirectRaysStride = 0;
   return o;
 }
 
@@ -176,6 +180,32 @@ TEST(FinalGatherGpu, AgreesWithEmbreeOnTheCornellBoxChartMeans) {
   const double worst64 = worstChartDifference(cpu, gpu64, "cornell R=64");
   std::printf("cornell, gather hemicube 64: worst chart difference %.2f%%\n", 100 * worst64);
   EXPECT_LT(worst64, 0.03);
+  test::expectNoValidationMessages();
+}
+
+// The Embree back end's defaults (Ward's rule, coarse lattice, more rays on coarse strides)
+// against gathering every texel (interpolationStep 1): chart means within 5% with far fewer
+// gathers, on an open scene (rays escape) and in a closed box with joints. Measured at 128^2
+// (texels of 1-2 cm, where a stride-16 lattice spans a wall): worst 1.53% (floor+cube) and 4.24%
+// (Cornell: the linear interpolation of a concave profile reads low); at the default 1024^2 the
+// Cornell box's objects are within 1.8% of the path-traced reference (docs/BENCHMARKS.md).
+TEST(FinalGather, WardInterpolationKeepsTheChartMeansOfGatheringEveryTexel) {
+  for (const bool cornell : {false, true}) {
+    const Scene scene = cornell ? cornellBox() : floorCubeUnderLight();
+    BakeOptions every = gatherBake(128, GatherBackend::Cpu);
+    every.lightmap.gather.interpolationStep = 1;
+    BakeOptions ward = gatherBake(128, GatherBackend::Cpu);
+    ward.lightmap.gather = GatherOptions{};
+    ward.lightmap.gather.backend = GatherBackend::Cpu;
+    const BakeResult a = bakeScene(test::gpu(), scene, every);
+    const BakeResult b = bakeScene(test::gpu(), scene, ward);
+    const double worst = worstChartDifference(a, b, cornell ? "cornell every/ward" : "floor+cube every/ward");
+    std::printf("%s: worst chart difference %.2f%%, gathered %zu (every texel) vs %zu, rays %.0f vs %.0f\n",
+                cornell ? "cornell" : "floor+cube", 100 * worst, a.lightmapReport.gathered, b.lightmapReport.gathered,
+                a.lightmapReport.rays, b.lightmapReport.rays);
+    EXPECT_LT(worst, 0.05);
+    EXPECT_LT(b.lightmapReport.gathered, a.lightmapReport.gathered / 2);
+  }
   test::expectNoValidationMessages();
 }
 

@@ -4,6 +4,7 @@
 // point are bounded by the sample count, not by the number of lights.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -86,9 +87,10 @@ TEST(ManyLights, TenThousandLightsCastRaysBoundedByTheSampleCount) {
   const GatherOptions& g = o.lightmap.gather;
   // Per evaluated texel: validity rays, at most 2 * lightSamples shadow rays for the lights (the
   // significant ones and the picks), the area-light samples of the emitter; per gathered texel
-  // the hemisphere. One ray per light would be 10,000 per texel.
+  // the hemisphere (at most the coarsest lattice's count). One ray per light would be 10,000 per texel.
   const double bound = double(lr.directEvaluated) * (g.validityRays + 2.0 * g.lightSamples + g.areaLightSamples) +
-                       double(lr.gathered) * g.indirectRays;
+                       double(lr.gathered) * std::max(g.indirectRays, g.indirectRays * g.interpolationStep /
+                                                                          std::max(1u, g.indirectRaysStride));
   EXPECT_LE(lr.rays, bound);
   EXPECT_GT(lr.directEvaluated, 0u);
   const glm::dvec3 m = coveredMean(group(r, "lamps"));

@@ -38,6 +38,10 @@ struct Lightmap {
 /// lattice of `interpolationStep` are gathered, the ones between are interpolated from their
 /// lattice neighbours where those agree (same chart, same normal, same light visibility, values
 /// within `interpolationThreshold`) and gathered otherwise, level by level down to every texel.
+/// In the indirect pass (Embree back end) neighbours also interpolate when Ward's irradiance-cache
+/// error (distance / harmonic mean distance of their hits + sqrt(1 - n.n')) is at most
+/// `interpolationError`: the gathers then follow the scene's geometry, not the page's texels, and
+/// a texel gathered on a coarse lattice casts proportionally more rays (`indirectRaysStride`).
 /// The indirect pass (the hemisphere) runs on one of two back ends (`backend`): Embree rays on
 /// the CPU, or raster hemicubes on the GPU that read a radiance atlas (docs/RADIOSITY.md).
 enum class GatherBackend {
@@ -52,8 +56,14 @@ struct GatherOptions {
   uint32_t areaLightSamples = 16;    // shadow-ray samples of emitting surfaces per texel and group
   uint32_t validityRays = 16;        // rays per texel that decide whether its point is inside geometry
   float invalidBackFraction = 0.25f; // a texel whose validity rays see back faces more often is invalid
-  uint32_t interpolationStep = 4;    // lattice stride in texels (a power of two; 1 = gather every texel)
+  uint32_t interpolationStep = 16;   // coarsest lattice stride in texels (a power of two; 1 = gather every texel)
   float interpolationThreshold = 0.1f;   // largest relative spread of the neighbours that interpolate
+  /// Indirect pass, Embree back end: neighbours within this Ward error of the texel interpolate
+  /// whatever their spread (0: by the spread only, as the GPU back end always does).
+  float interpolationError = 0.2f;
+  /// A texel gathered on the lattice of stride s casts indirectRays * max(1, s / this) rays (its
+  /// value is interpolated over about s^2 texels; fewer rays would show as blotches); 0: indirectRays.
+  uint32_t indirectRaysStride = 4;
   uint64_t seed = 1;                 // of the stratified samples: same seed, same bytes
   /// Many punctual lights, per evaluated texel: as RadiosityOptions::exactLights / lightSamples
   /// (every light exactly up to exactLights lit lights; beyond, the significant ones exactly and

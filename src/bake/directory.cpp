@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/file.h"
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "radatlas/bake.h"
 #include "radatlas/export.h"
@@ -184,13 +185,22 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
   const uint32_t pages = std::max(1u, r.atlas.pages);
   const std::vector<std::vector<uint32_t>>* lightmapPages = pages > 1 ? &r.lightmapPages : nullptr;
   eo.lightmapPages = lightmapPages;
-  for (const Lightmap& lm : r.lightmaps) {
+  // Per lightmap three independent encodings (the EXR, the exposed PNG, the GLB's normalised
+  // PNG), each a few seconds at 4096^2: run side by side, each writing its own file or slot, so
+  // the bytes do not depend on the order.
+  eo.lightmaps.resize(r.lightmaps.size());
+  parallelFor(3 * r.lightmaps.size(), 0, [&](size_t k) {
+    const Lightmap& lm = r.lightmaps[k / 3];
     const std::string stem = lightmapFileStem(lm.group, lm.page);
-    writeLightmapExr((d / ("lightmap_" + stem + ".exr")).string(), lm);
-    const std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
-    writeFileAtomic((d / ("lightmap_" + stem + ".png")).string(), png.data(), png.size());
-    eo.lightmaps.push_back(glbLightmap(lm, false));
-  }
+    if (k % 3 == 0) {
+      writeLightmapExr((d / ("lightmap_" + stem + ".exr")).string(), lm);
+    } else if (k % 3 == 1) {
+      const std::vector<uint8_t> png = encodeLightmapPng(lm, o.exposure);
+      writeFileAtomic((d / ("lightmap_" + stem + ".png")).string(), png.data(), png.size());
+    } else {
+      eo.lightmaps[k / 3] = glbLightmap(lm, false);
+    }
+  });
   // Groups in RadiosityResult order: page 0's lightmaps (r.vertexValues has the same order).
   std::vector<std::string> groups;
   for (const Lightmap& lm : r.lightmaps)

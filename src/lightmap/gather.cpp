@@ -7,12 +7,17 @@
 //      lands on, times its albedo, and the sky where nothing is seen; by cosine-distributed Embree
 //      rays here, or by raster hemicubes on the GPU (gather_gpu.h), per GatherOptions::backend.
 // Invalid texels are filled from valid texels of the same chart after each pass.
+// In pass 2 (Embree back end) neighbours also interpolate, whatever their values, when they are
+// close next to the harmonic mean distance of what their hemispheres see (Ward's irradiance-cache
+// criterion): there the differences are the rays' noise, which more gathers would not remove.
+// A texel gathered on a coarse lattice stands for about stride^2 texels, so it casts more rays.
 #include "lightmap/gather.h"
 
 #include "lightmap/gather_gpu.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "core/timer.h"
@@ -33,6 +38,8 @@ constexpr float kSmoothNormalCos = 0.97f;
 constexpr float kFloorShare = 0.3f;
 // Texels per parallel task: big enough that scheduling costs nothing next to the rays.
 constexpr size_t kChunk = 256;
+// Strides on which a chart-edge texel may take its in-chart neighbours alone (interpIndirect).
+constexpr uint32_t kExtrapolateStride = 2;
 
 uint64_t mix64(uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -250,7 +257,7 @@ struct Gather {
   const Scene& scene;
   const PreparedMesh& mesh;
   const Atlas& atlas;
-  const std::vector<PageSplat>& pages;
+  std::vector<PageSplat>& pages;   // pass 2 turns their indirect into the radiance it reads
   const GatherOptions& o;
   size_t G = 0;
   int skyGroup = -1;
@@ -266,6 +273,12 @@ struct Gather {
   std::vector<std::vector<uint8_t>> valid;     // per page, per texel: 1 valid
   std::vector<std::vector<uint64_t>> signature;  // per page, per texel: light visibility class
   std::vector<std::vector<uint8_t>> done;      // per page, per texel (per pass)
+  // Per page, per texel, pass 2: harmonic mean distance of the hemisphere's hits (Ward's R_i,
+  // over the rays that hit: counting escaped rays as infinitely far made an open scene's reach
+  // metres long and a cube's faces 13% off at 64^2); infinite when every ray escapes, 0 when
+  // unknown (the GPU back end: never interpolated by Ward's rule).
+  std::vector<std::vector<float>> reach;
+  uint32_t stride = 1;                         // lattice stride of the batch being evaluated
   std::vector<float> floorLum;                 // per page: mean brightness of the pass's first level
 
   glm::vec3 position(uint32_t t, glm::vec2 b) const { return rad::baryToWorld(mesh, t, b); }
@@ -450,9 +463,10 @@ struct Gather {
     basis(n, tx, bx);
     uint64_t h = rng(page, i, 2);
     const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
-    const uint32_t N = o.indirectRays;
+    const uint32_t N = indirectRaysAt(o, stride);
     std::vector<glm::vec3> sum(G, glm::vec3(0));
     uint32_t escaped = 0;
+    double inverse = 0;   // sum of 1 / hit distance over the rays that hit
     for (uint32_t k = 0; k < N; ++k) {
       const glm::vec3 d = cosineDirection(hammersley(k, N, r0, r1), n, tx, bx);
       const rad::RayScene::Hit hit = rays->intersectHit(org, d, 0.0f, 1e30f);
@@ -460,13 +474,15 @@ struct Gather {
         ++escaped;
         continue;
       }
+      inverse += 1.0 / std::max(double(hit.t), 1e-30);
       if (hit.id == rad::RayScene::kBack) continue;
       const auto [hp, hi] = texelOf(hit.id, glm::vec2(hit.u, hit.v));
       const glm::vec3 rho = albedo[hit.id];
       for (size_t g = 0; g < G; ++g)
-        sum[g] += rho * (direct[hp][g][hi] + kPi * pages[hp].indirect[g][hi]);
+        sum[g] += rho * pages[hp].indirect[g][hi];
     }
     rayCount += N;
+    reach[page][i] = inverse > 0 ? float(double(N - escaped) / inverse) : std::numeric_limits<float>::infinity();
     for (size_t g = 0; g < G; ++g) {
       glm::vec3 e = sum[g] / float(N);
       if (int(g) == skyGroup) e += kPi * scene.sky * (float(escaped) / float(N));
@@ -474,17 +490,44 @@ struct Gather {
     }
   }
 
+  // Ward's error of predicting texel i's irradiance from texel j's: distance over j's reach plus
+  // the normals' divergence (Ward, Rubinstein, Clear 1988).
+  float wardError(uint32_t page, size_t i, uint32_t j) const {
+    const uint32_t ti = points[page].triangle[i], tj = points[page].triangle[j];
+    const float d = glm::length(position(ti, points[page].bary[i]) - position(tj, points[page].bary[j]));
+    const float r = reach[page][j];
+    if (!(r > 0)) return std::numeric_limits<float>::infinity();
+    return d / r + std::sqrt(std::max(0.0f, 1.0f - glm::dot(tris.normal[ti], tris.normal[tj])));
+  }
+
+  // Interpolates when the neighbours agree (spread within interpolationThreshold, no crease), or
+  // when each lies within interpolationError of the texel by Ward's measure: then the spread is
+  // the rays' noise and averaging the neighbours is the better estimate. On the finest strides a
+  // texel at a chart's edge, whose outer neighbour is off the chart, may take the inner ones alone
+  // by Ward's measure (near a joint R is small and it is gathered); on coarser strides that
+  // extrapolation spread the light of a chart's inside over its joints (Cornell box, +2-3% bands).
   bool interpIndirect(uint32_t page, size_t i, const uint32_t* par, int n) {
     const PageSplat& pg = pages[page];
+    uint32_t use[4];
+    int m = 0;
     for (int k = 0; k < n; ++k) {
       const uint32_t j = par[k];
-      if (!done[page][j] || !valid[page][j] || pg.chart[j] != pg.chart[i]) return false;
+      if (done[page][j] && valid[page][j] && pg.chart[j] == pg.chart[i]) use[m++] = j;
     }
-    if (!similarNormals(page, i, par, n) || !spreadSmall(page, indirect[page], par, n)) return false;
+    if (m == 0 || (m < n && (stride > kExtrapolateStride || !(o.interpolationError > 0)))) return false;
+    bool ok = m == n && similarNormals(page, i, par, n) && spreadSmall(page, indirect[page], par, n);
+    if (!ok && o.interpolationError > 0) {
+      ok = true;
+      for (int k = 0; k < m && ok; ++k) ok = wardError(page, i, use[k]) <= o.interpolationError;
+    }
+    if (!ok) return false;
+    float r = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < m; ++k) r = std::min(r, reach[page][use[k]]);
+    reach[page][i] = r;   // finer levels judge against the nearest of them
     for (size_t g = 0; g < G; ++g) {
       glm::vec3 s(0);
-      for (int k = 0; k < n; ++k) s += indirect[page][g][par[k]];
-      indirect[page][g][i] = s / float(n);
+      for (int k = 0; k < m; ++k) s += indirect[page][g][use[k]];
+      indirect[page][g][i] = s / float(m);
     }
     return true;
   }
@@ -517,6 +560,7 @@ struct Gather {
       uint32_t s = step;
       for (size_t L = 0; L < levels.size(); ++L, s = std::max(1u, s / 2)) {
         const std::vector<uint32_t>& list = levels[L];
+        stride = s;
         enum : uint8_t { kSkipped, kInterpolated, kEvaluate };
         std::vector<uint8_t> what(list.size(), kSkipped);
         const size_t chunks = (list.size() + kChunk - 1) / kChunk;
@@ -579,7 +623,7 @@ struct Gather {
       irr[p].assign(G, std::vector<glm::vec3>(texels));
       for (size_t i = 0; i < texels; ++i) {
         const size_t r = !pg.chart[i] && pg.seed[i] ? pg.seed[i] - 1 : i;
-        for (size_t g = 0; g < G; ++g) irr[p][g][i] = direct[p][g][r] + kPi * pg.indirect[g][r];
+        for (size_t g = 0; g < G; ++g) irr[p][g][i] = pg.indirect[g][r];
       }
     }
     const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
@@ -613,6 +657,11 @@ struct Gather {
 
 }  // namespace
 
+uint32_t indirectRaysAt(const GatherOptions& options, uint32_t stride) {
+  const uint32_t k = options.indirectRaysStride ? std::max(1u, stride / options.indirectRaysStride) : 1u;
+  return uint32_t(std::min<uint64_t>(uint64_t(options.indirectRays) * k, 1u << 20));
+}
+
 bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, size_t triangles) {
   return options.backend == GatherBackend::Gpu ||
          (options.backend == GatherBackend::Auto && deviceType != "cpu" && triangles <= options.gpuMaxTriangles);
@@ -621,7 +670,7 @@ bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, si
 std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
                                                              const PreparedMesh& mesh, const Atlas& atlas,
                                                              const RadiosityResult& radiosity,
-                                                             const std::vector<PageSplat>& pages,
+                                                             std::vector<PageSplat>& pages,
                                                              const GatherOptions& options, LightmapReport& report,
                                                              const Progress& progress) {
   const auto t0 = Clock::now();
@@ -641,6 +690,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   g.valid.resize(P);
   g.signature.resize(P);
   g.done.resize(P);
+  g.reach.resize(P);
   g.floorLum.assign(P, 0.0f);
   for (uint32_t p = 0; p < P; ++p) {
     const size_t texels = size_t(pages[p].width) * pages[p].height;
@@ -649,6 +699,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
     g.valid[p].assign(texels, 0);
     g.signature[p].assign(texels, 0);
+    g.reach[p].assign(texels, 0.0f);
     for (size_t i = 0; i < texels; ++i) report.texels += pages[p].chart[i] != 0;
   }
   size_t interpolatedDirect = 0;
@@ -663,6 +714,15 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     for (size_t i = 0; i < g.valid[p].size(); ++i) report.invalid += pages[p].chart[i] && !g.valid[p][i];
     fillFromChart(pages[p], g.valid[p], g.direct[p]);
   }
+  // What a hit on a touched texel reflects per unit albedo: its direct irradiance plus pi times
+  // the coarse solution's indirect (the splat's lightmap value), in one array so that a ray
+  // reads one place of a large page.
+  for (uint32_t p = 0; p < P; ++p)
+    for (size_t k = 0; k < G; ++k) {
+      std::vector<glm::vec3>& v = pages[p].indirect[k];
+      for (size_t i = 0; i < v.size(); ++i)
+        if (pages[p].chart[i]) v[i] = g.direct[p][k][i] + kPi * v[i];
+    }
   if (onGpu) g.setUpGpu(gpu);
   g.adaptive(
       "lightmap: final gather", 0.3, 0.7,

@@ -22,6 +22,11 @@ struct PageSplat {
   std::vector<std::vector<glm::vec3>> indirect;  // per group, per texel: lightmap value (H / pi)
 };
 
+/// Hemisphere rays of a texel gathered on the lattice of stride `stride` (Embree back end):
+/// indirectRays, times stride / indirectRaysStride when that is more than 1 (at most 2^20).
+/// Cost: O(1).
+uint32_t indirectRaysAt(const GatherOptions& options, uint32_t stride);
+
 /// Whether the indirect pass runs on the GPU back end: Gpu always, Cpu never, Auto on a device
 /// that is not a CPU (gpu::DeviceInfo::type != "cpu") for at most options.gpuMaxTriangles
 /// prepared triangles. Cost: O(1).
@@ -31,11 +36,12 @@ bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, si
 /// texels a chart touches (0 elsewhere). Deterministic for given inputs, options and seed,
 /// whatever the thread count, on either back end of the indirect pass (options.backend; `gpu`
 /// is the device of the Gpu back end and decides Auto). Cost: docs/RADIOSITY.md (rays per
-/// gathered texel, or one hemicube per gathered texel).
+/// gathered texel, or one hemicube per gathered texel). Consumes `pages[p].indirect` on touched
+/// texels: it holds the radiance pass 2 reads (direct + pi x the splat's value) afterwards.
 std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
                                                              const PreparedMesh& mesh, const Atlas& atlas,
                                                              const RadiosityResult& radiosity,
-                                                             const std::vector<PageSplat>& pages,
+                                                             std::vector<PageSplat>& pages,
                                                              const GatherOptions& options, LightmapReport& report,
                                                              const Progress& progress);
 
