@@ -435,7 +435,8 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
   // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart
   // there). The point of a removed zero-area triangle must be a corner exact in float. These two
-  // touch the quad at one corner only (no edge of theirs is the quad's), so they stay points.
+  // touch the quad at one corner only (no edge of theirs is the quad's): with the minimum
+  // footprint off they stay points (with it they get charts of their own, see below).
   Scene s;
   Object o;
   o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-0.5f, -0.5f, 0}, {-0.5f, -0.5f, 0},
@@ -450,8 +451,10 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   for (const glm::uvec2 size : {glm::uvec2(1000, 1537), glm::uvec2(1537, 1000), glm::uvec2(999, 1001)}) {
     AtlasOptions ao;
     ao.width = size.x, ao.height = size.y;
+    ao.minChartTexels = 0;
     const Atlas a = buildAtlas(test::gpu(), s, m, ao);
     EXPECT_EQ(a.report.zeroAreaPoints, 2u);
+    EXPECT_EQ(a.report.zeroAreaFootprints, 0u);
     EXPECT_EQ(a.report.zeroAreaOnEdges, 0u);
     const auto uvs = inputLightmapUVs(s, m, a);
     for (size_t t = 2; t < 4; ++t)
@@ -461,6 +464,77 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
         EXPECT_EQ(x, std::round(x)) << size.x << "x" << size.y;
         EXPECT_EQ(y, std::round(y)) << size.x << "x" << size.y;
       }
+  }
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, ZeroAreaTrianglesOffKeptEdgesGetAFootprintOfTheirOwn) {
+  // A quad and four degenerate triangles none of whose edges is an edge of a kept triangle: a
+  // needle touching the quad at one corner only, a collinear one touching it at another corner,
+  // an isolated collinear one and an isolated point (three equal corners). An evaluator that joins
+  // triangles by shared edges and equal UVs (atlas-metrics) sees each as a chart of its own, so a
+  // point UV would be a chart without a texel centre; each gets a small chart that covers one.
+  Scene s;
+  Object o;
+  o.positions = {{0, 0, 0},     {1, 0, 0},     {1, 1, 0},     {0, 1, 0},        {-0.5f, -0.5f, 0}, {-0.5f, -0.5f, 0},
+                 {1.5f, 1.5f, 0}, {2, 2, 0},    {3, 0, 0},     {3.5f, 0, 0},     {4, 0, 0},         {3, 3, 0}};
+  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 5}, {2, 6, 7}, {8, 9, 10}, {11, 11, 11}};
+  o.triangleMaterial.assign(6, 0);
+  o.triangleFace = {0, 1, 2, 3, 4, 5};
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  ASSERT_EQ(m.removed.size(), 4u);
+  for (const glm::uvec2 size : {glm::uvec2(256, 256), glm::uvec2(1000, 1537)}) {
+    SCOPED_TRACE(size.x);
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    EXPECT_EQ(a.report.zeroAreaFootprints, 4u);
+    EXPECT_EQ(a.report.zeroAreaPoints, 0u);
+    EXPECT_EQ(a.report.zeroAreaOnEdges, 0u);
+    EXPECT_EQ(a.report.charts, 1u);
+    EXPECT_EQ(a.report.removedCharts, 4u);
+    EXPECT_EQ(a.report.chartsWithoutCentre, 0u);
+    EXPECT_EQ(a.report.chartsUnderMinimum, 0u);
+    for (uint8_t h : a.removedHasChart) EXPECT_EQ(h, 1);
+    const auto uvs = inputLightmapUVs(s, m, a);
+    ASSERT_EQ(uvs[0].size(), 18u);
+    // Each triangle alone covers a texel centre (at the evaluator's 1/65536-texel snapping), no
+    // centre is covered twice, and no two triangles touch a texel within the padding of each other
+    // (each is its own chart here).
+    std::vector<std::vector<uint32_t>> touched;
+    for (size_t t = 0; t < 6; ++t) {
+      std::vector<glm::vec2> c;
+      for (int k = 0; k < 3; ++k) c.push_back(uvs[0][3 * t + k] * glm::vec2(size));
+      if (t >= 2) {
+        const auto centres = gpu::countTrianglesCpu(c, size.x, size.y, gpu::Coverage::Centre, 16);
+        EXPECT_GE(std::count(centres.begin(), centres.end(), 1u), 1) << t;
+      }
+      touched.push_back(gpu::countTrianglesCpu(c, size.x, size.y, gpu::Coverage::Conservative, 16));
+    }
+    std::vector<glm::vec2> all;
+    for (const glm::vec2& uv : uvs[0]) all.push_back(uv * glm::vec2(size));
+    const auto counts = gpu::countTrianglesCpu(all, size.x, size.y, gpu::Coverage::Centre, 16);
+    EXPECT_LE(*std::max_element(counts.begin(), counts.end()), 1u);
+    auto chartOf = [](size_t t) { return t < 2 ? size_t(0) : t - 1; };
+    std::vector<int> label(size_t(size.x) * size.y, -1);
+    size_t conflicts = 0;
+    for (size_t t = 0; t < 6; ++t)
+      for (size_t i = 0; i < label.size(); ++i)
+        if (touched[t][i]) {
+          const int x = int(i % size.x), y = int(i / size.x);
+          for (int dy = -int(ao.padding); dy <= int(ao.padding); ++dy)
+            for (int dx = -int(ao.padding); dx <= int(ao.padding); ++dx) {
+              const int xx = x + dx, yy = y + dy;
+              if (xx < 0 || yy < 0 || xx >= int(size.x) || yy >= int(size.y)) continue;
+              const int l = label[size_t(yy) * size.x + xx];
+              conflicts += l >= 0 && size_t(l) != chartOf(t);
+            }
+          label[i] = int(chartOf(t));
+        }
+    EXPECT_EQ(conflicts, 0u);
   }
   test::expectNoValidationMessages();
 }

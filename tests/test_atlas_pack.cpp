@@ -421,6 +421,46 @@ TEST(AtlasPack, MinimumFootprintGivesEveryChartTexelCentres) {
   }
 }
 
+TEST(AtlasPack, MinimumFootprintThickensSliversThatGrowingCannotReach) {
+  // One-triangle slivers 40 texels long and a millionth of a texel high (a zero-area triangle's
+  // chart): uniform growth would have to make them about a thousand times longer than the page
+  // to cover a texel centre, so they are scaled across their thin axis only.
+  std::vector<PackChart> charts;
+  for (int i = 0; i < 6; ++i) {
+    PackChart c;
+    const float len = 40.0f + float(i), h = 1e-6f * float(1 + i);
+    c.uv = {{0.0f, 0.0f}, {len, 0.0f}, {0.3f * len, h}};
+    if (i % 2) for (glm::vec2& q : c.uv) q = glm::vec2(q.y, q.x);  // thin along x
+    charts.push_back(c);
+  }
+  PackChart square;
+  square.uv = {{0, 0}, {30, 0}, {30, 30}, {0, 0}, {30, 30}, {0, 30}};
+  charts.push_back(square);
+  PackOptions o;
+  o.width = o.height = 128;
+  o.padding = 2;
+  o.minChartTexels = 1;
+  const PackResult r = radatlas::atlas::packScaled(charts, 1.0f, o);
+  EXPECT_EQ(check(charts, r, 2).conflicts, 0);
+  EXPECT_EQ(check(charts, r, 2).outside, 0);
+  for (size_t c = 0; c + 1 < charts.size(); ++c) {
+    SCOPED_TRACE(c);
+    EXPECT_GE(centresOf(charts[c], r, r.placements[c]), 1);
+    EXPECT_EQ(r.placements[c].grow, 1.0f);
+    const glm::vec2 t = r.placements[c].thicken;
+    EXPECT_EQ(c % 2 ? t.y : t.x, 1.0f);  // only the thin axis
+    EXPECT_GT(c % 2 ? t.x : t.y, 1.0f);
+  }
+  EXPECT_EQ(r.placements.back().thicken, glm::vec2(1.0f));
+  // Without the minimum nothing is thickened and the slivers cover no centre.
+  o.minChartTexels = 0;
+  const PackResult r0 = radatlas::atlas::packScaled(charts, 1.0f, o);
+  for (size_t c = 0; c + 1 < charts.size(); ++c) {
+    EXPECT_EQ(r0.placements[c].thicken, glm::vec2(1.0f));
+    EXPECT_EQ(centresOf(charts[c], r0, r0.placements[c]), 0);
+  }
+}
+
 TEST(AtlasPack, ScaledSinglePageIsShrunk) {
   Gen g(12);
   auto charts = g.charts(60, 0.1);

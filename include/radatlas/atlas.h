@@ -81,10 +81,13 @@ struct AtlasReport {
   size_t shiftedCharts = 0, grownCharts = 0, chartsUnderMinimum = 0;
   size_t chartsWithoutCentre = 0;    // charts that cover no texel centre at all
   /// Scene overload only: removed zero-area triangles (degenerate, no chart of their own) written
-  /// on an edge of a chart they share it with (removedHasChart == 2; they join that chart), and
-  /// those written as a point because no edge of theirs is an edge of a kept triangle (an
-  /// evaluator sees each such point as a chart without a texel centre).
-  size_t zeroAreaOnEdges = 0, zeroAreaPoints = 0;
+  /// on an edge of a chart they share it with (removedHasChart == 2; they join that chart); those
+  /// with no edge on a kept triangle that got a minimum footprint of their own instead (a chart
+  /// covering minChartTexels texel centres, removedHasChart == 1: an evaluator that joins triangles
+  /// by shared edges sees them as charts of their own, even when they touch a chart at a vertex);
+  /// and those written as a point (only with minChartTexels == 0: each is then a chart without a
+  /// texel centre to such an evaluator).
+  size_t zeroAreaOnEdges = 0, zeroAreaFootprints = 0, zeroAreaPoints = 0;
   /// Times the final atlas had a texel centre that two triangles of one chart cover, and those
   /// charts were split and everything packed again (the per-texel fold test; usually 0).
   size_t foldRepacks = 0;

@@ -79,7 +79,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     for (const atlas::EdgeAttachment& e : onEdges) onEdge[e.removed] = 1;
   }
   atlas::Augmented aug;
-  const bool augmented = scene && atlas::augment(*scene, prepared, onEdge, aug);
+  const bool augmented = scene && atlas::augment(*scene, prepared, onEdge, options.minChartTexels > 0, aug);
   const PreparedMesh& mesh = augmented ? aug.mesh : prepared;
   const size_t ntPrepared = prepared.triangles.size();
   const size_t nt = mesh.triangles.size();  // including the extra ones
@@ -91,7 +91,12 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   atlas.cornerUV.assign(ntPrepared * 3, glm::vec2(0.0f));
   atlas.trianglePage.assign(ntPrepared, 0);
   atlas.triangleChart.assign(ntPrepared, 0);
-  std::vector<glm::vec2> allUV(nt * 3, glm::vec2(0.0f));
+  // Footprint charts (degenerate zero-area triangles, no kept edge) are triangles nt.. of allUV
+  // only: they have no 3D area, so the mesh that is parameterised and measured has no need of them.
+  const size_t nFootprints = aug.footprints.size();
+  std::vector<uint32_t> removedOf = aug.removedOf;
+  removedOf.insert(removedOf.end(), aug.footprints.begin(), aug.footprints.end());
+  std::vector<glm::vec2> allUV((nt + nFootprints) * 3, glm::vec2(0.0f));
   if (scene) {
     atlas.removedUV.assign(prepared.removed.size() * 3, glm::vec2(0.0f));
     atlas.removedPage.assign(prepared.removed.size(), 0);
@@ -115,6 +120,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);
+  // After every segmented chart (they are ordered by smallest triangle, and these come last).
+  for (size_t i = 0; i < nFootprints; ++i) accepted.push_back(atlas::footprintChart(uint32_t(nt + i), in.density));
   rep.charts = 0;
   for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
 
@@ -129,7 +136,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     report(progress, "atlas: pack", 0.0);
     packed = atlas::pack(accepted, options, in.density);
     clearPlacement(atlas);
-    placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
+    placed = atlas::place(accepted, packed, ntPrepared, removedOf, atlas, allUV);
     rep.pageChoice = atlas::pageChoice(packed.result, options);
     rep.secondsPack += since(tPack);
     const auto tMeasure = Clock::now();
@@ -158,6 +165,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     ++rep.foldRepacks;
   }
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
+  rep.zeroAreaFootprints = nFootprints;
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;

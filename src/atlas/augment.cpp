@@ -2,6 +2,7 @@
 // are not degenerate at the evaluator's scale) become extra triangles of an augmented mesh, so that
 // segment() gives them charts like any other (docs/ATLAS.md, pipeline step 6).
 #include <algorithm>
+#include <cmath>
 
 #include "atlas/build.h"
 
@@ -16,7 +17,8 @@ bool removedCorners(const Scene& scene, const RemovedTriangle& rt, glm::vec3 (&p
   return true;
 }
 
-bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out) {
+bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, bool footprints,
+             Augmented& out) {
   const size_t nt = pm.triangles.size();
   double D = pm.boundsDiagonal;
   if (!(D > 0)) {
@@ -51,7 +53,12 @@ bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8
       const double a = 0.5 * glm::length(glm::cross(glm::dvec3(p[1]) - glm::dvec3(p[0]), glm::dvec3(p[2]) - glm::dvec3(p[0])));
       // The evaluator's degenerate bound is 1e-12 D^2: keep a margin so that every triangle it
       // measures has texels (a point UV elsewhere would be "UV-degenerate" there).
-      if (!(a >= 1e-13 * D * D) || !(a > 0)) continue;
+      if (!(a >= 1e-13 * D * D) || !(a > 0)) {
+        // Degenerate: on a kept edge attach.cpp puts it there; else a footprint of its own (a point
+        // would be a chart without a texel centre to an evaluator).
+        if (footprints && !(r < onEdge.size() && onEdge[r])) out.footprints.push_back(uint32_t(r));
+        continue;
+      }
       // Under 1e-12 D^2 the evaluator calls it degenerate (no texels expected) and, when it lies
       // along a chart edge, attach.cpp puts it on that edge: a chart of its own would be a sliver
       // that covers no centre (fordFocus: about 100 of them). The factor 2 is a margin for
@@ -98,6 +105,15 @@ bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8
     i = j;
   }
   return true;
+}
+
+Accepted footprintChart(uint32_t t, double density) {
+  const double leg = 1.0 / (density > 0 && std::isfinite(density) ? density : 1.0);
+  Accepted a;
+  a.triangles = {t};
+  a.tri = {glm::uvec3(0, 1, 2)};
+  a.uv = {glm::dvec2(0.0), glm::dvec2(leg, 0.0), glm::dvec2(0.0, leg)};
+  return a;
 }
 
 }  // namespace radatlas::atlas

@@ -41,11 +41,20 @@ Settings resolve(const AtlasOptions& options);
 struct Augmented {
   PreparedMesh mesh;
   std::vector<uint32_t> removedOf;   // per extra triangle: index in PreparedMesh::removed
+  /// Degenerate zero-area triangles (area under 1e-13 D^2) with no edge on a kept triangle, when
+  /// `footprints` was asked: indices in PreparedMesh::removed. They are not in `mesh` (nothing to
+  /// parameterise); footprintChart() gives each a chart of its own after segment().
+  std::vector<uint32_t> footprints;
 };
-/// Fills `out` and returns true when some removed triangle of `scene` needs a chart.
+/// Fills `out` and returns true when some removed triangle of `scene` needs a parameterised chart
+/// (out.mesh is then the augmented mesh; out.footprints is filled either way).
 /// `onEdge[r]` (empty, or one flag per PreparedMesh::removed entry): removed[r] is attachable
 /// (attachableZeroArea); such a triangle that is degenerate at the evaluator's scale gets no chart.
-bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out);
+/// `footprints`: the other degenerate zero-area triangles go to out.footprints (else they get a
+/// point in inputLightmapUVs).
+bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, bool footprints,
+             Augmented& out);
+
 
 /// The input corners of a removed triangle (PreparedMesh::removed entry), or false when its
 /// object, triangle or vertex indices are out of range. Cost: O(1).
@@ -95,6 +104,14 @@ struct Accepted {
   std::vector<glm::dvec2> uv;      // per local vertex
   uint32_t depth = 0;
 };
+
+/// The chart of a degenerate zero-area triangle with no kept edge (Augmented::footprints), as
+/// triangle `t` of the measured mesh: a right isosceles UV triangle with legs of one texel at the
+/// validation density `density` (texels per unit). It has no 3D area to parameterise; the
+/// packer's minimum footprint (PackOptions::minChartTexels) then shifts or grows it until it covers
+/// a texel centre of its own, so an evaluator that joins triangles by shared edges and UVs (a
+/// vertex is not enough) sees a chart with a lightmap sample rather than one without any.
+Accepted footprintChart(uint32_t t, double density);
 
 /// What segment() needs besides the mesh.
 struct SegmentInput {

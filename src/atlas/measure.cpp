@@ -26,7 +26,11 @@ std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::ve
   const glm::uvec2 size = glm::uvec2(glm::max(glm::ceil(hi - o), glm::vec2(1.0f))) + 1u;
   local.resize(corners.size());
   for (size_t i = 0; i < corners.size(); ++i) local[i] = corners[i] - o;
-  return gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre);
+  // 1/65536-texel snapping, as the evaluator's: at the GPU's 1/256 a sliver the packer thickened
+  // to cover a centre (by a margin of 1/1024 texel) can snap to zero area. The exact integer edge
+  // functions stay within 64 bits for windows under 4096 texels a side.
+  const uint32_t bits = std::max(size.x, size.y) < 4096 ? 16 : 8;
+  return gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre, bits);
 }
 
 /// Texel centres each chart covers (exact CPU rule), in a window of its own: an integer

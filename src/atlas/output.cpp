@@ -191,6 +191,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   // chart without a texel centre to an evaluator: none of its edges is a kept triangle's).
   s += "\"zero_area\": {";
   num("on_chart_edges", double(r.zeroAreaOnEdges));
+  num("footprints", double(r.zeroAreaFootprints));
   num("points", double(r.zeroAreaPoints), true);
   s += "}, ";
   s += "\"page_choice\": \"" + r.pageChoice + "\", ";

@@ -90,7 +90,7 @@ int Packer::buildShapes(uint32_t i, float scale) {
   Frame f = makeFrame(scale, p.angle, 0);
   pts.resize(uv.size() / 3 * 3);
   for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], f);
-  grow = 1.0f, shift = glm::vec2(0.0f);
+  grow = 1.0f, shift = glm::vec2(0.0f), thicken = glm::vec2(1.0f);
   if (opt.minChartTexels) meetMinimumFootprint(p, scale);
   tooBig = !rasterise(pts, shapes[0], double(maxSide));
   if (tooBig) return 0;
@@ -144,6 +144,7 @@ bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {
   out.rotation = uint8_t(bestO);
   out.grow = grow;
   out.shift = shift;
+  out.thicken = thicken;
   out.angle = prep[i].angle;
   out.offset = glm::vec2(float(double(bestX) - s.origin.x), float(double(bestY) - s.origin.y));
   return true;
@@ -193,14 +194,58 @@ void Packer::meetMinimumFootprint(const Prepared& p, float scale) {
     grow = next;
     transform(grow, glm::vec2(0.0f));
   }
+  // A sliver (inradius far under its length): uniform growth hits the half-page cap long before
+  // it is wide enough. Scale its box's shorter axis only, from the original scale, step by step,
+  // at most until that side is as long as the longer one.
+  {
+    grow = 1.0f;
+    const bool alongY = p.box.y <= p.box.x;
+    const double thin = std::min(p.box.x, p.box.y) * double(scale), thick = std::max(p.box.x, p.box.y) * double(scale);
+    double f = 1.0;
+    for (int it = 0; it < 64 && thin > 0; ++it) {
+      const double next = std::min(f * 2.0, thick / thin);
+      if (!(next > f) || !std::isfinite(next)) break;
+      f = next;
+      const glm::vec2 tk = alongY ? glm::vec2(1.0f, float(f)) : glm::vec2(float(f), 1.0f);
+      const Frame fr = makeFrame(scale, p.angle, 0, 1.0f, glm::vec2(0.0f), tk);
+      for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], fr);
+      double r;
+      const glm::vec2 sh = centreShift(pts, r);
+      if (!(r > 0)) break;
+      const Frame fs = makeFrame(scale, p.angle, 0, 1.0f, sh, tk);
+      for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], fs);
+      if (centresCovered(pts, need, kCentreMargin) >= need) {
+        // The sliver's stretch grows with f^2: bisect down towards the smallest factor that does.
+        double lo = f / 2, hi = f;
+        glm::vec2 best = sh;
+        for (int b = 0; b < 6 && lo >= 1.0; ++b) {
+          const double mid = 0.5 * (lo + hi);
+          const glm::vec2 tm = alongY ? glm::vec2(1.0f, float(mid)) : glm::vec2(float(mid), 1.0f);
+          const Frame fm = makeFrame(scale, p.angle, 0, 1.0f, glm::vec2(0.0f), tm);
+          for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], fm);
+          double rm;
+          const glm::vec2 shm = centreShift(pts, rm);
+          const Frame fms = makeFrame(scale, p.angle, 0, 1.0f, shm, tm);
+          for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], fms);
+          if (rm > 0 && centresCovered(pts, need, kCentreMargin) >= need) hi = mid, best = shm;
+          else lo = mid;
+        }
+        thicken = alongY ? glm::vec2(1.0f, float(hi)) : glm::vec2(float(hi), 1.0f), shift = best;
+        const Frame ff = makeFrame(scale, p.angle, 0, 1.0f, shift, thicken);
+        for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], ff);
+        return;
+      }
+    }
+  }
   if (std::getenv("RADATLAS_PACK_TRACE")) {
+    transform(grow, glm::vec2(0.0f));
     double r;
     centreShift(pts, r);
-    std::fprintf(stderr, "min footprint not met: %zu triangles, grow %g, inradius %g, box %g x %g texels\n", pts.size() / 3,
-                 double(grow), r, p.box.x * scale, p.box.y * scale);
+    std::fprintf(stderr, "min footprint not met: %zu triangles, inradius %g, box %g x %g texels\n", pts.size() / 3, r,
+                 p.box.x * scale, p.box.y * scale);
   }
   // Could not meet it (degenerate or capped): pack as it is.
-  grow = 1.0f, shift = glm::vec2(0.0f);
+  grow = 1.0f, shift = glm::vec2(0.0f), thicken = glm::vec2(1.0f);
   transform(grow, shift);
 }
 
@@ -225,7 +270,7 @@ float minimalRectangleAngle(const PackChart& chart) {
 }
 
 std::vector<glm::vec2> placeChart(const PackChart& chart, float scale, const Placement& placement) {
-  Frame f = makeFrame(scale, placement.angle, placement.rotation, placement.grow, placement.shift);
+  Frame f = makeFrame(scale, placement.angle, placement.rotation, placement.grow, placement.shift, placement.thicken);
   std::vector<glm::vec2> out(chart.uv.size());
   for (size_t i = 0; i < chart.uv.size(); ++i) {
     glm::dvec2 p = applyFrame(chart.uv[i], f) + glm::dvec2(placement.offset);

@@ -57,7 +57,8 @@ struct PackOptions {
   /// Minimum footprint: every chart with a triangle of non-zero area covers at least this many
   /// texel centres (with a 1/1024-texel margin) in its placement. A chart short of it at the
   /// packing scale is first shifted by a sub-texel amount (its widest triangle's incentre onto a
-  /// texel centre), then grown about its origin (Placement::grow) until it does. 0: off.
+  /// texel centre), then grown about its origin (Placement::grow) until it does, or for a
+  /// sliver, scaled across its thin axis (Placement::thicken). 0: off.
   uint32_t minChartTexels = 0;
 };
 
@@ -75,9 +76,14 @@ struct Placement {
   glm::vec2 offset{0.0f};
   float angle = 0.0f;                    // radians, applied first (minimal-rectangle alignment)
   /// Minimum footprint (PackOptions::minChartTexels), applied before the quarter turn:
-  ///   p = R(rotation*90deg) * (R(angle) * (scale * grow * uv) + shift) + offset.
+  ///   p = R(rotation*90deg) * (T * R(angle) * (scale * grow * uv) + shift) + offset,
+  /// T = diag(thicken.x, thicken.y).
   float grow = 1.0f;                     // >= 1; 1 for every chart that meets the minimum at `scale`
   glm::vec2 shift{0.0f};                 // sub-texel, |shift| < 1 texel
+  /// A sliver that uniform growth cannot bring to the minimum before it is half a page long is
+  /// scaled along its box's shorter axis only (>= 1 on that axis, 1 on the other, never past the
+  /// longer side; an affine map keeps it free of flips and overlaps). Else (1, 1).
+  glm::vec2 thicken{1.0f};
 };
 
 struct PackResult {

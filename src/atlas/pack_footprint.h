@@ -21,14 +21,17 @@ constexpr double kMargin = 1.0 / 256.0;
 struct Frame {
   double c = 1, s = 0, scale = 1;
   int rot = 0;
-  bool shifted = false;
+  bool shifted = false, thickened = false;
   double sx = 0, sy = 0;  // sub-texel shift before the quarter turn (minimum footprint)
+  double tx = 1, ty = 1;  // per-axis factors after the angle, before the shift (minimum footprint)
 };
 
-inline Frame makeFrame(float scale, float angle, int rot, float grow = 1.0f, glm::vec2 shift = glm::vec2(0.0f)) {
+inline Frame makeFrame(float scale, float angle, int rot, float grow = 1.0f, glm::vec2 shift = glm::vec2(0.0f),
+                       glm::vec2 thicken = glm::vec2(1.0f)) {
   Frame f;
   f.scale = grow == 1.0f ? double(scale) : double(scale) * double(grow);
   if (shift != glm::vec2(0.0f)) f.shifted = true, f.sx = double(shift.x), f.sy = double(shift.y);
+  if (thicken != glm::vec2(1.0f)) f.thickened = true, f.tx = double(thicken.x), f.ty = double(thicken.y);
   if (angle != 0.0f) {
     f.c = std::cos(double(angle));
     f.s = std::sin(double(angle));
@@ -40,6 +43,7 @@ inline Frame makeFrame(float scale, float angle, int rot, float grow = 1.0f, glm
 inline glm::dvec2 applyFrame(glm::vec2 uv, const Frame& f) {
   const double ax = f.scale * double(uv.x), ay = f.scale * double(uv.y);
   double bx = f.c * ax - f.s * ay, by = f.s * ax + f.c * ay;
+  if (f.thickened) bx *= f.tx, by *= f.ty;
   if (f.shifted) bx += f.sx, by += f.sy;
   switch (f.rot) {  // quarter turns are exact: only swaps and negations
     case 1: return {-by, bx};

@@ -35,7 +35,8 @@ struct Packer {
   Shape shapes[4];
   int maxSide = 0;       // longest footprint side that can fit a page
   bool tooBig = false;   // the last buildShapes refused the chart (too big or too far out)
-  float grow = 1.0f;     // the last buildShapes' minimum-footprint growth and shift
+  float grow = 1.0f;     // the last buildShapes' minimum-footprint growth, thickening and shift
+  glm::vec2 thicken{1.0f};
   glm::vec2 shift{0.0f};
   Bitmap turnTmp;
 

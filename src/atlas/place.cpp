@@ -98,7 +98,7 @@ Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPre
   for (size_t c = 0; c < accepted.size(); ++c) {
     const Placement& pl = pr.placements[c];
     const std::vector<glm::vec2> placed = placeChart(packed.charts[c], pr.scale, pl);
-    if (pl.grow > 1.0f) ++rep.grownCharts;
+    if (pl.grow > 1.0f || pl.thicken != glm::vec2(1.0f)) ++rep.grownCharts;
     else if (pl.shift != glm::vec2(0.0f)) ++rep.shiftedCharts;
     const std::vector<uint32_t>& tris = accepted[c].triangles;
     for (size_t i = 0; i < tris.size(); ++i)
