@@ -75,6 +75,11 @@ struct ChartParam {
   std::vector<glm::dvec2> uv;    // per local vertex, chart units = scene length (area-preserving in total)
   bool planar = false;           // parameterised by projection
   bool solved = true;            // false when the solver failed (the chart is then split)
+  /// LSCM charts: the map that minimises the chart's L2 stretch (its Dirichlet energy over its UV
+  /// area) in the span of the LSCM map and a few inverse-iteration steps from it, normalised like
+  /// `uv`; empty when it does not lower the energy ratio. The caller checks it for flips and folds
+  /// and keeps `uv` when it has any.
+  std::vector<glm::dvec2> relaxed;
 };
 
 /// Parameterises a chart with a boundary: by projection onto its plane when planar, else LSCM

@@ -5,8 +5,10 @@
 // what the L2 stretch of an area-normalised map adds above 1 (L2^2 = 1 + sum A (s1-s2)^2/2 / sum A
 // when the UV area equals the 3D area). Minimising it minimises the evaluator's L2 stretch.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -16,6 +18,9 @@
 namespace radatlas::atlas {
 
 namespace {
+
+/// Inverse-iteration and Rayleigh-Ritz steps of the L2-stretch relaxation after LSCM.
+constexpr int kRelaxSteps = 1;
 
 /// Orthonormal 2D coordinates of a triangle in its own plane (corner 0 at the origin, x along
 /// the longest edge from a corner so that slivers keep a well-defined frame).
@@ -156,6 +161,7 @@ ChartParam parameterizeChart(const ChartMesh& c) {
   std::vector<Eigen::Triplet<Cx>> trip;
   trip.reserve(nt * 9);
   Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nf);
+  std::vector<std::array<Cx, 3>> coeff(nt, {Cx(0.0), Cx(0.0), Cx(0.0)});  // W_tj, for the relaxation
   for (size_t t = 0; t < nt; ++t) {
     const glm::uvec3 f = c.tri[t];
     glm::dvec2 x[3];
@@ -171,6 +177,7 @@ ChartParam parameterizeChart(const ChartMesh& c) {
     for (int j = 0; j < 3; ++j) {
       const glm::dvec2 w = x[(j + 2) % 3] - x[(j + 1) % 3];
       W[j] = Cx(w.x * fs, w.y * fs);
+      coeff[t][j] = W[j];
     }
     for (int a = 0; a < 3; ++a) {
       const int ia = freeIndex[f[a]];
@@ -204,6 +211,105 @@ ChartParam parameterizeChart(const ChartMesh& c) {
   if (!ok) {
     out.solved = false;
     return out;
+  }
+  // Relaxation towards the least L2 stretch. With UV area equal to 3D area, a chart's L2^2 is
+  // E_D / A (Dirichlet energy over UV area) = 1 + E_C / A, E_C the conformal energy LSCM
+  // minimises. LSCM minimises E_C with two pins fixed, not the ratio E_C / A; the ratio's minimiser
+  // is the generalised eigenvector of C z = lambda Q z (Q the UV-area form) with the least
+  // positive lambda, and LSCM's map is close to it. A few inverse-iteration steps (C y = Q z, with
+  // one pin fixing the translation: the two-pin factorisation above gives it as y0 + b y1, y1 the
+  // LSCM map with unit pin) and a Rayleigh-Ritz step in span{z, y} each approach it; each costs one
+  // back-substitution and a few passes over the triangles.
+  {
+    const size_t n = nv;
+    Eigen::VectorXcd z(n), y1(n);
+    for (size_t v = 0; v < n; ++v) z[v] = Cx(out.uv[v].x, out.uv[v].y);
+    y1 = z / pinDist;
+    auto eDot = [&](const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) {
+      Cx s(0.0);
+      for (size_t t = 0; t < nt; ++t) {
+        const glm::uvec3 f = c.tri[t];
+        const Cx wa = coeff[t][0] * a[f.x] + coeff[t][1] * a[f.y] + coeff[t][2] * a[f.z];
+        const Cx wb = coeff[t][0] * b[f.x] + coeff[t][1] * b[f.y] + coeff[t][2] * b[f.z];
+        s += std::conj(wa) * wb;
+      }
+      return s;
+    };
+    const Cx i4(0.0, 4.0);
+    auto aDot = [&](const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) {
+      Cx s(0.0);
+      for (size_t t = 0; t < nt; ++t) {
+        const glm::uvec3 f = c.tri[t];
+        const Cx e1a = a[f.y] - a[f.x], e2a = a[f.z] - a[f.x], e1b = b[f.y] - b[f.x], e2b = b[f.z] - b[f.x];
+        s += (std::conj(e1a) * e2b - std::conj(e2a) * e1b) / i4;
+      }
+      return s;
+    };
+    auto ratio = [&](const Eigen::VectorXcd& a) {
+      const double ar = aDot(a, a).real();
+      return ar > 0 ? eDot(a, a).real() / ar : std::numeric_limits<double>::infinity();
+    };
+    const double r0 = ratio(z);
+    double r = r0;
+    const double e11 = eDot(y1, y1).real();
+    for (int it = 0; it < kRelaxSteps && std::isfinite(r) && r > 0 && e11 > 0; ++it) {
+      // g = Q z (so that a^H g = <a, z>_Q).
+      Eigen::VectorXcd g = Eigen::VectorXcd::Zero(n);
+      for (size_t t = 0; t < nt; ++t) {
+        const glm::uvec3 f = c.tri[t];
+        g[f.x] += (z[f.y] - z[f.z]) / i4;
+        g[f.y] += (z[f.z] - z[f.x]) / i4;
+        g[f.z] += (z[f.x] - z[f.y]) / i4;
+      }
+      Eigen::VectorXcd gf(nf);
+      for (size_t v = 0; v < n; ++v)
+        if (freeIndex[v] >= 0) gf[freeIndex[v]] = g[v];
+      const Eigen::VectorXcd s0 = solver.solve(gf);
+      if (solver.info() != Eigen::Success) break;
+      Eigen::VectorXcd y = Eigen::VectorXcd::Zero(n);
+      for (size_t v = 0; v < n; ++v)
+        if (freeIndex[v] >= 0) y[v] = s0[freeIndex[v]];
+      const Cx b = (y1.dot(g) - eDot(y1, y)) / e11;  // Eigen's dot conjugates the first argument
+      y += b * y1;
+      // Rayleigh-Ritz in span{z, y}, y first made orthogonal to z.
+      y -= (z.dot(y) / z.dot(z)) * z;
+      const double ny = y.norm();
+      if (!(ny > 0) || !std::isfinite(ny)) break;
+      y *= z.norm() / ny;
+      const Cx E11 = eDot(z, z), E12 = eDot(z, y), E22 = eDot(y, y);
+      const Cx A11 = aDot(z, z), A12 = aDot(z, y), A22 = aDot(y, y);
+      // det(E - l A) = 0: qa l^2 - qb l + qc = 0.
+      const double qa = A11.real() * A22.real() - std::norm(A12);
+      const double qb = E11.real() * A22.real() + E22.real() * A11.real() - 2.0 * (std::conj(E12) * A12).real();
+      const double qc = E11.real() * E22.real() - std::norm(E12);
+      const double disc = qb * qb - 4.0 * qa * qc;
+      if (!(qa != 0) || !(disc >= 0)) break;
+      const double sq = std::sqrt(disc);
+      Eigen::VectorXcd best;
+      double bestR = r;
+      for (const double l : {(qb - sq) / (2.0 * qa), (qb + sq) / (2.0 * qa)}) {
+        // (E - l A) v = 0: v = (-(E12 - l A12), E11 - l A11), or from the second row.
+        Cx v1 = -(E12 - l * A12), v2 = E11 - l * A11;
+        const Cx w1 = E22 - l * A22, w2 = -(std::conj(E12) - l * std::conj(A12));
+        if (std::norm(w1) + std::norm(w2) > std::norm(v1) + std::norm(v2)) v1 = w1, v2 = w2;
+        if (!(std::norm(v1) + std::norm(v2) > 0)) continue;
+        const Eigen::VectorXcd cand = v1 * z + v2 * y;
+        const double rc = ratio(cand);
+        if (rc > 0 && rc < bestR) bestR = rc, best = cand;
+      }
+      if (best.size() == 0) break;
+      z = best / std::sqrt(aDot(best, best).real());
+      r = bestR;
+    }
+    if (r < r0 * (1.0 - 1e-9)) {
+      out.relaxed.resize(n);
+      for (size_t v = 0; v < n; ++v) out.relaxed[v] = glm::dvec2(z[v].real(), z[v].imag());
+      if (!std::all_of(out.relaxed.begin(), out.relaxed.end(),
+                       [](const glm::dvec2& q) { return std::isfinite(q.x) && std::isfinite(q.y); }))
+        out.relaxed.clear();
+      else
+        normalise(c, out.relaxed);
+    }
   }
   normalise(c, out.uv);
   return out;

@@ -60,6 +60,17 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
       w.verdict = Verdict::Distortion;
       return;
     }
+    // The relaxed map (least L2 stretch near LSCM's, see ChartParam::relaxed) replaces LSCM's in a
+    // chart that passed the checks above with it, when it has no flip or fold, stays within the
+    // area-distortion bound and has a lower L2 stretch. The split decisions stay LSCM's: deciding
+    // them on the relaxed map kept charts whole that LSCM splits, and the whole cost more stretch
+    // than the halves (renault-scenic L2 1.000182 -> 1.000235, b9_mesh 1.000826 -> 1.000829).
+    if (!cp.relaxed.empty()) {
+      const ChartMeasure mr = measureChart(w.mesh, cp.relaxed);
+      if (mr.flipped == 0 && mr.uvDegenerate == 0 && mr.l2Sum < m.l2Sum && mr.areaDistortion <= st.maxDistortion &&
+          !boundaryMeetsItself(w.mesh, cp.relaxed, 1e-3 / in.density))
+        w.uv = std::move(cp.relaxed);
+    }
   }
   const MinRect r = minimalRectangle(w.uv);
   w.raster.size = alignToRectangle(w.uv, r.angle);
