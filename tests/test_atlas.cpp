@@ -154,10 +154,12 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   AtlasOptions o;
   o.width = 256, o.height = 256;
   o.longChartShare = 0;
+  o.packSplits = false;
   const Atlas whole = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(whole.report.charts, 1u);
   EXPECT_LT(whole.report.utilization, 0.1);
   o.longChartShare = AtlasOptions{}.longChartShare;
+  o.packSplits = AtlasOptions{}.packSplits;
   const Atlas split = buildAtlas(test::gpu(), m, o);
   EXPECT_GE(split.report.splitsSize, 4u);
   EXPECT_GT(split.report.utilization, 0.5);
@@ -171,6 +173,31 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
+  // The 40 x 1 strip without the long-chart rule: one chart whose length fixes the scale. The
+  // pack-driven splits cut the longest charts and pack again while that pays, keeping the best.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(160, 4, [](double u, double v) { return glm::vec3(float(40 * u), float(v), 0.0f); }, pos, tris);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  o.width = 256, o.height = 256;
+  o.longChartShare = 0;
+  o.packSplits = false;
+  const Atlas off = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(off.report.splitsPack, 0u);
+  o.packSplits = true;
+  const Atlas on = buildAtlas(test::gpu(), m, o);
+  EXPECT_GE(on.report.splitsPack, 1u);
+  EXPECT_GT(on.report.charts, 1u);
+  EXPECT_GT(on.report.utilization, off.report.utilization + 0.2);
+  expectValidAtlas(m, on);
+  // Deterministic: the same input gives the same UVs.
+  const Atlas again = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(again.cornerUV, on.cornerUV);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU
@@ -180,6 +207,7 @@ TEST(Atlas, SubTexelFoldOverIsSplit) {
   AtlasOptions o;
   o.width = 97, o.height = 72;
   o.minFill = 0;
+  o.packSplits = false;  // only the fold rules split here (one chart fills the page poorly)
   const PreparedMesh m = ribbon(0.0005, 0.001);
   const Atlas a = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(a.report.initialCharts, 1u);
@@ -239,8 +267,10 @@ TEST(Atlas, ChartWithLargeHoleFailsFillAndSplits) {
   EXPECT_GE(a.report.charts, 2u);
   expectValidAtlas(m, a);
   EXPECT_NEAR(a.report.l2Stretch, 1.0, 1e-6);
-  // With the fill test off the frame stays one chart.
+  // With the fill test off (and the pack-driven splits, which would cut the frame to fill the
+  // page) the frame stays one chart.
   o.minFill = 0.0f;
+  o.packSplits = false;
   const Atlas b = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(b.report.splitsFill, 0u);
   EXPECT_EQ(b.report.charts, 1u);

@@ -53,6 +53,10 @@ struct AtlasOptions {
   /// corpus mesh changes; 0.5 split charts of renault-scenic and bathroom3 and cost them 1.6 and
   /// 0.3 points).
   float longChartShare = 0.7f;
+  /// Fixed-size mode (width x height): when at most 160 charts use under 0.70 of the page, split
+  /// the longest charts in two and pack again, keeping the best utilization (at most 8 rounds; see
+  /// docs/ATLAS.md, "Pack-driven splits"; issue 9: double-torus 0.581 -> 0.670 at 1024^2).
+  bool packSplits = true;
 };
 
 struct AtlasChart {
@@ -66,6 +70,7 @@ struct AtlasReport {
   size_t initialCharts = 0, charts = 0;
   size_t splitsOverlap = 0, splitsDistortion = 0, splitsFill = 0, splitsClosed = 0;
   size_t splitsSize = 0;             // fixed-density mode: chart larger than a page
+  size_t splitsPack = 0;             // fixed-size mode: the longest charts split to pack better (packSplits)
   double utilization = 0;            // texels with a covered centre / (width*height*pages)
   /// Texels whose centre two triangles of the final atlas cover: sub-texel fold-overs of a chart's
   /// boundary that validation (at its own density, before packing) could not see. Usually 0.

@@ -53,6 +53,43 @@ void checkOptions(const AtlasOptions& o) {
 /// How often the per-texel fold test may split charts and pack again.
 constexpr int kFoldPasses = 3;
 
+/// Pack-driven splits: tried up to this many charts and when the first packing used less than
+/// kPackSplitBelow of the page (each round is a repack: bear, 76 charts at 0.721, took 44% longer
+/// for two rounds that found nothing better, as did the twisted blade, rail and long box at
+/// 0.74-0.81); at most kPackSplitRounds rounds, stopping after kPackSplitPatience without a better
+/// utilization; each round splits the charts at least kPackSplitGroup as long as the longest (the
+/// best of long side / box area and group 0.5 / 0.8 / 0.95 on double-torus, long_pipe, knot1, bear).
+constexpr size_t kPackSplitCharts = 160;
+constexpr double kPackSplitBelow = 0.70;
+constexpr int kPackSplitRounds = 8;
+constexpr int kPackSplitPatience = 3;
+constexpr double kPackSplitGroup = 0.8;
+
+/// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
+void removeMoved(std::vector<atlas::Accepted>& acc, const std::vector<uint8_t>& moved) {
+  size_t k = 0;
+  for (size_t c = 0; c < acc.size(); ++c)
+    if (!moved[c]) {
+      if (k != c) acc[k] = std::move(acc[c]);  // never a self-move: it would empty the chart
+      ++k;
+    }
+  acc.resize(k);
+}
+
+/// Deterministic chart order: by smallest triangle.
+void sortCharts(std::vector<atlas::Accepted>& acc) {
+  std::sort(acc.begin(), acc.end(), [](const atlas::Accepted& a, const atlas::Accepted& b) {
+    return a.triangles.front() < b.triangles.front();
+  });
+}
+
+/// Charts of prepared triangles (extra charts of removed triangles not counted).
+size_t countCharts(const std::vector<atlas::Accepted>& acc, size_t ntPrepared) {
+  size_t n = 0;
+  for (const atlas::Accepted& a : acc) n += a.triangles.front() < ntPrepared;
+  return n;
+}
+
 /// Forgets what place() and measure() wrote, before a repack.
 void clearPlacement(Atlas& atlas) {
   AtlasReport& r = atlas.report;
@@ -122,40 +159,88 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   // texel centre that two of its triangles cover (a fold no earlier check saw, such as a vertex
   // its triangles wind round twice) is split and everything is packed again (rarely needed:
   // poolTable at 2048^2 once, with one such texel).
-  atlas::Packed packed;
-  atlas::Placed placed;
-  for (int pass = 0;; ++pass) {
-    const auto tPack = Clock::now();
-    report(progress, "atlas: pack", 0.0);
-    packed = atlas::pack(accepted, options, in.density);
-    clearPlacement(atlas);
-    placed = atlas::place(accepted, packed, ntPrepared, aug.removedOf, atlas, allUV);
-    rep.pageChoice = atlas::pageChoice(packed.result, options);
-    rep.secondsPack += since(tPack);
-    const auto tMeasure = Clock::now();
-    atlas::measure(mesh, allUV, placed.pageCorners, placed.chartCorners, options.minChartTexels, atlas);
-    if (std::getenv("RADATLAS_ATLAS_TRACE"))
-      std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
-    if (rep.overlapTexels == 0 || pass == kFoldPasses) break;
-    const std::vector<size_t> folded = atlas::foldedCharts(placed.chartCorners);
-    if (folded.empty()) break;
-    std::vector<atlas::Accepted> redo;
-    std::vector<uint8_t> isFolded(accepted.size(), 0);
-    for (size_t c : folded) isFolded[c] = 1, redo.push_back(std::move(accepted[c]));
-    size_t k = 0;
-    for (size_t c = 0; c < accepted.size(); ++c)
-      if (!isFolded[c]) {
-        if (k != c) accepted[k] = std::move(accepted[c]);  // never a self-move: it would empty the chart
-        ++k;
+  auto packAll = [&](std::vector<atlas::Accepted>& acc, Atlas& at, std::vector<glm::vec2>& uvs) {
+    AtlasReport& r = at.report;
+    for (int pass = 0;; ++pass) {
+      const auto tPack = Clock::now();
+      report(progress, "atlas: pack", 0.0);
+      const atlas::Packed packed = atlas::pack(acc, options, in.density);
+      clearPlacement(at);
+      const atlas::Placed placed = atlas::place(acc, packed, ntPrepared, aug.removedOf, at, uvs);
+      r.pageChoice = atlas::pageChoice(packed.result, options);
+      r.secondsPack += since(tPack);
+      const auto tMeasure = Clock::now();
+      atlas::measure(mesh, uvs, placed.pageCorners, placed.chartCorners, options.minChartTexels, at);
+      if (std::getenv("RADATLAS_ATLAS_TRACE"))
+        std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
+      if (r.overlapTexels == 0 || pass == kFoldPasses) break;
+      const std::vector<size_t> folded = atlas::foldedCharts(placed.chartCorners);
+      if (folded.empty()) break;
+      std::vector<atlas::Accepted> redo;
+      std::vector<uint8_t> isFolded(acc.size(), 0);
+      for (size_t c : folded) isFolded[c] = 1, redo.push_back(std::move(acc[c]));
+      removeMoved(acc, isFolded);
+      for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, r, progress)) acc.push_back(std::move(a));
+      sortCharts(acc);
+      r.charts = countCharts(acc, ntPrepared);
+      ++r.foldRepacks;
+    }
+  };
+  packAll(accepted, atlas, allUV);
+
+  // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few
+  // large charts, one page and one uniform scale, the chart that does not fit decides the scale
+  // and leaves much of the page empty. Split the longest charts (those at least kPackSplitGroup
+  // as long as the longest) in two with the paper's two-seed split (their halves are
+  // parameterised and validated like any chart), pack again, and keep the best utilization;
+  // stop after kPackSplitPatience rounds without a better one. Each round starts from the last
+  // one, better or not (packing success is not monotone; double-torus at 1024^2, with probes up to
+  // 128 charts: 0.581 -> 0.605 -> 0.620 -> 0.627 -> 0.637 -> 0.650 -> 0.658 -> 0.662).
+  if (settings.fixed && options.packSplits && accepted.size() <= kPackSplitCharts &&
+      atlas.report.utilization < kPackSplitBelow) {
+    std::vector<atlas::Accepted> cur = accepted;
+    Atlas curAtlas = atlas;
+    std::vector<glm::vec2> curUV = allUV;
+    double best = atlas.report.utilization;
+    for (int round = 0, stale = 0; round < kPackSplitRounds && stale < kPackSplitPatience; ++round) {
+      std::vector<double> len(cur.size(), 0.0);
+      double maxLen = 0;
+      for (size_t c = 0; c < cur.size(); ++c) {
+        if (cur[c].triangles.size() <= 1) continue;
+        glm::dvec2 lo(1e300), hi(-1e300);
+        for (const glm::dvec2& q : cur[c].uv) lo = glm::min(lo, q), hi = glm::max(hi, q);
+        len[c] = std::max(hi.x - lo.x, hi.y - lo.y);
+        maxLen = std::max(maxLen, len[c]);
       }
-    accepted.resize(k);
-    for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, rep, progress)) accepted.push_back(std::move(a));
-    std::sort(accepted.begin(), accepted.end(), [](const atlas::Accepted& a, const atlas::Accepted& b) {
-      return a.triangles.front() < b.triangles.front();
-    });
-    rep.charts = 0;
-    for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
-    ++rep.foldRepacks;
+      if (!(maxLen > 0)) break;
+      std::vector<atlas::Accepted> redo;
+      std::vector<uint8_t> chosen(cur.size(), 0);
+      for (size_t c = 0; c < cur.size(); ++c)
+        if (len[c] > 0 && len[c] >= kPackSplitGroup * maxLen) chosen[c] = 1, redo.push_back(std::move(cur[c]));
+      removeMoved(cur, chosen);
+      AtlasReport& cr = curAtlas.report;
+      for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, cr, progress, /*forPacking=*/true))
+        cur.push_back(std::move(a));
+      sortCharts(cur);
+      cr.charts = countCharts(cur, ntPrepared);
+      packAll(cur, curAtlas, curUV);
+      if (std::getenv("RADATLAS_ATLAS_TRACE"))
+        std::fprintf(stderr, "pack split round %d: %zu charts, utilization %.4f (best %.4f)\n", round, cur.size(),
+                     cr.utilization, best);
+      if (cr.utilization > best && cr.overlapTexels <= atlas.report.overlapTexels) {
+        best = cr.utilization;
+        accepted = cur;
+        atlas = curAtlas;
+        allUV = curUV;
+        stale = 0;
+      } else {
+        ++stale;
+      }
+    }
+    // Time spent in rounds that were not kept still counts.
+    atlas.report.secondsParam = curAtlas.report.secondsParam;
+    atlas.report.secondsValidate = curAtlas.report.secondsValidate;
+    atlas.report.secondsPack = curAtlas.report.secondsPack;
   }
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.secondsTotal = since(tStart);

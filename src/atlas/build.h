@@ -117,8 +117,9 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, 
 /// Splits each chart of `folded` once ("overlap") and runs the rounds on the halves: for charts
 /// that the final atlas shows covering a texel centre twice (a fold the CPU and GPU checks missed).
 /// One-triangle charts come back as they are. The result is not sorted.
+/// forPacking: the charts are split to pack better (counted as "pack" splits), not for a fold.
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                                AtlasReport& rep, const Progress& progress);
+                                AtlasReport& rep, const Progress& progress, bool forPacking = false);
 
 /// Charts (indices into the placed ones) with a texel centre that two of their triangles cover.
 std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& chartCorners);

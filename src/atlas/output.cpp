@@ -171,7 +171,8 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("distortion", double(r.splitsDistortion));
   num("fill", double(r.splitsFill));
   num("closed", double(r.splitsClosed));
-  num("size", double(r.splitsSize), true);
+  num("size", double(r.splitsSize));
+  num("pack", double(r.splitsPack), true);
   s += "}, ";
   num("utilization", r.utilization);
   num("overlap_texels", double(r.overlapTexels));

@@ -94,8 +94,8 @@ struct PackResult {
 /// Result: pages == 1, width/height == options'. The scale is found by a guided search in rounds
 /// of two trial packings run on two threads (typically 3-4 rounds; the scales of a round depend
 /// only on earlier rounds, so the result is the same on one thread); it is maximal to within 1.2%
-/// (0.5% for at most 128 charts) for the packer's placement rule (success is not strictly
-/// monotone in the scale, so a slightly larger scale may exist). Sets of at most 128 charts, where one big chart decides and success
+/// (0.5% for at most 192 charts) for the packer's placement rule (success is not strictly
+/// monotone in the scale, so a slightly larger scale may exist). Sets of at most 192 charts, where one big chart decides and success
 /// is least monotone, also give failures a second opinion (a second chart order) and probe a few
 /// scales inside and above the bracket with both orders.
 /// Cost: each trial rasterises every chart (O(triangles + footprint texels)) and runs a first-fit

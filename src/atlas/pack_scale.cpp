@@ -18,8 +18,11 @@ using namespace packing;
 namespace {
 
 // Up to this many charts, packFixed gives failures a second opinion (the other chart order) and
-// probes a few scales inside and above its bracket.
-constexpr size_t kProbeCharts = 128;
+// probes a few scales inside and above its bracket. 192 rather than 128: the atlas stage's
+// pack-driven splits take few-chart meshes past 128 (double-torus: 157 charts, 0.662 -> 0.670;
+// elephant-with-holes, 178 charts: 0.6072 -> 0.6075, 1.3 -> 1.6 s wall). A finer bracket (1.002)
+// was worse as often as better (knot1 0.615 -> 0.603, twisted blade 0.744 -> 0.731).
+constexpr size_t kProbeCharts = 192;
 // packFixed's scale search stops when its bracket [lo, hi) is this narrow: up to kProbeCharts
 // charts, up to kManyCharts, and more. 1% of scale is up to 2% of utilization: the corpus's
 // scenes of a few hundred to a few thousand charts (poolTable, elephant-with-holes) are worth the

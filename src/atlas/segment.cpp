@@ -17,7 +17,7 @@ struct Pending {
   uint32_t depth = 0;
 };
 
-enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size };
+enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size, Pack };
 
 /// What the CPU part of one round produced for one pending chart.
 struct Work {
@@ -102,6 +102,7 @@ void split(Work& w, const Pending& p, uint64_t seedOption, AtlasReport& rep, std
     case Verdict::Distortion: ++rep.splitsDistortion; break;
     case Verdict::Fill: ++rep.splitsFill; break;
     case Verdict::Size: ++rep.splitsSize; break;
+    case Verdict::Pack: ++rep.splitsPack; break;
     default: break;
   }
   // The seed depends on the chart (its smallest triangle) and the option, not on the order
@@ -214,13 +215,13 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSet
 }
 
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                                AtlasReport& rep, const Progress& progress) {
+                                AtlasReport& rep, const Progress& progress, bool forPacking) {
   std::vector<Pending> halves;
   for (Accepted& a : folded) {
     if (a.triangles.size() <= 1) continue;  // cannot fold
     Work w;
     w.mesh = extractChart(*in.mesh, a.triangles);
-    w.verdict = Verdict::Overlap;
+    w.verdict = forPacking ? Verdict::Pack : Verdict::Overlap;
     split(w, {a.triangles, a.depth}, in.seed, rep, halves);
   }
   std::vector<Accepted> out = rounds(std::move(halves), in, st, gpu, rep, progress);

@@ -50,7 +50,8 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
   j["atlas"] = {{"width", r.atlas.width},         {"height", r.atlas.height},     {"pages", r.atlas.pages},
                 {"charts", a.charts},             {"initialCharts", a.initialCharts},
                 {"splits", {{"overlap", a.splitsOverlap}, {"distortion", a.splitsDistortion},
-                            {"fill", a.splitsFill}, {"closed", a.splitsClosed}, {"size", a.splitsSize}}},
+                            {"fill", a.splitsFill}, {"closed", a.splitsClosed}, {"size", a.splitsSize},
+                            {"pack", a.splitsPack}}},
                 {"utilization", r6(a.utilization)}, {"l2Stretch", r6(a.l2Stretch)},
                 {"linfStretch", r6(a.linfStretch)}, {"texelsPerUnit", r6(a.texelsPerUnit)},
                 {"padding", r6(o.atlas.padding)},  {"seed", o.atlas.seed}};

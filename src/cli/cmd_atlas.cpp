@@ -19,6 +19,7 @@ struct AtlasArgs {
   int64_t seed = 1;  // signed, so that "-1" is refused rather than wrapped to 2^64 - 1
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
+  bool noPackSplits = false;
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
   float longChartShare = AtlasOptions{}.longChartShare;
 };
@@ -57,6 +58,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
                   "With --res: split charts over 2:1 longer than this share of the page's longer side (0 = off)")
       ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
+  cmd->add_flag("--no-pack-splits", a->noPackSplits,
+                "With --res: do not split the longest charts and pack again when few charts fill the page poorly");
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
@@ -84,6 +87,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     optional(a->minFill, "--min-fill", o.minFill);
     optional(a->maxStretch, "--max-stretch", o.maxStretch);
     o.splitMaterials = !a->noMaterialCuts;
+    o.packSplits = !a->noPackSplits;
     if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
     o.minChartTexels = a->minChartTexels;
     if (!(a->longChartShare >= 0 && a->longChartShare <= 1)) throw Error("atlas: --long-chart-share must be in [0, 1]");
@@ -157,7 +161,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
                       std::to_string(r.removedCharts) + " of removed triangles)");
     row("splits", std::to_string(r.splitsOverlap) + " overlap, " + std::to_string(r.splitsDistortion) + " distortion, " +
                       std::to_string(r.splitsFill) + " fill, " + std::to_string(r.splitsClosed) + " closed, " +
-                      std::to_string(r.splitsSize) + " size");
+                      std::to_string(r.splitsSize) + " size, " + std::to_string(r.splitsPack) + " pack");
     row("utilization", num("%.4f", r.utilization));
     if (r.overlapTexels) row("overlap texels", std::to_string(r.overlapTexels) + " (sub-texel folds inside charts)");
     row("stretch", "L2 " + num("%.5f", r.l2Stretch) + ", Linf " + num("%.4f", r.linfStretch));
