@@ -23,6 +23,9 @@ struct RasterPush {
 static_assert(sizeof(RasterPush) == 32);
 
 constexpr uint32_t kBlock = 64;  // tile_stats: texels per block side
+/// The CPU-device path of countTiles: triangles per submission, and bytes per read-back band.
+constexpr uint64_t kPassTriangles = uint64_t(1) << 16;
+constexpr uint64_t kBandBytes = uint64_t(8) << 20;
 
 bool usable(const glm::vec2* c) {
   for (int k = 0; k < 3; ++k)
@@ -209,6 +212,77 @@ struct CounterRaster::Impl {
     return readback;
   }
 
+  // countTiles for blended centre coverage with bounded memory: the triangles are drawn in passes
+  // of at most kPassTriangles, one submission each (the first clears, later ones load and add:
+  // whole-number float sums, so the counts are those of one pass), so the driver's binned
+  // triangles (llvmpipe keeps about 140 bytes per triangle until the submission ends) and the
+  // upload buffer stay small; the counts are then read back in bands of at most kBandBytes, each
+  // reduced into the tile stats before the next. Same results as countBlended + tileStatsCpu.
+  std::vector<TileStats> countTilesBlended(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
+                                           std::span<const Tile> tiles) {
+    checkSize(width, height);
+    if (corners.size() % 3 != 0)
+      throw Error("CounterRaster: " + std::to_string(corners.size()) + " corners is not a multiple of 3");
+    GraphicsPipeline& pipe = blendPipeline();
+    if (!counter32f || counter32f->width() != width || counter32f->height() != height) {
+      counter32f.reset();
+      counter32f.emplace(ctx, width, height, VK_FORMAT_R32_SFLOAT,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    }
+    Image& img = *counter32f;
+    const uint64_t n = corners.size() / 3;
+    for (uint64_t first = 0, pass = 0; first < n || pass == 0; first += kPassTriangles, ++pass) {
+      const uint64_t count = std::min<uint64_t>(kPassTriangles, n - std::min(n, first));
+      const std::vector<Buffer> chunks = upload(corners.subspan(size_t(first * 3), size_t(count * 3)));
+      ctx.submit([&](VkCommandBuffer cmd) {
+        RenderTarget rt;
+        if (pass == 0) {
+          imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+          rt.clearColors = {VkClearValue{}};
+        } else {
+          imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                       VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        }
+        rt.colors = {img.view()};
+        rt.width = width;
+        rt.height = height;
+        beginRendering(ctx, cmd, rt);
+        drawChunks(cmd, pipe, chunks, width, height, nullptr, 3);
+        endRendering(ctx, cmd);
+      });
+    }
+    const uint32_t bandRows = uint32_t(std::clamp<uint64_t>(kBandBytes / (uint64_t(width) * 4), 1, height));
+    Buffer readback(ctx, uint64_t(width) * bandRows * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    std::vector<TileStats> out(tiles.size());
+    for (uint32_t y0 = 0; y0 < height; y0 += bandRows) {
+      const uint32_t rows = std::min(bandRows, height - y0);
+      ctx.submit([&](VkCommandBuffer cmd) {
+        if (y0 == 0)
+          imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+        VkBufferImageCopy c{};
+        c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        c.imageOffset = {0, int32_t(y0), 0};
+        c.imageExtent = {width, rows, 1};
+        vkCmdCopyImageToBuffer(cmd, img.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &c);
+      });
+      const float* band = readback.as<float>();
+      const uint64_t y1 = uint64_t(y0) + rows;
+      for (size_t t = 0; t < tiles.size(); ++t) {
+        const Tile& tile = tiles[t];
+        const uint32_t x1 = uint32_t(std::min<uint64_t>(uint64_t(tile.x) + tile.width, width));
+        const uint32_t ty0 = std::max(tile.y, y0);
+        const uint32_t ty1 = uint32_t(std::min<uint64_t>(uint64_t(tile.y) + tile.height, y1));
+        for (uint32_t y = ty0; y < ty1; ++y)
+          for (uint32_t x = tile.x; x < x1; ++x) {
+            const float c = band[size_t(y - y0) * width + x];
+            out[t].used += c >= 1.0f;
+            out[t].overlap += c >= 2.0f;
+          }
+      }
+    }
+    return out;
+  }
+
   // The raster of count(), read back into a host-visible buffer (mapped: its as<uint32_t>()).
   Buffer countToBuffer(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage) {
     checkSize(width, height);
@@ -282,10 +356,7 @@ std::vector<TileStats> CounterRaster::countTiles(std::span<const glm::vec2> corn
     // A CPU device's memory is the host's: reading the counts back is a copy, and a loop over
     // them beats the compute pass (whose image loads go through the driver's generic texel
     // path), by about 40% of the whole call on lavapipe.
-    if (impl_->blended(coverage)) {
-      const Buffer counts = impl_->countBlended(corners, width, height);
-      return tileStatsCpu(std::span<const float>(counts.as<float>(), size_t(width) * height), width, height, tiles);
-    }
+    if (impl_->blended(coverage)) return impl_->countTilesBlended(corners, width, height, tiles);
     const Buffer counts = impl_->countToBuffer(corners, width, height, coverage);
     return tileStatsCpu(std::span<const uint32_t>(counts.as<uint32_t>(), size_t(width) * height), width, height, tiles);
   }
