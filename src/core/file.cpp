@@ -124,7 +124,7 @@ std::string outputTarget(const std::string& path) {
   throw Error(path + ": too many levels of symbolic links");
 }
 
-void writeFileAtomic(const std::string& path, const void* data, size_t size) {
+void writeFileAtomicStreamed(const std::string& path, const std::function<void(const FileSink& write)>& produce) {
   const std::string target = outputTarget(path);
   const std::string tmp = tempPathFor(target);
   const int mode = existingMode(target);
@@ -133,17 +133,26 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw Error(path + ": cannot create file: " + reason(errno), Error::System);
   int err = 0;
-  const char* p = static_cast<const char*>(data);
-  size_t left = size;
-  while (left > 0 && !err) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno != EINTR) err = errno;
-      continue;
+  const FileSink write = [&](const void* data, size_t size) {
+    const char* p = static_cast<const char*>(data);
+    size_t left = size;
+    while (left > 0 && !err) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0) {
+        if (errno != EINTR) err = errno;
+        continue;
+      }
+      if (n == 0) err = EIO;
+      p += n;
+      left -= size_t(n);
     }
-    if (n == 0) err = EIO;
-    p += n;
-    left -= size_t(n);
+  };
+  try {
+    produce(write);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
   }
   if (!err && mode >= 0 && ::fchmod(fd, mode_t(mode)) != 0) err = errno;
   if (::close(fd) != 0 && !err) err = errno;
@@ -152,6 +161,10 @@ void writeFileAtomic(const std::string& path, const void* data, size_t size) {
     throw Error(path + ": write failed: " + reason(err), Error::System);
   }
   commit(path, tmp, target);
+}
+
+void writeFileAtomic(const std::string& path, const void* data, size_t size) {
+  writeFileAtomicStreamed(path, [&](const FileSink& write) { write(data, size); });
 }
 
 void writeFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp)>& write) {

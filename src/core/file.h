@@ -21,6 +21,14 @@ std::string outputTarget(const std::string& path);
 /// reason. Cost: one write of `size` bytes.
 void writeFileAtomic(const std::string& path, const void* data, size_t size);
 
+/// writeFileAtomic for output made in pieces, so that it never has to be in memory at once:
+/// `produce` passes each piece to the sink it is given, which writes it at once (a write error
+/// is remembered, later pieces are skipped, and it is reported after `produce` returns, as
+/// writeFileAtomic reports it). An exception from `produce` removes the temporary and passes
+/// through; the old file is untouched.
+using FileSink = std::function<void(const void* data, size_t size)>;
+void writeFileAtomicStreamed(const std::string& path, const std::function<void(const FileSink& write)>& produce);
+
 /// The same rules for writers that insist on opening a file by name (OpenEXR): `write` fills
 /// the temporary whose path it is given and throws on failure. Error(Input) from `write`
 /// passes through; any other exception becomes Error(System) naming `path`.

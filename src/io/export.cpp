@@ -135,64 +135,7 @@ std::vector<uint32_t> gltfTriangleOrder(const Object& object, const std::vector<
 void writeObj(const std::string& path, const Scene& scene, const ExportOptions& options) {
   checkScene(path, scene);
   const auto* lm = checkedLightmapUVs(path, scene, options);
-  std::string out;
-  {
-    // One allocation: lines of up to ~40 (v), ~28 (vt) and ~40 (f) characters.
-    size_t bytes = 256;
-    for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
-      const Object& o = scene.objects[oi];
-      const size_t nuv = lm ? (*lm)[oi].size() : o.cornerUVs.size();
-      bytes += o.positions.size() * 40 + nuv * 28 + o.triangles.size() * 40 + 64;
-    }
-    out.reserve(bytes);
-  }
-  out += "# radatlas ";
-  out += version();
-  out += lm ? " export: vt = lightmap UVs\n" : " export\n";
   const std::string mtlName = std::filesystem::path(path).stem().string() + ".mtl";
-  if (options.objWriteMtl && !scene.materials.empty()) out += "mtllib " + mtlName + "\n";
-  uint64_t vBase = 1, tBase = 1;
-  for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
-    const Object& o = scene.objects[oi];
-    out += "o " + objName(o.name, "object" + std::to_string(oi)) + "\n";
-    for (const glm::vec3& p : o.positions) {
-      out += "v ";
-      appendFloat(out, p.x);
-      out += ' ';
-      appendFloat(out, p.y);
-      out += ' ';
-      appendFloat(out, p.z);
-      out += '\n';
-    }
-    const std::vector<glm::vec2>* uv = lm ? &(*lm)[oi] : (o.cornerUVs.empty() ? nullptr : &o.cornerUVs);
-    if (uv)
-      for (const glm::vec2& t : *uv) {
-        out += "vt ";
-        appendFloat(out, t.x);
-        out += ' ';
-        appendFloat(out, t.y);
-        out += '\n';
-      }
-    uint32_t current = UINT32_MAX;
-    for (size_t t = 0; t < o.triangles.size(); ++t) {
-      if (options.objWriteMtl && o.triangleMaterial[t] != current) {
-        current = o.triangleMaterial[t];
-        out += "usemtl " + objName(scene.materials[current].name, "material" + std::to_string(current)) + "\n";
-      }
-      out += 'f';
-      for (int k = 0; k < 3; ++k) {
-        out += ' ';
-        appendUint(out, vBase + o.triangles[t][k]);
-        if (uv) {
-          out += '/';
-          appendUint(out, tBase + 3 * t + k);
-        }
-      }
-      out += '\n';
-    }
-    vBase += o.positions.size();
-    if (uv) tBase += uv->size();
-  }
   if (options.objWriteMtl && !scene.materials.empty()) {
     std::string mtl = "# radatlas materials\n";
     for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
@@ -208,7 +151,65 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
     }
     writeFileAtomic(std::filesystem::path(path).replace_filename(mtlName).string(), mtl.data(), mtl.size());
   }
-  writeFileAtomic(path, out.data(), out.size());
+  // Streamed in pieces of about kPiece bytes: a million-triangle mesh is some 150 MB of text.
+  constexpr size_t kPiece = size_t(1) << 20;
+  writeFileAtomicStreamed(path, [&](const FileSink& write) {
+    std::string out;
+    out.reserve(kPiece + 4096);
+    auto piece = [&] {
+      if (out.size() >= kPiece) write(out.data(), out.size()), out.clear();
+    };
+    out += "# radatlas ";
+    out += version();
+    out += lm ? " export: vt = lightmap UVs\n" : " export\n";
+    if (options.objWriteMtl && !scene.materials.empty()) out += "mtllib " + mtlName + "\n";
+    uint64_t vBase = 1, tBase = 1;
+    for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
+      const Object& o = scene.objects[oi];
+      out += "o " + objName(o.name, "object" + std::to_string(oi)) + "\n";
+      for (const glm::vec3& p : o.positions) {
+        out += "v ";
+        appendFloat(out, p.x);
+        out += ' ';
+        appendFloat(out, p.y);
+        out += ' ';
+        appendFloat(out, p.z);
+        out += '\n';
+        piece();
+      }
+      const std::vector<glm::vec2>* uv = lm ? &(*lm)[oi] : (o.cornerUVs.empty() ? nullptr : &o.cornerUVs);
+      if (uv)
+        for (const glm::vec2& t : *uv) {
+          out += "vt ";
+          appendFloat(out, t.x);
+          out += ' ';
+          appendFloat(out, t.y);
+          out += '\n';
+          piece();
+        }
+      uint32_t current = UINT32_MAX;
+      for (size_t t = 0; t < o.triangles.size(); ++t) {
+        if (options.objWriteMtl && o.triangleMaterial[t] != current) {
+          current = o.triangleMaterial[t];
+          out += "usemtl " + objName(scene.materials[current].name, "material" + std::to_string(current)) + "\n";
+        }
+        out += 'f';
+        for (int k = 0; k < 3; ++k) {
+          out += ' ';
+          appendUint(out, vBase + o.triangles[t][k]);
+          if (uv) {
+            out += '/';
+            appendUint(out, tBase + 3 * t + k);
+          }
+        }
+        out += '\n';
+        piece();
+      }
+      vBase += o.positions.size();
+      if (uv) tBase += uv->size();
+    }
+    write(out.data(), out.size());
+  });
 }
 
 namespace {
