@@ -88,15 +88,6 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   AtlasReport& rep = atlas.report;
   atlas.width = settings.fixed ? options.width : 0;
   atlas.height = settings.fixed ? options.height : 0;
-  atlas.cornerUV.assign(ntPrepared * 3, glm::vec2(0.0f));
-  atlas.trianglePage.assign(ntPrepared, 0);
-  atlas.triangleChart.assign(ntPrepared, 0);
-  std::vector<glm::vec2> allUV(nt * 3, glm::vec2(0.0f));
-  if (scene) {
-    atlas.removedUV.assign(prepared.removed.size() * 3, glm::vec2(0.0f));
-    atlas.removedPage.assign(prepared.removed.size(), 0);
-    atlas.removedHasChart.assign(prepared.removed.size(), 0);
-  }
 
   // ---- segment (and validate)
   atlas::SegmentInput in;
@@ -122,6 +113,17 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   // texel centre that two of its triangles cover (a fold no earlier check saw, such as a vertex
   // its triangles wind round twice) is split and everything is packed again (rarely needed:
   // poolTable at 2048^2 once, with one such texel).
+  // The per-triangle outputs are made only now: segment's peak (the charts of the first round,
+  // parameterised and being validated) does not need them.
+  atlas.cornerUV.assign(ntPrepared * 3, glm::vec2(0.0f));
+  atlas.trianglePage.assign(ntPrepared, 0);
+  atlas.triangleChart.assign(ntPrepared, 0);
+  std::vector<glm::vec2> allUV(nt * 3, glm::vec2(0.0f));
+  if (scene) {
+    atlas.removedUV.assign(prepared.removed.size() * 3, glm::vec2(0.0f));
+    atlas.removedPage.assign(prepared.removed.size(), 0);
+    atlas.removedHasChart.assign(prepared.removed.size(), 0);
+  }
   atlas::Packed packed;
   atlas::Placed placed;
   for (int pass = 0;; ++pass) {
