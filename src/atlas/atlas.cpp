@@ -135,7 +135,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     rep.pageChoice = atlas::pageChoice(packed.result, options);
     rep.secondsPack += since(tPack);
     const auto tMeasure = Clock::now();
-    atlas::measure(mesh, allUV, placed.pageCorners, placed.chartCorners, options.minChartTexels, atlas);
+    packed.charts = {};  // place() made their texel-space copies (placed.chartCorners)
+    atlas::measure(mesh, allUV, placed, options.minChartTexels, atlas);
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
       std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
     if (rep.overlapTexels == 0 || pass == kFoldPasses) break;

@@ -137,21 +137,20 @@ std::string pageChoice(const PackResult& packed, const AtlasOptions& options);
 /// Turns the placements into UVs: atlas.cornerUV / trianglePage / triangleChart / charts for
 /// prepared triangles, removedUV / removedPage / removedHasChart for extra ones (with the sliver
 /// lift), and allUV (3 per triangle of the augmented mesh, normalised). Returns the texel-space
-/// corners of each page and of each chart, for measure().
+/// corners and the page of each chart, for measure().
 struct Placed {
-  std::vector<std::vector<glm::vec2>> pageCorners;   // texel-space corners per page
   std::vector<std::vector<glm::vec2>> chartCorners;  // texel-space corners per packed chart
+  std::vector<uint32_t> chartPage;                   // page per packed chart (< atlas.pages)
 };
 Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPrepared,
              const std::vector<uint32_t>& removedOf, Atlas& atlas, std::vector<glm::vec2>& allUV);
 
-/// Utilization and overlap texels (exact CPU centre counts per page) and the L2 / Linf stretch of
-/// the final UVs, into atlas.report.
+/// Utilization and overlap texels (exact CPU centre counts per page, of the charts placed on it)
+/// and the L2 / Linf stretch of the final UVs, into atlas.report.
 /// Also counts, from the texel-space corners of each chart, the charts without a texel centre
 /// and those under `minTexels` centres.
-void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
-             const std::vector<std::vector<glm::vec2>>& pageCorners,
-             const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas);
+void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, const Placed& placed, uint32_t minTexels,
+             Atlas& atlas);
 
 double triangleArea(const PreparedMesh& m, uint32_t t);
 

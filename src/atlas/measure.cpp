@@ -43,12 +43,18 @@ void countChartCentres(const std::vector<std::vector<glm::vec2>>& chartCorners, 
   }
 }
 
-void countTexels(const std::vector<std::vector<glm::vec2>>& pageCorners, Atlas& atlas) {
+/// Each page's counts are the sum of its charts' (one image at a time, no copy of the corners).
+void countTexels(const Placed& placed, Atlas& atlas) {
   size_t usedTexels = 0;
+  std::vector<uint32_t> counts;
   for (uint32_t p = 0; p < atlas.pages; ++p) {
-    if (pageCorners[p].empty()) continue;
-    const std::vector<uint32_t> counts =
-        gpu::countTrianglesCpu(pageCorners[p], atlas.width, atlas.height, gpu::Coverage::Centre);
+    bool any = false;
+    for (size_t c = 0; c < placed.chartCorners.size(); ++c) {
+      if (placed.chartPage[c] != p || placed.chartCorners[c].empty()) continue;
+      if (!any) counts.assign(size_t(atlas.width) * atlas.height, 0), any = true;
+      gpu::addTrianglesCpu(placed.chartCorners[c], atlas.width, atlas.height, gpu::Coverage::Centre, counts);
+    }
+    if (!any) continue;
     for (uint32_t c : counts) usedTexels += c != 0, atlas.report.overlapTexels += c > 1;
   }
   atlas.report.utilization = double(usedTexels) / (double(atlas.width) * double(atlas.height) * double(atlas.pages));
@@ -97,11 +103,10 @@ std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& char
   return out;
 }
 
-void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
-             const std::vector<std::vector<glm::vec2>>& pageCorners,
-             const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas) {
-  countTexels(pageCorners, atlas);
-  countChartCentres(chartCorners, minTexels, atlas);
+void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, const Placed& placed, uint32_t minTexels,
+             Atlas& atlas) {
+  countTexels(placed, atlas);
+  countChartCentres(placed.chartCorners, minTexels, atlas);
   stretch(mesh, allUV, atlas);
 }
 

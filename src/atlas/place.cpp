@@ -92,9 +92,8 @@ Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPre
   rep.texelsPerUnit = pr.scale;
   const glm::vec2 inv(1.0f / float(atlas.width), 1.0f / float(atlas.height));
   Placed out;
-  out.pageCorners.resize(atlas.pages);
   out.chartCorners.resize(accepted.size());
-  std::vector<std::vector<glm::vec2>>& pageCorners = out.pageCorners;
+  out.chartPage.resize(accepted.size());
   for (size_t c = 0; c < accepted.size(); ++c) {
     const Placement& pl = pr.placements[c];
     const std::vector<glm::vec2> placed = placeChart(packed.charts[c], pr.scale, pl);
@@ -103,8 +102,7 @@ Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPre
     const std::vector<uint32_t>& tris = accepted[c].triangles;
     for (size_t i = 0; i < tris.size(); ++i)
       for (int k = 0; k < 3; ++k) allUV[3 * tris[i] + k] = placed[3 * i + k] * inv;
-    std::vector<glm::vec2>& pc = pageCorners[std::min(pl.page, atlas.pages - 1)];
-    pc.insert(pc.end(), placed.begin(), placed.end());
+    out.chartPage[c] = std::min(pl.page, atlas.pages - 1);
     out.chartCorners[c] = placed;
     if (tris.front() >= ntPrepared) {
       // A chart of removed triangles (extra triangles never join prepared ones).

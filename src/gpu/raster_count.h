@@ -98,6 +98,11 @@ class CounterRaster {
 std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                         Coverage coverage, uint32_t subPixelBits = 8);
 
+/// countTrianglesCpu adding into `counts` (width x height, row-major) instead of a new zeroed
+/// image: several calls on one image give the counts of one call on all their triangles.
+void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage,
+                     std::span<uint32_t> counts, uint32_t subPixelBits = 8);
+
 /// Per-tile stats of a counter image (row-major, width x height) as countTiles computes them;
 /// tiles are clipped to the image.
 std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t width, uint32_t height,

@@ -83,7 +83,19 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
     throw Error("countTrianglesCpu: " + std::to_string(corners.size()) + " corners is not a multiple of 3");
   if (subPixelBits > 16) throw Error("countTrianglesCpu: subPixelBits " + std::to_string(subPixelBits) + " > 16");
   std::vector<uint32_t> counts(size_t(width) * height, 0);
-  if (counts.empty()) return counts;
+  addTrianglesCpu(corners, width, height, coverage, counts, subPixelBits);
+  return counts;
+}
+
+void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage,
+                     std::span<uint32_t> counts, uint32_t subPixelBits) {
+  if (corners.size() % 3 != 0)
+    throw Error("addTrianglesCpu: " + std::to_string(corners.size()) + " corners is not a multiple of 3");
+  if (subPixelBits > 16) throw Error("addTrianglesCpu: subPixelBits " + std::to_string(subPixelBits) + " > 16");
+  if (counts.size() != size_t(width) * height)
+    throw Error("addTrianglesCpu: " + std::to_string(counts.size()) + " counts for a " + std::to_string(width) + "x" +
+                std::to_string(height) + " image");
+  if (counts.empty()) return;
   const bool centre = coverage == Coverage::Centre;
   // Centre mode works on a grid twice as fine so that texel centres are integers.
   const int64_t factor = centre ? 2 : 1;
@@ -140,7 +152,6 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
     if (i0 > i1 || j0 > j1) continue;
     fill(counts.data(), width, i0, i1, j0, j1, unit, ks, nk);
   }
-  return counts;
 }
 
 namespace {
