@@ -29,6 +29,10 @@ struct PrepareOptions {
   /// Drop a triangle whose set of three welded points equals that of an earlier non-zero-area
   /// triangle (either orientation); the first one (objects in order, then triangles) is kept.
   bool removeDuplicates = true;
+  /// Fill PreparedMesh::cornerNormals and cornerUVs (36 bytes per triangle). False leaves them
+  /// empty, for callers that need only the geometry and the source maps (buildAtlas reads
+  /// neither; `radatlas atlas` prepares its mesh so).
+  bool cornerAttributes = true;
 };
 
 /// Why a triangle is not in PreparedMesh::triangles.

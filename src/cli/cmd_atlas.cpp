@@ -110,7 +110,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
       for (const Output& o : outs) outputTarget(o.path);  // a device, FIFO or directory: refused before the work
     }
     report(cb, "prepare", 0.0);
-    PreparedMesh mesh = prepareMesh(scene);
+    PrepareOptions po;
+    po.cornerAttributes = false;  // the atlas and its outputs read neither normals nor material UVs
+    PreparedMesh mesh = prepareMesh(scene, po);
     report(cb, "prepare", 1.0);
     // As bake refuses it: an atlas of no area would put every UV at (0, 0).
     if (mesh.triangles.empty())

@@ -329,8 +329,10 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
   pm.triangleObject.resize(nk);
   pm.triangleSource.resize(nk);
   pm.triangleMaterial.resize(nk);
-  pm.cornerNormals.resize(size_t(3) * nk);
-  pm.cornerUVs.resize(size_t(3) * nk);
+  if (options.cornerAttributes) {
+    pm.cornerNormals.resize(size_t(3) * nk);
+    pm.cornerUVs.resize(size_t(3) * nk);
+  }
   {
     size_t o = 0;
     for (uint32_t i = 0; i < nk; ++i) {
@@ -341,6 +343,7 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
       pm.triangleObject[i] = uint32_t(o);
       pm.triangleSource[i] = t;
       pm.triangleMaterial[i] = ob.triangleMaterial.empty() ? 0u : ob.triangleMaterial[t];
+      if (!options.cornerAttributes) continue;
       const glm::uvec3& tr = pm.triangles[i];
       const glm::vec3 fn = faceNormal(pm.positions[tr.x], pm.positions[tr.y], pm.positions[tr.z]);
       for (int k = 0; k < 3; ++k) {
