@@ -59,6 +59,25 @@ TEST(CoreFile, WritesAtomicallyAndKeepsPermissionBits) {
   EXPECT_EQ(entries(d), 1u);
 }
 
+TEST(CoreFile, StreamedWritesAreTheirPiecesInOrder) {
+  const std::string d = radatlas::test::tempDir(), p = d + "/s.txt";
+  radatlas::writeFileAtomicStreamed(p, [](const radatlas::FileSink& write) {
+    write("ab", 2);
+    write("", 0);
+    write("cde", 3);
+  });
+  EXPECT_EQ(slurp(p), "abcde");
+  // An exception from the producer: the old file stays, no temporary is left.
+  EXPECT_THROW(radatlas::writeFileAtomicStreamed(p,
+                                                 [](const radatlas::FileSink& write) {
+                                                   write("xyz", 3);
+                                                   throw Error("stop");
+                                                 }),
+               Error);
+  EXPECT_EQ(slurp(p), "abcde");
+  EXPECT_EQ(entries(d), 1u);
+}
+
 TEST(CoreFile, RefusesNonRegularTargetsAndKeepsThem) {
   const std::string d = radatlas::test::tempDir();
   ASSERT_EQ(::mkfifo((d + "/fifo").c_str(), 0644), 0);

@@ -298,6 +298,48 @@ TEST(GpuRaster, CountTilesMatchesCpuStats) {
   test::expectNoValidationMessages();
 }
 
+TEST(GpuRaster, CountTilesInPassesAndBandsMatchesCpuStats) {
+  // The host reduction of centre coverage draws 65536 triangles per submission and reads the
+  // counts back in bands of 8 MiB: over 2 passes and 2 bands here (2048 x 1100 x 4 bytes).
+  gpu::CounterRaster raster(ctx());
+  raster.setHostReduction(true);
+  const uint32_t w = 2048, h = 1100;
+  // Triangles of a 16 x 16 image, each moved to a random place (so that the big ones stay cheap).
+  std::vector<glm::vec2> tris = mixedTriangles(140000, 16, 16, 11);
+  std::mt19937 rng(12);
+  for (size_t t = 0; t < tris.size(); t += 3) {
+    const glm::vec2 o(float(rng() % (w - 8)), float(rng() % (h - 8)));
+    for (int k = 0; k < 3; ++k) tris[t + k] += o;
+  }
+  const std::vector<gpu::Tile> tiles{{0, 0, w, h}, {0, 0, 1024, 1023}, {1024, 0, 1024, 1023}, {0, 1023, w, 77},
+                                     {100, 1000, 900, 60}, {2000, 1090, 500, 500}, {3000, 0, 10, 10}};
+  const auto g = raster.countTiles(tris, w, h, Coverage::Centre, tiles);
+  const auto c = gpu::tileStatsCpu(gpu::countTrianglesCpu(tris, w, h, Coverage::Centre, raster.subPixelBits()), w, h, tiles);
+  ASSERT_EQ(g.size(), tiles.size());
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    EXPECT_EQ(g[t].used, c[t].used) << "tile " << t;
+    EXPECT_EQ(g[t].overlap, c[t].overlap) << "tile " << t;
+  }
+  EXPECT_GT(c[0].overlap, 1000u);
+  EXPECT_EQ(c[0].used, c[1].used + c[2].used + c[3].used);
+  EXPECT_EQ(g[6].used, 0u);
+  test::expectNoValidationMessages();
+}
+
+TEST(GpuRaster, AddTrianglesCpuSumsCalls) {
+  const uint32_t w = 96, h = 80;
+  const std::vector<glm::vec2> tris = mixedTriangles(2000, w, h, 5);
+  for (Coverage cov : {Coverage::Centre, Coverage::Conservative}) {
+    std::vector<uint32_t> sum(size_t(w) * h, 0);
+    const size_t half = (tris.size() / 6) * 3;
+    gpu::addTrianglesCpu(std::span(tris).first(half), w, h, cov, sum);
+    gpu::addTrianglesCpu(std::span(tris).subspan(half), w, h, cov, sum);
+    EXPECT_EQ(sum, gpu::countTrianglesCpu(tris, w, h, cov));
+  }
+  std::vector<uint32_t> wrong(10);
+  EXPECT_THROW(gpu::addTrianglesCpu(tris, w, h, Coverage::Centre, wrong), Error);
+}
+
 TEST(GpuRaster, ChunkedInputIsOneSubmissionAndExact) {
   for (bool host : {false, true}) {
     gpu::CounterRaster raster(ctx());

@@ -676,6 +676,18 @@ TEST(MeshPrepare, CornerAttributes) {
   pm = prepareMesh(plain);
   for (const glm::vec3& n : pm.cornerNormals) EXPECT_EQ(n, glm::vec3(0, 0, 1));
   for (const glm::vec2& uv : pm.cornerUVs) EXPECT_EQ(uv, glm::vec2(0));
+  // cornerAttributes = false: neither is filled, everything else is the same.
+  PrepareOptions geometryOnly;
+  geometryOnly.cornerAttributes = false;
+  const PreparedMesh full = prepareMesh(s), bare = prepareMesh(s, geometryOnly);
+  EXPECT_TRUE(bare.cornerNormals.empty());
+  EXPECT_TRUE(bare.cornerUVs.empty());
+  EXPECT_EQ(bare.positions, full.positions);
+  EXPECT_EQ(bare.triangles, full.triangles);
+  EXPECT_EQ(bare.neighbours, full.neighbours);
+  EXPECT_EQ(bare.triangleMaterial, full.triangleMaterial);
+  EXPECT_EQ(bare.triangleSource, full.triangleSource);
+  EXPECT_EQ(bare.sourceToPrepared, full.sourceToPrepared);
 }
 
 TEST(MeshInfo, ConcavePolygon) {

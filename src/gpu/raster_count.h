@@ -82,7 +82,10 @@ class CounterRaster {
   /// Same raster, then the compute pass reduces the image per tile, all in one submission; the
   /// image is not read back. On a CPU device (lavapipe) the counts are read back and reduced on
   /// the host instead (a copy there, and cheaper than the driver's image loads); the result is the
-  /// same. Used by atlas validation (each chart drawn in its own tile).
+  /// same. There, centre coverage is drawn in submissions of at most 65536 triangles and read back
+  /// in bands of at most 8 MiB, so that the driver's binned triangles and the read-back buffer
+  /// stay small whatever the triangle count and image size. Used by atlas validation (each chart
+  /// drawn in its own tile).
   std::vector<TileStats> countTiles(std::span<const glm::vec2> corners, uint32_t width, uint32_t height,
                                     Coverage coverage, std::span<const Tile> tiles);
 
