@@ -125,20 +125,10 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   AtlasReport& rep = atlas.report;
   atlas.width = settings.fixed ? options.width : 0;
   atlas.height = settings.fixed ? options.height : 0;
-  atlas.cornerUV.assign(ntPrepared * 3, glm::vec2(0.0f));
-  atlas.trianglePage.assign(ntPrepared, 0);
-  atlas.triangleChart.assign(ntPrepared, 0);
+
   // Footprint charts (degenerate zero-area triangles, no kept edge) are triangles nt.. of allUV
   // only: they have no 3D area, so the mesh that is parameterised and measured has no need of them.
   const size_t nFootprints = aug.footprints.size();
-  std::vector<uint32_t> removedOf = aug.removedOf;
-  removedOf.insert(removedOf.end(), aug.footprints.begin(), aug.footprints.end());
-  std::vector<glm::vec2> allUV((nt + nFootprints) * 3, glm::vec2(0.0f));
-  if (scene) {
-    atlas.removedUV.assign(prepared.removed.size() * 3, glm::vec2(0.0f));
-    atlas.removedPage.assign(prepared.removed.size(), 0);
-    atlas.removedHasChart.assign(prepared.removed.size(), 0);
-  }
 
   // ---- segment (and validate)
   atlas::SegmentInput in;
@@ -169,18 +159,32 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   // round below go through packAll: the footprint charts (removedOf covers triangles nt.. too) and
   // the packer's minimum footprint (shift, growth, thickening) apply to each, and each is measured
   // (centre counts included) before it is compared.
+  // The per-triangle outputs are made only now: segment's peak (the charts of the first round,
+  // parameterised and being validated) does not need them.
+  atlas.cornerUV.assign(ntPrepared * 3, glm::vec2(0.0f));
+  atlas.trianglePage.assign(ntPrepared, 0);
+  atlas.triangleChart.assign(ntPrepared, 0);
+  std::vector<uint32_t> removedOf = aug.removedOf;
+  removedOf.insert(removedOf.end(), aug.footprints.begin(), aug.footprints.end());
+  std::vector<glm::vec2> allUV((nt + nFootprints) * 3, glm::vec2(0.0f));
+  if (scene) {
+    atlas.removedUV.assign(prepared.removed.size() * 3, glm::vec2(0.0f));
+    atlas.removedPage.assign(prepared.removed.size(), 0);
+    atlas.removedHasChart.assign(prepared.removed.size(), 0);
+  }
   auto packAll = [&](std::vector<atlas::Accepted>& acc, Atlas& at, std::vector<glm::vec2>& uvs) {
     AtlasReport& r = at.report;
     for (int pass = 0;; ++pass) {
       const auto tPack = Clock::now();
       report(progress, "atlas: pack", 0.0);
-      const atlas::Packed packed = atlas::pack(acc, options, in.density);
+      atlas::Packed packed = atlas::pack(acc, options, in.density);
       clearPlacement(at);
       const atlas::Placed placed = atlas::place(acc, packed, ntPrepared, removedOf, at, uvs);
       r.pageChoice = atlas::pageChoice(packed.result, options);
       r.secondsPack += since(tPack);
       const auto tMeasure = Clock::now();
-      atlas::measure(mesh, uvs, placed.pageCorners, placed.chartCorners, options.minChartTexels, at);
+      packed.charts = {};  // place() made their texel-space copies (placed.chartCorners)
+      atlas::measure(mesh, uvs, placed, options.minChartTexels, at);
       if (std::getenv("RADATLAS_ATLAS_TRACE"))
         std::fprintf(stderr, "waited %.3f s for the GPU set-up, measuring %.3f s\n", gpu.secondsWaited(), since(tMeasure));
       if (r.overlapTexels == 0 || pass == kFoldPasses) break;
