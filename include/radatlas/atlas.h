@@ -53,6 +53,10 @@ struct AtlasOptions {
   /// corpus mesh changes; 0.5 split charts of renault-scenic and bathroom3 and cost them 1.6 and
   /// 0.3 points).
   float longChartShare = 0.7f;
+  /// Fixed-size mode (width x height): when at most 160 charts use under 0.70 of the page, split
+  /// the longest charts in two and pack again, keeping the best utilization (at most 8 rounds; see
+  /// docs/ATLAS.md, "Pack-driven splits"; issue 9: double-torus 0.581 -> 0.670 at 1024^2).
+  bool packSplits = true;
 };
 
 struct AtlasChart {
@@ -66,6 +70,7 @@ struct AtlasReport {
   size_t initialCharts = 0, charts = 0;
   size_t splitsOverlap = 0, splitsDistortion = 0, splitsFill = 0, splitsClosed = 0;
   size_t splitsSize = 0;             // fixed-density mode: chart larger than a page
+  size_t splitsPack = 0;             // fixed-size mode: the longest charts split to pack better (packSplits)
   double utilization = 0;            // texels with a covered centre / (width*height*pages)
   /// Texels whose centre two triangles of the final atlas cover: sub-texel fold-overs of a chart's
   /// boundary that validation (at its own density, before packing) could not see. Usually 0.
@@ -81,10 +86,13 @@ struct AtlasReport {
   size_t shiftedCharts = 0, grownCharts = 0, chartsUnderMinimum = 0;
   size_t chartsWithoutCentre = 0;    // charts that cover no texel centre at all
   /// Scene overload only: removed zero-area triangles (degenerate, no chart of their own) written
-  /// on an edge of a chart they share it with (removedHasChart == 2; they join that chart), and
-  /// those written as a point because no edge of theirs is an edge of a kept triangle (an
-  /// evaluator sees each such point as a chart without a texel centre).
-  size_t zeroAreaOnEdges = 0, zeroAreaPoints = 0;
+  /// on an edge of a chart they share it with (removedHasChart == 2; they join that chart); those
+  /// with no edge on a kept triangle that got a minimum footprint of their own instead (a chart
+  /// covering minChartTexels texel centres, removedHasChart == 1: an evaluator that joins triangles
+  /// by shared edges sees them as charts of their own, even when they touch a chart at a vertex);
+  /// and those written as a point (only with minChartTexels == 0: each is then a chart without a
+  /// texel centre to such an evaluator).
+  size_t zeroAreaOnEdges = 0, zeroAreaFootprints = 0, zeroAreaPoints = 0;
   /// Times the final atlas had a texel centre that two triangles of one chart cover, and those
   /// charts were split and everything packed again (the per-texel fold test; usually 0).
   size_t foldRepacks = 0;

@@ -41,11 +41,20 @@ Settings resolve(const AtlasOptions& options);
 struct Augmented {
   PreparedMesh mesh;
   std::vector<uint32_t> removedOf;   // per extra triangle: index in PreparedMesh::removed
+  /// Degenerate zero-area triangles (area under 1e-13 D^2) with no edge on a kept triangle, when
+  /// `footprints` was asked: indices in PreparedMesh::removed. They are not in `mesh` (nothing to
+  /// parameterise); footprintChart() gives each a chart of its own after segment().
+  std::vector<uint32_t> footprints;
 };
-/// Fills `out` and returns true when some removed triangle of `scene` needs a chart.
+/// Fills `out` and returns true when some removed triangle of `scene` needs a parameterised chart
+/// (out.mesh is then the augmented mesh; out.footprints is filled either way).
 /// `onEdge[r]` (empty, or one flag per PreparedMesh::removed entry): removed[r] is attachable
 /// (attachableZeroArea); such a triangle that is degenerate at the evaluator's scale gets no chart.
-bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, Augmented& out);
+/// `footprints`: the other degenerate zero-area triangles go to out.footprints (else they get a
+/// point in inputLightmapUVs).
+bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8_t>& onEdge, bool footprints,
+             Augmented& out);
+
 
 /// The input corners of a removed triangle (PreparedMesh::removed entry), or false when its
 /// object, triangle or vertex indices are out of range. Cost: O(1).
@@ -96,6 +105,14 @@ struct Accepted {
   uint32_t depth = 0;
 };
 
+/// The chart of a degenerate zero-area triangle with no kept edge (Augmented::footprints), as
+/// triangle `t` of the measured mesh: a right isosceles UV triangle with legs of one texel at the
+/// validation density `density` (texels per unit). It has no 3D area to parameterise; the
+/// packer's minimum footprint (PackOptions::minChartTexels) then shifts or grows it until it covers
+/// a texel centre of its own, so an evaluator that joins triangles by shared edges and UVs (a
+/// vertex is not enough) sees a chart with a lightmap sample rather than one without any.
+Accepted footprintChart(uint32_t t, double density);
+
 /// What segment() needs besides the mesh.
 struct SegmentInput {
   const PreparedMesh* mesh = nullptr;   // augmented when there are extra triangles
@@ -117,8 +134,9 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, 
 /// Splits each chart of `folded` once ("overlap") and runs the rounds on the halves: for charts
 /// that the final atlas shows covering a texel centre twice (a fold the CPU and GPU checks missed).
 /// One-triangle charts come back as they are. The result is not sorted.
+/// forPacking: the charts are split to pack better (counted as "pack" splits), not for a fold.
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                                AtlasReport& rep, const Progress& progress);
+                                AtlasReport& rep, const Progress& progress, bool forPacking = false);
 
 /// Charts (indices into the placed ones) with a texel centre that two of their triangles cover.
 std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& chartCorners);
@@ -137,21 +155,20 @@ std::string pageChoice(const PackResult& packed, const AtlasOptions& options);
 /// Turns the placements into UVs: atlas.cornerUV / trianglePage / triangleChart / charts for
 /// prepared triangles, removedUV / removedPage / removedHasChart for extra ones (with the sliver
 /// lift), and allUV (3 per triangle of the augmented mesh, normalised). Returns the texel-space
-/// corners of each page and of each chart, for measure().
+/// corners and the page of each chart, for measure().
 struct Placed {
-  std::vector<std::vector<glm::vec2>> pageCorners;   // texel-space corners per page
   std::vector<std::vector<glm::vec2>> chartCorners;  // texel-space corners per packed chart
+  std::vector<uint32_t> chartPage;                   // page per packed chart (< atlas.pages)
 };
 Placed place(std::vector<Accepted>& accepted, const Packed& packed, size_t ntPrepared,
              const std::vector<uint32_t>& removedOf, Atlas& atlas, std::vector<glm::vec2>& allUV);
 
-/// Utilization and overlap texels (exact CPU centre counts per page) and the L2 / Linf stretch of
-/// the final UVs, into atlas.report.
+/// Utilization and overlap texels (exact CPU centre counts per page, of the charts placed on it)
+/// and the L2 / Linf stretch of the final UVs, into atlas.report.
 /// Also counts, from the texel-space corners of each chart, the charts without a texel centre
 /// and those under `minTexels` centres.
-void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV,
-             const std::vector<std::vector<glm::vec2>>& pageCorners,
-             const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas);
+void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, const Placed& placed, uint32_t minTexels,
+             Atlas& atlas);
 
 double triangleArea(const PreparedMesh& m, uint32_t t);
 

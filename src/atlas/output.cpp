@@ -171,7 +171,8 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("distortion", double(r.splitsDistortion));
   num("fill", double(r.splitsFill));
   num("closed", double(r.splitsClosed));
-  num("size", double(r.splitsSize), true);
+  num("size", double(r.splitsSize));
+  num("pack", double(r.splitsPack), true);
   s += "}, ";
   num("utilization", r.utilization);
   num("overlap_texels", double(r.overlapTexels));
@@ -191,6 +192,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   // chart without a texel centre to an evaluator: none of its edges is a kept triangle's).
   s += "\"zero_area\": {";
   num("on_chart_edges", double(r.zeroAreaOnEdges));
+  num("footprints", double(r.zeroAreaFootprints));
   num("points", double(r.zeroAreaPoints), true);
   s += "}, ";
   s += "\"page_choice\": \"" + r.pageChoice + "\", ";

@@ -57,7 +57,8 @@ struct PackOptions {
   /// Minimum footprint: every chart with a triangle of non-zero area covers at least this many
   /// texel centres (with a 1/1024-texel margin) in its placement. A chart short of it at the
   /// packing scale is first shifted by a sub-texel amount (its widest triangle's incentre onto a
-  /// texel centre), then grown about its origin (Placement::grow) until it does. 0: off.
+  /// texel centre), then grown about its origin (Placement::grow) until it does, or for a
+  /// sliver, scaled across its thin axis (Placement::thicken). 0: off.
   uint32_t minChartTexels = 0;
 };
 
@@ -75,9 +76,14 @@ struct Placement {
   glm::vec2 offset{0.0f};
   float angle = 0.0f;                    // radians, applied first (minimal-rectangle alignment)
   /// Minimum footprint (PackOptions::minChartTexels), applied before the quarter turn:
-  ///   p = R(rotation*90deg) * (R(angle) * (scale * grow * uv) + shift) + offset.
+  ///   p = R(rotation*90deg) * (T * R(angle) * (scale * grow * uv) + shift) + offset,
+  /// T = diag(thicken.x, thicken.y).
   float grow = 1.0f;                     // >= 1; 1 for every chart that meets the minimum at `scale`
   glm::vec2 shift{0.0f};                 // sub-texel, |shift| < 1 texel
+  /// A sliver that uniform growth cannot bring to the minimum before it is half a page long is
+  /// scaled along its box's shorter axis only (>= 1 on that axis, 1 on the other, never past the
+  /// longer side; an affine map keeps it free of flips and overlaps). Else (1, 1).
+  glm::vec2 thicken{1.0f};
 };
 
 struct PackResult {
@@ -94,8 +100,8 @@ struct PackResult {
 /// Result: pages == 1, width/height == options'. The scale is found by a guided search in rounds
 /// of two trial packings run on two threads (typically 3-4 rounds; the scales of a round depend
 /// only on earlier rounds, so the result is the same on one thread); it is maximal to within 1.2%
-/// (0.5% for at most 128 charts) for the packer's placement rule (success is not strictly
-/// monotone in the scale, so a slightly larger scale may exist). Sets of at most 128 charts, where one big chart decides and success
+/// (0.5% for at most 192 charts) for the packer's placement rule (success is not strictly
+/// monotone in the scale, so a slightly larger scale may exist). Sets of at most 192 charts, where one big chart decides and success
 /// is least monotone, also give failures a second opinion (a second chart order) and probe a few
 /// scales inside and above the bracket with both orders.
 /// Cost: each trial rasterises every chart (O(triangles + footprint texels)) and runs a first-fit

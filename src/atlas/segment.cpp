@@ -17,7 +17,7 @@ struct Pending {
   uint32_t depth = 0;
 };
 
-enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size };
+enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size, Pack };
 
 /// What the CPU part of one round produced for one pending chart.
 struct Work {
@@ -59,6 +59,17 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
         (w.mesh.tri.size() >= kStretchShareMinTriangles && excess * m.area3 > st.stretchShare * in.totalArea)) {
       w.verdict = Verdict::Distortion;
       return;
+    }
+    // The relaxed map (least L2 stretch near LSCM's, see ChartParam::relaxed) replaces LSCM's in a
+    // chart that passed the checks above with it, when it has no flip or fold, stays within the
+    // area-distortion bound and has a lower L2 stretch. The split decisions stay LSCM's: deciding
+    // them on the relaxed map kept charts whole that LSCM splits, and the whole cost more stretch
+    // than the halves (renault-scenic L2 1.000182 -> 1.000235, b9_mesh 1.000826 -> 1.000829).
+    if (!cp.relaxed.empty()) {
+      const ChartMeasure mr = measureChart(w.mesh, cp.relaxed);
+      if (mr.flipped == 0 && mr.uvDegenerate == 0 && mr.l2Sum < m.l2Sum && mr.areaDistortion <= st.maxDistortion &&
+          !boundaryMeetsItself(w.mesh, cp.relaxed, 1e-3 / in.density))
+        w.uv = std::move(cp.relaxed);
     }
   }
   const MinRect r = minimalRectangle(w.uv);
@@ -102,6 +113,7 @@ void split(Work& w, const Pending& p, uint64_t seedOption, AtlasReport& rep, std
     case Verdict::Distortion: ++rep.splitsDistortion; break;
     case Verdict::Fill: ++rep.splitsFill; break;
     case Verdict::Size: ++rep.splitsSize; break;
+    case Verdict::Pack: ++rep.splitsPack; break;
     default: break;
   }
   // The seed depends on the chart (its smallest triangle) and the option, not on the order
@@ -214,13 +226,13 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSet
 }
 
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                                AtlasReport& rep, const Progress& progress) {
+                                AtlasReport& rep, const Progress& progress, bool forPacking) {
   std::vector<Pending> halves;
   for (Accepted& a : folded) {
     if (a.triangles.size() <= 1) continue;  // cannot fold
     Work w;
     w.mesh = extractChart(*in.mesh, a.triangles);
-    w.verdict = Verdict::Overlap;
+    w.verdict = forPacking ? Verdict::Pack : Verdict::Overlap;
     split(w, {a.triangles, a.depth}, in.seed, rep, halves);
   }
   std::vector<Accepted> out = rounds(std::move(halves), in, st, gpu, rep, progress);
