@@ -417,7 +417,9 @@ TEST(AtlasPack, MinimumFootprintGivesEveryChartTexelCentres) {
     const PackResult rs = radatlas::atlas::packScaled(charts, r.scale * 0.9f, o);
     EXPECT_EQ(check(charts, rs, 2).conflicts, 0);
     for (size_t c = 0; c < charts.size() && need; ++c)
-      if (totalArea({charts[c]}) > 0) EXPECT_GE(centresOf(charts[c], rs, rs.placements[c]), int64_t(need));
+      if (totalArea({charts[c]}) > 0) {
+        EXPECT_GE(centresOf(charts[c], rs, rs.placements[c]), int64_t(need));
+      }
   }
 }
 

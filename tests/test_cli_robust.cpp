@@ -450,7 +450,9 @@ TEST(CliRobust, KilledRebakeLeavesTheOldBakeOrTheNewOneAndNoTemporaries) {
   std::system(("bash -c '" + cmd + "' >/dev/null 2>&1").c_str());
   const int status = std::stoi(slurp(d + "/status"));
   EXPECT_TRUE(status == 143 || status == 0) << status;
-  if (status == 143) EXPECT_EQ(slurp(out + "/bake.json"), before);
+  if (status == 143) {
+    EXPECT_EQ(slurp(out + "/bake.json"), before);
+  }
   EXPECT_EQ(listing(out), files);
   EXPECT_EQ(bakeTemporaries(d), 0u);
 }
