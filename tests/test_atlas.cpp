@@ -144,13 +144,18 @@ TEST(Atlas, EveryChartCoversATexelCentreOfItsOwn) {
   test::expectNoValidationMessages();
 }
 
-TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
-  // A 40 x 1 strip: as one chart its length fixes the scale and it fills a twentieth of a square
-  // page; split into pieces at most half the page long, it fills most of it.
+// A flat 40 x 1 strip of 160 x 4 quads.
+static PreparedMesh strip40x1() {
   std::vector<glm::vec3> pos;
   std::vector<glm::uvec3> tris;
   test::grid(160, 4, [](double u, double v) { return glm::vec3(float(40 * u), float(v), 0.0f); }, pos, tris);
-  const PreparedMesh m = test::makePrepared(pos, tris);
+  return test::makePrepared(pos, tris);
+}
+
+TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
+  // A 40 x 1 strip: as one chart its length fixes the scale and it fills a twentieth of a square
+  // page; split into pieces at most half the page long, it fills most of it.
+  const PreparedMesh m = strip40x1();
   AtlasOptions o;
   o.width = 256, o.height = 256;
   o.longChartShare = 0;
@@ -176,10 +181,7 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
 TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
   // The 40 x 1 strip without the long-chart rule: one chart whose length fixes the scale. The
   // pack-driven splits cut the longest charts and pack again while that pays, keeping the best.
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
-  test::grid(160, 4, [](double u, double v) { return glm::vec3(float(40 * u), float(v), 0.0f); }, pos, tris);
-  const PreparedMesh m = test::makePrepared(pos, tris);
+  const PreparedMesh m = strip40x1();
   AtlasOptions o;
   o.width = 256, o.height = 256;
   o.longChartShare = 0;

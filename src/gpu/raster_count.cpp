@@ -180,18 +180,23 @@ struct CounterRaster::Impl {
     return *blend;
   }
 
+  // The R32_SFLOAT attachment the blended counts go to, kept while the page size stays.
+  Image& blendTarget(uint32_t width, uint32_t height) {
+    if (!counter32f || counter32f->width() != width || counter32f->height() != height) {
+      counter32f.reset();
+      counter32f.emplace(ctx, width, height, VK_FORMAT_R32_SFLOAT,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    }
+    return *counter32f;
+  }
+
   // Centre coverage by additive blending into an R32_SFLOAT attachment (cleared on load), copied
   // into a host-visible buffer: whole-number floats, row-major, mapped (as<float>()).
   Buffer countBlended(std::span<const glm::vec2> corners, uint32_t width, uint32_t height) {
     checkSize(width, height);
     std::vector<Buffer> chunks = upload(corners);
     GraphicsPipeline& pipe = blendPipeline();
-    if (!counter32f || counter32f->width() != width || counter32f->height() != height) {
-      counter32f.reset();
-      counter32f.emplace(ctx, width, height, VK_FORMAT_R32_SFLOAT,
-                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-    }
-    Image& img = *counter32f;
+    Image& img = blendTarget(width, height);
     Buffer readback(ctx, uint64_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     ctx.submit([&](VkCommandBuffer cmd) {
       imageBarrier(cmd, img.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
@@ -224,12 +229,7 @@ struct CounterRaster::Impl {
     if (corners.size() % 3 != 0)
       throw Error("CounterRaster: " + std::to_string(corners.size()) + " corners is not a multiple of 3");
     GraphicsPipeline& pipe = blendPipeline();
-    if (!counter32f || counter32f->width() != width || counter32f->height() != height) {
-      counter32f.reset();
-      counter32f.emplace(ctx, width, height, VK_FORMAT_R32_SFLOAT,
-                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-    }
-    Image& img = *counter32f;
+    Image& img = blendTarget(width, height);
     const uint64_t n = corners.size() / 3;
     for (uint64_t first = 0, pass = 0; first < n || pass == 0; first += kPassTriangles, ++pass) {
       const uint64_t count = std::min<uint64_t>(kPassTriangles, n - std::min(n, first));

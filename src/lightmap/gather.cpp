@@ -490,14 +490,14 @@ struct Gather {
     }
   }
 
-  // Ward's error of predicting texel i's irradiance from texel j's: distance over j's reach plus
-  // the normals' divergence (Ward, Rubinstein, Clear 1988).
-  float wardError(uint32_t page, size_t i, uint32_t j) const {
-    const uint32_t ti = points[page].triangle[i], tj = points[page].triangle[j];
-    const float d = glm::length(position(ti, points[page].bary[i]) - position(tj, points[page].bary[j]));
+  // Ward's error of predicting the irradiance at point p with normal n (a texel's) from texel
+  // j's: distance over j's reach plus the normals' divergence (Ward, Rubinstein, Clear 1988).
+  float wardError(uint32_t page, glm::vec3 p, glm::vec3 n, uint32_t j) const {
+    const uint32_t tj = points[page].triangle[j];
     const float r = reach[page][j];
     if (!(r > 0)) return std::numeric_limits<float>::infinity();
-    return d / r + std::sqrt(std::max(0.0f, 1.0f - glm::dot(tris.normal[ti], tris.normal[tj])));
+    return glm::length(p - position(tj, points[page].bary[j])) / r +
+           std::sqrt(std::max(0.0f, 1.0f - glm::dot(n, tris.normal[tj])));
   }
 
   // Interpolates when the neighbours agree (spread within interpolationThreshold, no crease), or
@@ -517,8 +517,10 @@ struct Gather {
     if (m == 0 || (m < n && (stride > kExtrapolateStride || !(o.interpolationError > 0)))) return false;
     bool ok = m == n && similarNormals(page, i, par, n) && spreadSmall(page, indirect[page], par, n);
     if (!ok && o.interpolationError > 0) {
+      const uint32_t ti = points[page].triangle[i];
+      const glm::vec3 p = position(ti, points[page].bary[i]), n = tris.normal[ti];
       ok = true;
-      for (int k = 0; k < m && ok; ++k) ok = wardError(page, i, use[k]) <= o.interpolationError;
+      for (int k = 0; k < m && ok; ++k) ok = wardError(page, p, n, use[k]) <= o.interpolationError;
     }
     if (!ok) return false;
     float r = std::numeric_limits<float>::infinity();
