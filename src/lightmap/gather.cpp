@@ -433,6 +433,21 @@ struct Gather {
     return hi - lo <= o.interpolationThreshold * std::max({hi, kFloorShare * floorLum[page], 1e-20f}) || hi <= 0;
   }
 
+  // The neighbours on the texel's own facet: those whose normal is within kSmoothNormalCos of
+  // its own. On a curved part tessellated into facets, or at a crease inside a chart, a neighbour
+  // across the edge has other light (its n.l, its hemisphere) and says nothing of this facet's.
+  int sameFacet(uint32_t page, size_t i, const uint32_t* par, int n, uint32_t* out) const {
+    const glm::vec3 ni = tris.normal[points[page].triangle[i]];
+    int m = 0;
+    for (int k = 0; k < n; ++k)
+      if (glm::dot(tris.normal[points[page].triangle[par[k]]], ni) >= kSmoothNormalCos) out[m++] = par[k];
+    return m;
+  }
+
+  // Interpolates from the neighbours on the texel's facet when every neighbour is valid, of its
+  // chart and sees the lights as the others do (same signature), and those on its facet agree.
+  // One neighbour alone (the other across a facet edge) is taken on the finest strides only,
+  // where it is at most kExtrapolateStride texels away: there is no spread to judge it by.
   bool interpDirect(uint32_t page, size_t i, const uint32_t* par, int n) {
     const PageSplat& pg = pages[page];
     for (int k = 0; k < n; ++k) {
@@ -441,11 +456,14 @@ struct Gather {
           signature[page][j] != signature[page][par[0]])
         return false;
     }
-    if (!similarNormals(page, i, par, n) || !spreadSmall(page, direct[page], par, n)) return false;
+    uint32_t use[4];
+    const int m = sameFacet(page, i, par, n, use);
+    if (m == 0 || (m == 1 && n > 1 && stride > kExtrapolateStride)) return false;
+    if (!spreadSmall(page, direct[page], use, m)) return false;
     for (size_t g = 0; g < G; ++g) {
       glm::vec3 s(0);
-      for (int k = 0; k < n; ++k) s += direct[page][g][par[k]];
-      direct[page][g][i] = s / float(n);
+      for (int k = 0; k < m; ++k) s += direct[page][g][use[k]];
+      direct[page][g][i] = s / float(m);
     }
     valid[page][i] = 1;
     signature[page][i] = signature[page][par[0]];
@@ -517,10 +535,19 @@ struct Gather {
     if (m == 0 || (m < n && (stride > kExtrapolateStride || !(o.interpolationError > 0)))) return false;
     bool ok = m == n && similarNormals(page, i, par, n) && spreadSmall(page, indirect[page], par, n);
     if (!ok && o.interpolationError > 0) {
+      // Ward's rule over the neighbours on the texel's facet (sameFacet): each must be within
+      // the error; one across a facet edge is left out rather than forcing a gather (on curved
+      // parts of flat facets most gathers were of texels beside a facet edge).
+      uint32_t own[4];
+      const int f = sameFacet(page, i, use, m, own);
       const uint32_t ti = points[page].triangle[i];
-      const glm::vec3 p = position(ti, points[page].bary[i]), n = tris.normal[ti];
-      ok = true;
-      for (int k = 0; k < m && ok; ++k) ok = wardError(page, p, n, use[k]) <= o.interpolationError;
+      const glm::vec3 p = position(ti, points[page].bary[i]), ni = tris.normal[ti];
+      ok = f > 0;
+      for (int k = 0; k < f && ok; ++k) ok = wardError(page, p, ni, own[k]) <= o.interpolationError;
+      if (ok) {
+        std::copy(own, own + f, use);
+        m = f;
+      }
     }
     if (!ok) return false;
     float r = std::numeric_limits<float>::infinity();
