@@ -77,37 +77,36 @@ bool touchesTexel(vec2 centre, vec2 a, vec2 b, vec2 c) {
   return true;
 }
 
-// Area of the triangle inside the texel square (Sutherland-Hodgman against the 4 sides).
+// Integral over x in [a, b] (a <= b) of clamp(y(x) + 0.5, 0, 1), y the line through p of slope
+// m: how much of the column [x, x+dx] x [-0.5, 0.5] lies under the line. The line leaves the
+// band at x0 (y = -0.5) and x1 (y = 0.5), both clamped into [a, b]: below the band nothing, in it
+// a trapezoid, above it the full height. Clamping the crossings (not dividing an integral by m)
+// keeps the rounding within the interval for nearly flat and nearly vertical edges alike.
+float bandIntegral(float a, float b, vec2 p, float m) {
+  if (m == 0.0) return clamp(p.y + 0.5, 0.0, 1.0) * (b - a);
+  float x0 = clamp(p.x + (-0.5 - p.y) / m, a, b), x1 = clamp(p.x + (0.5 - p.y) / m, a, b);
+  float lo = min(x0, x1), hi = max(x0, x1);
+  float L0 = clamp(p.y + 0.5 + m * (lo - p.x), 0.0, 1.0), L1 = clamp(p.y + 0.5 + m * (hi - p.x), 0.0, 1.0);
+  return 0.5 * (L0 + L1) * (hi - lo) + (m > 0.0 ? b - hi : lo - a);
+}
+
+// Signed share of edge p -> q (coordinates relative to the texel centre) in the area of its
+// polygon inside the texel square: the area under the edge within the square, signed by the
+// edge's x direction (the trapezoid rule of scanline coverage, as font rasterisers accumulate).
+float edgeAreaInTexel(vec2 p, vec2 q) {
+  float dx = q.x - p.x;
+  float a = max(min(p.x, q.x), -0.5), b = min(max(p.x, q.x), 0.5);
+  if (dx == 0.0 || !(b > a)) return 0.0;
+  return sign(dx) * bandIntegral(a, b, p, (q.y - p.y) / dx);
+}
+
+// Area of the triangle inside the texel square centred at `centre`: the sum of its edges'
+// shares, straight-line code (a Sutherland-Hodgman clip, with its loops over local arrays, was
+// three quarters of the splat's time at 4096^2 on a CPU device: lavapipe runs both sides of
+// every branch of a SIMD block).
 float areaInTexel(vec2 centre, vec2 a, vec2 b, vec2 c) {
-  vec2 lo = centre - 0.5, hi = centre + 0.5;
-  vec2 poly[7];
-  vec2 tmp[7];
-  int n = 3;
-  poly[0] = a; poly[1] = b; poly[2] = c;
-  for (int side = 0; side < 4; ++side) {
-    int m = 0;
-    for (int i = 0; i < n; ++i) {
-      vec2 p = poly[i], q = poly[(i + 1) % n];
-      // signed distance inside the half-plane (>= 0 inside)
-      float dp, dq;
-      if (side == 0) { dp = p.x - lo.x; dq = q.x - lo.x; }
-      else if (side == 1) { dp = hi.x - p.x; dq = hi.x - q.x; }
-      else if (side == 2) { dp = p.y - lo.y; dq = q.y - lo.y; }
-      else { dp = hi.y - p.y; dq = hi.y - q.y; }
-      if (dp >= 0.0) { if (m < 7) tmp[m++] = p; }
-      if ((dp >= 0.0) != (dq >= 0.0)) {
-        float t = dp / (dp - dq);
-        if (m < 7) tmp[m++] = p + t * (q - p);
-      }
-    }
-    n = m;
-    for (int i = 0; i < n; ++i) poly[i] = tmp[i];
-    if (n == 0) return 0.0;
-  }
-  float area = 0.0;
-  for (int i = 0; i < n; ++i) {
-    vec2 p = poly[i], q = poly[(i + 1) % n];
-    area += p.x * q.y - q.x * p.y;
-  }
-  return abs(area) * 0.5;
+  a -= centre;
+  b -= centre;
+  c -= centre;
+  return abs(edgeAreaInTexel(a, b) + edgeAreaInTexel(b, c) + edgeAreaInTexel(c, a));
 }
