@@ -60,21 +60,22 @@ vec2 closestPointTriangle(vec2 p, vec2 a, vec2 b, vec2 c, out vec3 bary) {
 
 // True when the closed triangle and the open texel square centred at `centre` overlap with
 // positive area: separating axes x, y and the three edge normals (exact for convex shapes).
+// Written out per edge, without a loop over a local array (lavapipe runs such loops slowly).
+bool separatedByEdge(vec2 e, vec2 a, vec2 b, vec2 c, vec2 centre) {
+  vec2 n = vec2(-e.y, e.x);
+  if (dot(n, n) == 0.0) return false;
+  float t0 = dot(n, a), t1 = dot(n, b), t2 = dot(n, c);
+  float tlo = min(min(t0, t1), t2), thi = max(max(t0, t1), t2);
+  float r = 0.5 * (abs(n.x) + abs(n.y)), s = dot(n, centre);
+  return !(thi > s - r && tlo < s + r);
+}
+
 bool touchesTexel(vec2 centre, vec2 a, vec2 b, vec2 c) {
   vec2 lo = centre - 0.5, hi = centre + 0.5;
   vec2 tmin = min(min(a, b), c), tmax = max(max(a, b), c);
   if (!(tmax.x > lo.x && tmin.x < hi.x && tmax.y > lo.y && tmin.y < hi.y)) return false;
-  vec2 P[3] = vec2[3](a, b, c);
-  for (int i = 0; i < 3; ++i) {
-    vec2 e = P[(i + 1) % 3] - P[i];
-    vec2 n = vec2(-e.y, e.x);
-    if (dot(n, n) == 0.0) continue;
-    float t0 = dot(n, a), t1 = dot(n, b), t2 = dot(n, c);
-    float tlo = min(min(t0, t1), t2), thi = max(max(t0, t1), t2);
-    float r = 0.5 * (abs(n.x) + abs(n.y)), s = dot(n, centre);
-    if (!(thi > s - r && tlo < s + r)) return false;
-  }
-  return true;
+  return !separatedByEdge(b - a, a, b, c, centre) && !separatedByEdge(c - b, a, b, c, centre) &&
+         !separatedByEdge(a - c, a, b, c, centre);
 }
 
 // Integral over x in [a, b] (a <= b) of clamp(y(x) + 0.5, 0, 1), y the line through p of slope

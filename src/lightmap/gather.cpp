@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <cstdio> /*LVL*/
 
 #include "core/timer.h"
 #include "radatlas/radiosity.h"
@@ -613,7 +614,10 @@ struct Gather {
           if (what[k] == kInterpolated) ++interpolatedCount;
           if (what[k] == kEvaluate) toEvaluate.push_back(list[k]);
         }
+        const auto tl = Clock::now(); const double r0 = rayCount; /*LVL*/
         evalBatch(page, toEvaluate, rayCount);
+        { size_t ni = 0; for (auto w : what) ni += w == kInterpolated; /*LVL*/
+          fprintf(stderr, "STAT %s page %u stride %u list %zu interp %zu eval %zu rays %.0f %.2f s\n", stage, page, s, list.size(), ni, toEvaluate.size(), rayCount - r0, since(tl)); } /*LVL*/
         evaluated += toEvaluate.size();
         // Mark this level done only now: its texels never read each other.
         for (uint32_t i : list)
@@ -711,7 +715,9 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   const bool onGpu = gatherOnGpu(options, gpu.info().type, mesh.triangles.size());
   report.backend = onGpu ? "gpu" : "cpu";
   Gather g{scene, mesh, atlas, pages, options};
+  auto tg = Clock::now(); /*LVL*/
   g.setUp(radiosity);
+  fprintf(stderr, "STAT gather setUp %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   const size_t G = g.G, P = pages.size();
   g.points.resize(P);
   g.direct.resize(P);
@@ -731,6 +737,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     g.reach[p].assign(texels, 0.0f);
     for (size_t i = 0; i < texels; ++i) report.texels += pages[p].chart[i] != 0;
   }
+  fprintf(stderr, "STAT gather points %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   size_t interpolatedDirect = 0;
   g.adaptive(
       "lightmap: direct light", 0.0, 0.3,
@@ -739,6 +746,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpDirect(p, i, par, n); },
       [](uint32_t, size_t) { return false; }, report.directEvaluated, interpolatedDirect, report.rays, progress);
+  fprintf(stderr, "STAT gather direct %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   for (uint32_t p = 0; p < P; ++p) {
     for (size_t i = 0; i < g.valid[p].size(); ++i) report.invalid += pages[p].chart[i] && !g.valid[p][i];
     fillFromChart(pages[p], g.valid[p], g.direct[p]);
@@ -752,6 +760,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       for (size_t i = 0; i < v.size(); ++i)
         if (pages[p].chart[i]) v[i] = g.direct[p][k][i] + kPi * v[i];
     }
+  fprintf(stderr, "STAT gather fill+fold %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   if (onGpu) g.setUpGpu(gpu);
   g.adaptive(
       "lightmap: final gather", 0.3, 0.7,
@@ -766,6 +775,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpIndirect(p, i, par, n); },
       [&](uint32_t p, size_t i) { return !g.valid[p][i]; }, report.gathered, report.interpolated, report.rays,
       progress);
+  fprintf(stderr, "STAT gather indirect %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   std::vector<std::vector<std::vector<glm::vec3>>> out(P);
   for (uint32_t p = 0; p < P; ++p) {
     out[p].assign(G, {});
@@ -775,6 +785,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     }
     report.unfilled += fillFromChart(pages[p], g.valid[p], out[p]);
   }
+  fprintf(stderr, "STAT gather out+fill %.2f\n", since(tg)); /*LVL*/
   if (g.gpuGather) report.secondsGpu += g.gpuGather->seconds();
   report.secondsGather += since(t0);
   return out;
