@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <cstdio> /*LVL*/
 
 #include "core/timer.h"
 #include "gpu/context.h"
@@ -179,7 +178,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
 
     const std::vector<gpu::Binding> binds = {gpu::Binding::storage(cornerBuf), gpu::Binding::storage(colorBuf),
                                              gpu::Binding::storage(chartBuf)};
-    auto tq0 = Clock::now(); /*LVL*/
     gpu.submit([&](VkCommandBuffer cmd) {
       gpu::imageBarrier(cmd, colorImg.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
       gpu::imageBarrier(cmd, chartImg.handle(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
@@ -206,8 +204,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
         copyToBuffer(cmd, colorImg, VK_IMAGE_ASPECT_COLOR_BIT, colorOut[g]);
         if (g == 0) copyToBuffer(cmd, chartImg, VK_IMAGE_ASPECT_COLOR_BIT, chartOut);
       }
-    }); fprintf(stderr, "STAT splat colour %.2f\n", since(tq0)); /*LVL*/
-    gpu.submit([&](VkCommandBuffer cmd) { /*LVL*/
       {
         gpu::RenderTarget rt;
         rt.colors = {covImg.view()};
@@ -227,7 +223,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
       }
     });
 
-    fprintf(stderr, "STAT splat draw %.2f\n", since(tq0)); tq0 = Clock::now(); /*LVL*/
     // Seeds start as texel index + 1 where a chart touches: written by the host between
     // submissions (the chart ids were read back above), then grown on the GPU.
     {
@@ -245,7 +240,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
         gpu::memoryBarrier(cmd);
       }
     });
-    fprintf(stderr, "STAT splat dilate %.2f\n", since(tq0)); tq0 = Clock::now(); /*LVL*/
     const uint32_t* seeds = (dilation % 2 == 0 ? seedA : seedB).as<uint32_t>();
     const float* cov = covOut.as<float>();
     const uint32_t* chartIds = chartOut.as<uint32_t>();
@@ -261,7 +255,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
       ps.indirect[g].resize(texels);
       for (size_t t = 0; t < texels; ++t) ps.indirect[g][t] = glm::vec3(col[t]);
     }
-    fprintf(stderr, "STAT splat copy %.2f\n", since(tq0)); /*LVL*/
     splats.push_back(std::move(ps));
   }
   rep.secondsSplat += since(tSplat);
@@ -278,7 +271,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
       for (size_t t = 0; t < texels; ++t) rep.texels += ps.chart[t] != 0;
   }
 
-  auto tq1 = Clock::now(); /*LVL*/
   std::vector<Lightmap> result;
   for (uint32_t page = 0; page < atlas.pages; ++page) {
     const lightmap::PageSplat& ps = splats[page];
@@ -309,7 +301,6 @@ std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const Prep
       result.push_back(std::move(lm));
     }
   }
-  fprintf(stderr, "STAT mips %.2f\n", since(tq1)); /*LVL*/
   report(progress, "lightmap", 1.0);
   return result;
 }

@@ -19,7 +19,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <cstdio> /*LVL*/
 
 #include "core/timer.h"
 #include "radatlas/radiosity.h"
@@ -130,39 +129,56 @@ struct TexelPoints {
   std::vector<glm::vec2> bary;      // (b1, b2)
 };
 
-TexelPoints texelPoints(const PreparedMesh& mesh, const Atlas& atlas, const PageSplat& pg, uint32_t page) {
+// In parallel over bands of rows: each band takes the triangles whose box meets it, in
+// ascending order, so a texel sees them in the same order as one pass over all triangles would.
+TexelPoints texelPoints(const PreparedMesh& mesh, const Atlas& atlas, const PageSplat& pg, uint32_t page,
+                        unsigned threads) {
   const size_t texels = size_t(pg.width) * pg.height;
   TexelPoints tp;
   tp.triangle.assign(texels, ~0u);
   tp.bary.assign(texels, glm::vec2(0));
   std::vector<float> best(texels, 1e30f);
   const glm::vec2 size(float(pg.width), float(pg.height));
+  constexpr int kBandRows = 64;
+  const int bands = int((pg.height + kBandRows - 1) / kBandRows);
+  struct Box { uint32_t t; int x0, y0, x1, y1; };
+  std::vector<std::vector<Box>> inBand(size_t(std::max(bands, 1)));
   for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
     if ((t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0) != page) continue;
-    const uint32_t chart = t < atlas.triangleChart.size() ? atlas.triangleChart[t] : 0;
     const glm::vec2 a = atlas.cornerUV[3 * size_t(t)] * size, b = atlas.cornerUV[3 * size_t(t) + 1] * size,
                     c = atlas.cornerUV[3 * size_t(t) + 2] * size;
     const glm::vec2 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
     const int x0 = std::max(0, int(std::floor(lo.x - 0.5f))), y0 = std::max(0, int(std::floor(lo.y - 0.5f)));
     const int x1 = std::min(int(pg.width) - 1, int(std::floor(hi.x + 0.5f)));
     const int y1 = std::min(int(pg.height) - 1, int(std::floor(hi.y + 0.5f)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const size_t i = size_t(y) * pg.width + x;
-        if (pg.chart[i] != chart + 1) continue;
-        const glm::vec2 centre(float(x) + 0.5f, float(y) + 0.5f);
-        glm::vec3 w;
-        const glm::vec2 q = closestPoint(centre, a, b, c, w);
-        const glm::vec2 d = q - centre;
-        if (std::abs(d.x) > 0.5f + 1e-4f || std::abs(d.y) > 0.5f + 1e-4f) continue;
-        const float d2 = glm::dot(d, d);
-        if (d2 < best[i]) {   // ties keep the first triangle, as the splat's depth test does
-          best[i] = d2;
-          tp.triangle[i] = t;
-          tp.bary[i] = glm::vec2(w.y, w.z);
-        }
-      }
+    if (x1 < x0 || y1 < y0) continue;
+    for (int band = y0 / kBandRows; band <= y1 / kBandRows; ++band) inBand[size_t(band)].push_back({t, x0, y0, x1, y1});
   }
+  rad::parallelFor(inBand.size(), threads, [&](size_t band) {
+    const int by0 = int(band) * kBandRows, by1 = std::min(int(pg.height), by0 + kBandRows) - 1;
+    for (const Box& box : inBand[band]) {
+      const uint32_t t = box.t;
+      const uint32_t chart = t < atlas.triangleChart.size() ? atlas.triangleChart[t] : 0;
+      const glm::vec2 a = atlas.cornerUV[3 * size_t(t)] * size, b = atlas.cornerUV[3 * size_t(t) + 1] * size,
+                      c = atlas.cornerUV[3 * size_t(t) + 2] * size;
+      for (int y = std::max(box.y0, by0); y <= std::min(box.y1, by1); ++y)
+        for (int x = box.x0; x <= box.x1; ++x) {
+          const size_t i = size_t(y) * pg.width + x;
+          if (pg.chart[i] != chart + 1) continue;
+          const glm::vec2 centre(float(x) + 0.5f, float(y) + 0.5f);
+          glm::vec3 w;
+          const glm::vec2 q = closestPoint(centre, a, b, c, w);
+          const glm::vec2 d = q - centre;
+          if (std::abs(d.x) > 0.5f + 1e-4f || std::abs(d.y) > 0.5f + 1e-4f) continue;
+          const float d2 = glm::dot(d, d);
+          if (d2 < best[i]) {   // ties keep the first triangle, as the splat's depth test does
+            best[i] = d2;
+            tp.triangle[i] = t;
+            tp.bary[i] = glm::vec2(w.y, w.z);
+          }
+        }
+    }
+  });
   return tp;
 }
 
@@ -614,10 +630,7 @@ struct Gather {
           if (what[k] == kInterpolated) ++interpolatedCount;
           if (what[k] == kEvaluate) toEvaluate.push_back(list[k]);
         }
-        const auto tl = Clock::now(); const double r0 = rayCount; /*LVL*/
         evalBatch(page, toEvaluate, rayCount);
-        { size_t ni = 0; for (auto w : what) ni += w == kInterpolated; /*LVL*/
-          fprintf(stderr, "STAT %s page %u stride %u list %zu interp %zu eval %zu rays %.0f %.2f s\n", stage, page, s, list.size(), ni, toEvaluate.size(), rayCount - r0, since(tl)); } /*LVL*/
         evaluated += toEvaluate.size();
         // Mark this level done only now: its texels never read each other.
         for (uint32_t i : list)
@@ -715,9 +728,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   const bool onGpu = gatherOnGpu(options, gpu.info().type, mesh.triangles.size());
   report.backend = onGpu ? "gpu" : "cpu";
   Gather g{scene, mesh, atlas, pages, options};
-  auto tg = Clock::now(); /*LVL*/
   g.setUp(radiosity);
-  fprintf(stderr, "STAT gather setUp %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   const size_t G = g.G, P = pages.size();
   g.points.resize(P);
   g.direct.resize(P);
@@ -729,7 +740,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   g.floorLum.assign(P, 0.0f);
   for (uint32_t p = 0; p < P; ++p) {
     const size_t texels = size_t(pages[p].width) * pages[p].height;
-    g.points[p] = texelPoints(mesh, atlas, pages[p], p);
+    g.points[p] = texelPoints(mesh, atlas, pages[p], p, options.threads);
     g.direct[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
     g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
     g.valid[p].assign(texels, 0);
@@ -737,7 +748,6 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     g.reach[p].assign(texels, 0.0f);
     for (size_t i = 0; i < texels; ++i) report.texels += pages[p].chart[i] != 0;
   }
-  fprintf(stderr, "STAT gather points %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   size_t interpolatedDirect = 0;
   g.adaptive(
       "lightmap: direct light", 0.0, 0.3,
@@ -746,7 +756,6 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       },
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpDirect(p, i, par, n); },
       [](uint32_t, size_t) { return false; }, report.directEvaluated, interpolatedDirect, report.rays, progress);
-  fprintf(stderr, "STAT gather direct %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   for (uint32_t p = 0; p < P; ++p) {
     for (size_t i = 0; i < g.valid[p].size(); ++i) report.invalid += pages[p].chart[i] && !g.valid[p][i];
     fillFromChart(pages[p], g.valid[p], g.direct[p]);
@@ -760,7 +769,6 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       for (size_t i = 0; i < v.size(); ++i)
         if (pages[p].chart[i]) v[i] = g.direct[p][k][i] + kPi * v[i];
     }
-  fprintf(stderr, "STAT gather fill+fold %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   if (onGpu) g.setUpGpu(gpu);
   g.adaptive(
       "lightmap: final gather", 0.3, 0.7,
@@ -775,7 +783,6 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
       [&](uint32_t p, size_t i, const uint32_t* par, int n) { return g.interpIndirect(p, i, par, n); },
       [&](uint32_t p, size_t i) { return !g.valid[p][i]; }, report.gathered, report.interpolated, report.rays,
       progress);
-  fprintf(stderr, "STAT gather indirect %.2f\n", since(tg)); tg = Clock::now(); /*LVL*/
   std::vector<std::vector<std::vector<glm::vec3>>> out(P);
   for (uint32_t p = 0; p < P; ++p) {
     out[p].assign(G, {});
@@ -785,7 +792,6 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
     }
     report.unfilled += fillFromChart(pages[p], g.valid[p], out[p]);
   }
-  fprintf(stderr, "STAT gather out+fill %.2f\n", since(tg)); /*LVL*/
   if (g.gpuGather) report.secondsGpu += g.gpuGather->seconds();
   report.secondsGather += since(t0);
   return out;
