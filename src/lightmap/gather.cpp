@@ -74,10 +74,40 @@ void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
   b = glm::vec3(c, s + n.y * n.y * a, -n.y);
 }
 
-glm::vec3 cosineDirection(glm::vec2 u, glm::vec3 n, glm::vec3 t, glm::vec3 b) {
-  const float r = std::sqrt(u.x), phi = 2.0f * kPi * u.y;
-  const float z = std::sqrt(std::max(0.0f, 1.0f - u.x));
-  return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
+// The cosine-distributed directions of a texel's rotated Hammersley set (hammersley(k, n, r0, r1)
+// mapped by Malley's method), without a sine and cosine per ray: the azimuth 2 pi (radicalInverse2(k)
+// + r1) is the table's angle of k in a tangent frame turned by 2 pi r1 once per texel.
+class HemisphereSet {
+ public:
+  HemisphereSet(uint32_t n, float r0, float r1, glm::vec3 normal, glm::vec3 t, glm::vec3 b, const std::vector<glm::vec2>& azimuths)
+      : n_(n), r0_(r0), normal_(normal), azimuths_(azimuths) {
+    const float c = std::cos(2.0f * kPi * r1), s = std::sin(2.0f * kPi * r1);
+    t_ = t * c + b * s;
+    b_ = b * c - t * s;
+  }
+  glm::vec3 operator[](uint32_t k) const {
+    float a = (float(k) + 0.5f) / float(n_) + r0_;
+    a -= std::floor(a);
+    const float r = std::sqrt(a), z = std::sqrt(std::max(0.0f, 1.0f - a));
+    const glm::vec2 cs = azimuths_[k];
+    return t_ * (r * cs.x) + b_ * (r * cs.y) + normal_ * z;
+  }
+
+ private:
+  uint32_t n_;
+  float r0_;
+  glm::vec3 normal_, t_, b_;
+  const std::vector<glm::vec2>& azimuths_;
+};
+
+// (cos, sin) of 2 pi radicalInverse2(k) for k < n: the azimuths of every Hammersley set of at most n points.
+std::vector<glm::vec2> azimuthTable(uint32_t n) {
+  std::vector<glm::vec2> t(n);
+  for (uint32_t k = 0; k < n; ++k) {
+    const float phi = 2.0f * kPi * radicalInverse2(k);
+    t[k] = {std::cos(phi), std::sin(phi)};
+  }
+  return t;
 }
 
 float luminance(glm::vec3 c) { return (c.x + c.y + c.z) / 3.0f; }
@@ -284,6 +314,7 @@ struct Gather {
   rad::ElementSet tris;                   // one element per prepared triangle (ids = triangles)
   std::unique_ptr<rad::RayScene> rays;
   float eps = 1e-5f;
+  std::vector<glm::vec2> azimuths;        // azimuthTable of the largest ray set of a texel
   std::vector<TexelPoints> points;        // per page
   // Pass results, per page: [group][texel].
   std::vector<std::vector<std::vector<glm::vec3>>> direct, indirect;
@@ -300,8 +331,8 @@ struct Gather {
 
   glm::vec3 position(uint32_t t, glm::vec2 b) const { return rad::baryToWorld(mesh, t, b); }
 
-  // Index of the texel whose value the point (t, b) reads: its own texel on its page, or that
-  // texel's dilation source when no chart touches it (numerical edge).
+  // Index of the texel whose value the point (t, b) reads: its own texel on its page (when no
+  // chart touches it, a numerical edge, pass 2's radiance there is its dilation source's).
   std::pair<uint32_t, size_t> texelOf(uint32_t t, glm::vec2 b) const {
     const uint32_t page = t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0;
     const PageSplat& pg = pages[page];
@@ -310,9 +341,7 @@ struct Gather {
                         glm::vec2(float(pg.width), float(pg.height));
     const uint32_t x = uint32_t(std::clamp(int(std::floor(q.x)), 0, int(pg.width) - 1));
     const uint32_t y = uint32_t(std::clamp(int(std::floor(q.y)), 0, int(pg.height) - 1));
-    size_t i = size_t(y) * pg.width + x;
-    if (!pg.chart[i] && pg.seed[i]) i = pg.seed[i] - 1;
-    return {page, i};
+    return {page, size_t(y) * pg.width + x};   // an untouched texel holds its dilation source's radiance
   }
 
   void setUp(const RadiosityResult& radiosity) {
@@ -347,6 +376,9 @@ struct Gather {
     const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
     eps = float(1e-5 * diag);
     rays = std::make_unique<rad::RayScene>(tris);
+    uint32_t step = 1;
+    while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
+    azimuths = azimuthTable(std::max({o.validityRays, indirectRaysAt(o, step), indirectRaysAt(o, 1)}));
   }
 
   uint64_t rng(uint32_t page, size_t texel, uint32_t pass) const {
@@ -365,8 +397,9 @@ struct Gather {
     // Validity: a point inside geometry or under a surface sees back faces.
     uint32_t backs = 0;
     const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
+    const HemisphereSet dirs(o.validityRays, r0, r1, n, tx, bx, azimuths);
     for (uint32_t k = 0; k < o.validityRays; ++k) {
-      const glm::vec3 d = cosineDirection(hammersley(k, o.validityRays, r0, r1), n, tx, bx);
+      const glm::vec3 d = dirs[k];
       if (rays->intersectHit(org, d, 0.0f, 1e30f).id == rad::RayScene::kBack) ++backs;
     }
     rayCount += o.validityRays;
@@ -502,8 +535,9 @@ struct Gather {
     std::vector<glm::vec3> sum(G, glm::vec3(0));
     uint32_t escaped = 0;
     double inverse = 0;   // sum of 1 / hit distance over the rays that hit
+    const HemisphereSet dirs(N, r0, r1, n, tx, bx, azimuths);
     for (uint32_t k = 0; k < N; ++k) {
-      const glm::vec3 d = cosineDirection(hammersley(k, N, r0, r1), n, tx, bx);
+      const glm::vec3 d = dirs[k];
       const rad::RayScene::Hit hit = rays->intersectHit(org, d, 0.0f, 1e30f);
       if (hit.id == rad::RayScene::kMiss) {
         ++escaped;
@@ -763,11 +797,14 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   // What a hit on a touched texel reflects per unit albedo: its direct irradiance plus pi times
   // the coarse solution's indirect (the splat's lightmap value), in one array so that a ray
   // reads one place of a large page.
+  // Texels no chart touches take their dilation source's value, so that a ray reads one array.
   for (uint32_t p = 0; p < P; ++p)
     for (size_t k = 0; k < G; ++k) {
       std::vector<glm::vec3>& v = pages[p].indirect[k];
       for (size_t i = 0; i < v.size(); ++i)
         if (pages[p].chart[i]) v[i] = g.direct[p][k][i] + kPi * v[i];
+      for (size_t i = 0; i < v.size(); ++i)
+        if (!pages[p].chart[i] && pages[p].seed[i]) v[i] = v[pages[p].seed[i] - 1];
     }
   if (onGpu) g.setUpGpu(gpu);
   g.adaptive(

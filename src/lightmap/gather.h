@@ -37,7 +37,8 @@ bool gatherOnGpu(const GatherOptions& options, const std::string& deviceType, si
 /// whatever the thread count, on either back end of the indirect pass (options.backend; `gpu`
 /// is the device of the Gpu back end and decides Auto). Cost: docs/RADIOSITY.md (rays per
 /// gathered texel, or one hemicube per gathered texel). Consumes `pages[p].indirect` on touched
-/// texels: it holds the radiance pass 2 reads (direct + pi x the splat's value) afterwards.
+/// texels and on untouched texels with a dilation seed: afterwards it holds the radiance pass 2
+/// reads (direct + pi x the splat's value; an untouched texel its seed's).
 std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, const Scene& scene,
                                                              const PreparedMesh& mesh, const Atlas& atlas,
                                                              const RadiosityResult& radiosity,
