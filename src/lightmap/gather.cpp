@@ -536,6 +536,14 @@ struct Gather {
     uint32_t escaped = 0;
     double inverse = 0;   // sum of 1 / hit distance over the rays that hit
     const HemisphereSet dirs(N, r0, r1, n, tx, bx, azimuths);
+    // The texels the rays land on are read after all rays are cast, each prefetched when its hit
+    // is known: a read of a large page misses the caches, and the next ray's traversal hides it.
+    struct Seen {
+      uint32_t triangle, page;
+      size_t texel;
+    };
+    thread_local std::vector<Seen> seen;
+    seen.clear();
     for (uint32_t k = 0; k < N; ++k) {
       const glm::vec3 d = dirs[k];
       const rad::RayScene::Hit hit = rays->intersectHit(org, d, 0.0f, 1e30f);
@@ -546,9 +554,13 @@ struct Gather {
       inverse += 1.0 / std::max(double(hit.t), 1e-30);
       if (hit.id == rad::RayScene::kBack) continue;
       const auto [hp, hi] = texelOf(hit.id, glm::vec2(hit.u, hit.v));
-      const glm::vec3 rho = albedo[hit.id];
+      for (size_t g = 0; g < G; ++g) __builtin_prefetch(&pages[hp].indirect[g][hi]);
+      seen.push_back({hit.id, hp, hi});
+    }
+    for (const Seen& x : seen) {
+      const glm::vec3 rho = albedo[x.triangle];
       for (size_t g = 0; g < G; ++g)
-        sum[g] += rho * pages[hp].indirect[g][hi];
+        sum[g] += rho * pages[x.page].indirect[g][x.texel];
     }
     rayCount += N;
     reach[page][i] = inverse > 0 ? float(double(N - escaped) / inverse) : std::numeric_limits<float>::infinity();
