@@ -57,6 +57,10 @@ struct AtlasOptions {
   /// the longest charts in two and pack again, keeping the best utilization (at most 8 rounds; see
   /// docs/ATLAS.md, "Pack-driven splits"; issue 9: double-torus 0.581 -> 0.670 at 1024^2).
   bool packSplits = true;
+  /// Fixed-size mode: the long charts split by longChartShare are cut again across their length
+  /// into pieces of one page row at a few trial densities, and the best packing is kept (the
+  /// halving included; docs/ATLAS.md, "Row cuts").
+  bool rowCuts = true;
 };
 
 struct AtlasChart {

@@ -65,6 +65,10 @@ constexpr int kPackSplitRounds = 8;
 constexpr int kPackSplitPatience = 3;
 constexpr double kPackSplitGroup = 0.8;
 
+/// Row cuts: a row is the page's longer side less this many texels (a piece of extent e touches
+/// up to floor(e) + 2 texels conservatively).
+constexpr double kRowMargin = 2.5;
+
 /// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
 void removeMoved(std::vector<atlas::Accepted>& acc, const std::vector<uint8_t>& moved) {
   size_t k = 0;
@@ -146,7 +150,10 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     in.longChartTexels = double(options.longChartShare) * double(std::max(options.width, options.height));
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
+  std::vector<std::vector<uint32_t>> longCharts;
+  if (settings.fixed && options.rowCuts) in.longCharts = &longCharts;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);
+  in.longCharts = nullptr;
   // After every segmented chart (they are ordered by smallest triangle, and these come last).
   for (size_t i = 0; i < nFootprints; ++i) accepted.push_back(atlas::footprintChart(uint32_t(nt + i), in.density));
   rep.charts = 0;
@@ -201,6 +208,59 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     }
   };
   packAll(accepted, atlas, allUV);
+
+  // ---- row cuts (fixed page, some long chart split): halving a strip gives pieces whose lengths
+  // do not add up to the page side. Cut the long charts again across their length into pieces of
+  // one page row (cutAcross) at a trial density d: at d every piece but the last of each strip
+  // fills a row. Pieces are parameterised and validated like any chart; the rest of the charts
+  // stay as they are. The best utilization over the trial densities is kept (the halving too).
+  if (!longCharts.empty()) {
+    std::vector<uint8_t> inLong(nt, 0);
+    for (const std::vector<uint32_t>& c : longCharts)
+      for (uint32_t t : c) inLong[t] = 1;
+    std::vector<atlas::Accepted> rest;
+    for (const atlas::Accepted& a : accepted)
+      if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) rest.push_back(a);
+    const double rowTexels = double(std::max(options.width, options.height)) - kRowMargin;
+    const double pageTexels = double(options.width) * double(options.height);
+    double best = atlas.report.utilization;
+    Atlas curAtlas = atlas;
+    auto tryDensity = [&](double d) {
+      atlas::SegmentInput cut = in;
+      cut.cutLength = rowTexels / d;
+      std::vector<atlas::Accepted> cur = rest;
+      AtlasReport& cr = curAtlas.report;
+      for (atlas::Accepted& a : atlas::segmentCharts(longCharts, cut, settings, gpu, cr, progress)) cur.push_back(std::move(a));
+      sortCharts(cur);
+      cr.charts = countCharts(cur, ntPrepared);
+      std::vector<glm::vec2> curUV = allUV;
+      packAll(cur, curAtlas, curUV);
+      if (std::getenv("RADATLAS_ATLAS_TRACE"))
+        std::fprintf(stderr, "row cuts at %.2f texels/unit (%.4f of the page): %zu charts, utilization %.4f, %.2f texels/unit (best %.4f)\n",
+                     d, d * d * in.totalArea / pageTexels, cur.size(), cr.utilization, cr.texelsPerUnit, best);
+      const bool better = cr.utilization > best && cr.overlapTexels <= atlas.report.overlapTexels &&
+                          cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre;
+      if (better) {
+        best = cr.utilization;
+        accepted = std::move(cur);
+        atlas = curAtlas;
+        allUV = std::move(curUV);
+      }
+      return cr.texelsPerUnit;
+    };
+    if (const char* e = std::getenv("RADATLAS_ROW_CUT_FILLS")) {
+      for (const char* q = e; *q;) {
+        char* endp = nullptr;
+        const double f = std::strtod(q, &endp);
+        if (endp == q) break;
+        tryDensity(std::sqrt(f * pageTexels / in.totalArea));
+        q = *endp ? endp + 1 : endp;
+      }
+    }
+    atlas.report.secondsParam = curAtlas.report.secondsParam;
+    atlas.report.secondsValidate = curAtlas.report.secondsValidate;
+    atlas.report.secondsPack = curAtlas.report.secondsPack;
+  }
 
   // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few
   // large charts, one page and one uniform scale, the chart that does not fit decides the scale

@@ -120,6 +120,12 @@ struct SegmentInput {
   double density = 1;                   // validation density, texels per unit
   double maxChartTexels = 1e300;        // longest side a chart may have at `density` ("size")
   double longChartTexels = 1e300;       // ... when it is over kLongChartAspect times as long as wide
+  /// Row cuts: a long chart (the rule above) longer than kRowCutSlack times this (chart units) is
+  /// cut across its longer axis into pieces of this length (cutAcross) instead of halved; 0: off.
+  double cutLength = 0;
+  /// When set, the long charts that segment() split, as they were before any split of theirs
+  /// (the row-cut search in atlas.cpp cuts them again for each length it tries).
+  std::vector<std::vector<uint32_t>>* longCharts = nullptr;
   uint64_t seed = 1;
   bool splitMaterials = true;
 };
@@ -135,6 +141,11 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, 
 /// that the final atlas shows covering a texel centre twice (a fold the CPU and GPU checks missed).
 /// One-triangle charts come back as they are. The result is not sorted.
 /// forPacking: the charts are split to pack better (counted as "pack" splits), not for a fold.
+/// The rounds of segment() on given charts (the long charts of SegmentInput::longCharts, cut
+/// for another row length): every piece validated like any chart. The result is not sorted.
+std::vector<Accepted> segmentCharts(std::vector<std::vector<uint32_t>> charts, const SegmentInput& in,
+                                    const Settings& st, GpuSetup& gpu, AtlasReport& rep, const Progress& progress);
+
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
                                 AtlasReport& rep, const Progress& progress, bool forPacking = false);
 

@@ -33,6 +33,9 @@ inline constexpr size_t kStretchShareMinTriangles = 32;
 inline constexpr double kFillMinRectTexels = 64.0;
 /// AtlasOptions::longChartShare applies to charts more than this many times as long as wide.
 inline constexpr double kLongChartAspect = 2.0;
+/// Row cuts (SegmentInput::cutLength): a piece is cut again only when it is longer than this many
+/// times the row length (a re-parameterised piece may come out a little longer than its cut).
+inline constexpr double kRowCutSlack = 1.05;
 /// Sliver rule of the conformal energy: a triangle of quality q = 4 sqrt(3) A / (l0^2+l1^2+l2^2)
 /// (1 for equilateral, 0 for degenerate) below kSliverQuality has its energy weight scaled by
 /// q / kSliverQuality (see docs/ATLAS.md).
@@ -69,6 +72,31 @@ uint64_t mix64(uint64_t x);
 /// greedily from A and B in order of distance, each edge-connected, until they meet. Returns
 /// the two triangle sets (prepared ids, increasing), both non-empty. Cost: O(t log t).
 std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& chart, uint64_t seed);
+
+/// Is the chart an annulus (a tube): edge-connected, Euler characteristic V - E + F = 0 and
+/// exactly two boundary loops? Such a chart cannot be laid flat without a fold, and the
+/// two-seed split cuts it across its loops (its seeds are far apart along the tube) into more
+/// annuli. Cost: O(t).
+bool isAnnulus(const ChartMesh& chart);
+
+/// The split of an annulus along its length: seam S_A = the shortest edge path from one boundary
+/// loop to the other, seam S_B = a loop-to-loop path as far from S_A as possible (the path through
+/// the vertices at least tau from S_A, tau the largest that still joins the loops), and two
+/// regions grown from the triangles on each seam in order of distance to it. Each half is a strip
+/// round its seam from one loop to the other (a disk): a tube becomes two half-tubes, which a
+/// developable tube lays out isometrically as rectangles. Falls back to splitChart when the seams
+/// cannot be found. Returns the two triangle sets (prepared ids, increasing). Cost: O(t log t).
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const ChartMesh& chart, uint64_t seed);
+
+/// Cuts a parameterised chart across its longer axis into pieces whose extent along that axis is
+/// at most `pieceLength` (chart units), from the low end: full-length pieces, then what is left.
+/// A triangle goes by its lowest corner along the axis, so the cuts follow mesh edges and a piece
+/// reaches at most one triangle past its cut. `uv` must be aligned to the chart's minimal
+/// rectangle (alignToRectangle), `size` that rectangle. Returns at least two pieces (prepared
+/// ids, increasing) when the chart is longer than pieceLength and has two triangles or more, else
+/// one. Cost: O(t log t).
+std::vector<std::vector<uint32_t>> cutAcross(const ChartMesh& chart, std::span<const glm::dvec2> uv, glm::dvec2 size,
+                                             double pieceLength);
 
 // ------------------------------------------------------------------------------- parameterisation
 struct ChartParam {

@@ -158,6 +158,107 @@ std::vector<double> edgeDistances(const ChartMesh& c, const std::vector<uint32_t
   return d;
 }
 
+/// The chart's vertex graph in CSR form (each triangle edge listed from both ends).
+void vertexGraph(const ChartMesh& c, std::vector<uint32_t>& start, std::vector<uint32_t>& nbr) {
+  const size_t nv = c.pos.size();
+  start.assign(nv + 1, 0);
+  for (const glm::uvec3& f : c.tri)
+    for (int k = 0; k < 3; ++k) start[f[k] + 1] += 2;
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  nbr.resize(start[nv]);
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (const glm::uvec3& f : c.tri)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = f[k], b = f[(k + 1) % 3], o = f[(k + 2) % 3];
+      nbr[fill[a]++] = b;
+      nbr[fill[a]++] = o;
+    }
+}
+
+/// Dijkstra from several sources over the vertices with allowed[v] (all when empty); pred[v] is
+/// the vertex it was reached from (~0u for a source or an unreached vertex).
+std::vector<double> multiSourceDistances(const ChartMesh& c, const std::vector<uint32_t>& start,
+                                         const std::vector<uint32_t>& nbr, const std::vector<uint32_t>& sources,
+                                         const std::vector<uint8_t>& allowed, std::vector<uint32_t>* pred) {
+  std::vector<double> d(c.pos.size(), std::numeric_limits<double>::infinity());
+  if (pred) pred->assign(c.pos.size(), ~0u);
+  using Item = std::pair<double, uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (uint32_t s : sources)
+    if (allowed.empty() || allowed[s]) d[s] = 0, q.push({0.0, s});
+  while (!q.empty()) {
+    const auto [dv, v] = q.top();
+    q.pop();
+    if (dv > d[v]) continue;
+    for (uint32_t e = start[v]; e < start[v + 1]; ++e) {
+      const uint32_t w = nbr[e];
+      if (!allowed.empty() && !allowed[w]) continue;
+      const double nd = dv + glm::length(c.pos[w] - c.pos[v]);
+      if (nd < d[w]) {
+        d[w] = nd;
+        if (pred) (*pred)[w] = v;
+        q.push({nd, w});
+      }
+    }
+  }
+  return d;
+}
+
+/// Boundary edges of a chart (local vertex pairs, lo < hi), sorted.
+std::vector<std::pair<uint32_t, uint32_t>> boundaryEdgeList(const ChartMesh& c) {
+  std::vector<std::pair<uint32_t, uint32_t>> e;
+  for (size_t t = 0; t < c.tri.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (c.adj[t][k] < 0) {
+        const uint32_t a = c.tri[t][k], b = c.tri[t][(k + 1) % 3];
+        e.push_back({std::min(a, b), std::max(a, b)});
+      }
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+bool edgeConnected(const ChartMesh& c) {
+  const size_t nt = c.tri.size();
+  if (nt == 0) return false;
+  std::vector<uint8_t> seen(nt, 0);
+  std::vector<uint32_t> stack{0};
+  seen[0] = 1;
+  size_t count = 1;
+  while (!stack.empty()) {
+    const uint32_t t = stack.back();
+    stack.pop_back();
+    for (int k = 0; k < 3; ++k) {
+      const int o = c.adj[t][k];
+      if (o >= 0 && !seen[size_t(o)]) seen[size_t(o)] = 1, ++count, stack.push_back(uint32_t(o));
+    }
+  }
+  return count == nt;
+}
+
+/// Boundary loop label per local vertex (0: interior, 1.. loops), or an empty vector when the
+/// boundary is not a set of simple loops (a boundary edge listed twice, or a boundary vertex with
+/// other than two boundary edges). `loops` gets their number.
+std::vector<uint32_t> boundaryLoopLabels(const ChartMesh& c, size_t& loops) {
+  loops = 0;
+  const auto e = boundaryEdgeList(c);
+  for (size_t i = 1; i < e.size(); ++i)
+    if (e[i] == e[i - 1]) return {};
+  std::vector<uint32_t> degree(c.pos.size(), 0);
+  for (const auto& [a, b] : e) ++degree[a], ++degree[b];
+  for (uint32_t dg : degree)
+    if (dg != 0 && dg != 2) return {};
+  DisjointSets sets(c.pos.size());
+  for (const auto& [a, b] : e) sets.unite(a, b);
+  std::vector<uint32_t> label(c.pos.size(), 0), ofRoot(c.pos.size(), 0);
+  for (size_t v = 0; v < c.pos.size(); ++v) {
+    if (!degree[v]) continue;
+    const uint32_t r = sets.find(uint32_t(v));
+    if (!ofRoot[r]) ofRoot[r] = uint32_t(++loops);
+    label[v] = ofRoot[r];
+  }
+  return label;
+}
+
 uint32_t farthest(const std::vector<double>& d) {
   uint32_t best = 0;
   double bd = -1;
@@ -197,20 +298,8 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   }
   // Vertex graph in CSR form.
   const size_t nv = c.pos.size();
-  std::vector<uint32_t> start(nv + 1, 0), nbr;
-  for (const glm::uvec3& f : c.tri)
-    for (int k = 0; k < 3; ++k) start[f[k] + 1] += 2;
-  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  nbr.resize(start[nv]);
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (const glm::uvec3& f : c.tri)
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t a = f[k], b = f[(k + 1) % 3], o = f[(k + 2) % 3];
-        nbr[fill[a]++] = b;
-        nbr[fill[a]++] = o;
-      }
-  }
+  std::vector<uint32_t> start, nbr;
+  vertexGraph(c, start, nbr);
   const uint32_t v0 = uint32_t(mix64(seed) % nv);
   const uint32_t A = farthest(edgeDistances(c, start, nbr, v0));
   const std::vector<double> dA = edgeDistances(c, start, nbr, A);
@@ -256,6 +345,144 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   std::sort(out.first.begin(), out.first.end());
   std::sort(out.second.begin(), out.second.end());
   return out;
+}
+
+bool isAnnulus(const ChartMesh& c) {
+  if (c.tri.size() < 2 || c.boundaryEdges == 0 || !edgeConnected(c)) return false;
+  size_t loops = 0;
+  if (boundaryLoopLabels(c, loops).empty() || loops != 2) return false;
+  // Edges: interior ones are seen from both sides, boundary ones (simple loops) once.
+  size_t interiorHalf = 0, boundary = 0;
+  for (const glm::ivec3& a : c.adj)
+    for (int k = 0; k < 3; ++k) (a[k] >= 0 ? interiorHalf : boundary) += 1;
+  const long long V = (long long)c.pos.size(), E = (long long)(interiorHalf / 2 + boundary), F = (long long)c.tri.size();
+  return V - E + F == 0;
+}
+
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const ChartMesh& c, uint64_t seed) {
+  const size_t nt = c.tri.size(), nv = c.pos.size();
+  size_t loops = 0;
+  const std::vector<uint32_t> label = boundaryLoopLabels(c, loops);
+  if (nt < 4 || loops != 2) return splitChart(c, seed);
+  std::vector<uint32_t> start, nbr;
+  vertexGraph(c, start, nbr);
+  std::vector<uint32_t> loop1;
+  for (size_t v = 0; v < nv; ++v)
+    if (label[v] == 1) loop1.push_back(uint32_t(v));
+  // A loop-to-loop path: Dijkstra from loop 1 to the nearest vertex of loop 2, back to loop 1.
+  auto seam = [&](const std::vector<uint8_t>& allowed) {
+    std::vector<uint32_t> pred;
+    const std::vector<double> d = multiSourceDistances(c, start, nbr, loop1, allowed, &pred);
+    uint32_t end = ~0u;
+    for (size_t v = 0; v < nv; ++v)
+      if (label[v] == 2 && std::isfinite(d[v]) && (end == ~0u || d[v] < d[end])) end = uint32_t(v);
+    std::vector<uint32_t> path;
+    for (uint32_t v = end; v != ~0u; v = pred[v]) path.push_back(v);
+    return path;
+  };
+  const std::vector<uint32_t> seamA = seam({});
+  if (seamA.size() < 2) return splitChart(c, seed);
+  const std::vector<double> dA = multiSourceDistances(c, start, nbr, seamA, {}, nullptr);
+  // tau: the largest distance from seam A such that the vertices at least that far still join
+  // the two loops (vertices added in order of decreasing distance, union-find).
+  std::vector<uint32_t> order(nv);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return dA[a] != dA[b] ? dA[a] > dA[b] : a < b; });
+  DisjointSets sets(nv);
+  std::vector<uint8_t> active(nv, 0), flags(nv, 0);
+  double tau = -1;
+  for (uint32_t v : order) {
+    active[v] = 1;
+    flags[v] = uint8_t(label[v] == 1 ? 1 : label[v] == 2 ? 2 : 0);
+    for (uint32_t e = start[v]; e < start[v + 1]; ++e) {
+      const uint32_t w = nbr[e];
+      if (!active[w]) continue;
+      const uint32_t rv = sets.find(v), rw = sets.find(w);
+      if (rv == rw) continue;
+      const uint8_t f = uint8_t(flags[rv] | flags[rw]);
+      sets.unite(rv, rw);
+      flags[sets.find(v)] = f;
+    }
+    if (flags[sets.find(v)] == 3) {
+      tau = dA[v];
+      break;
+    }
+  }
+  if (!(tau > 0)) return splitChart(c, seed);
+  std::vector<uint8_t> far(nv, 0);
+  for (size_t v = 0; v < nv; ++v) far[v] = dA[v] >= tau;
+  const std::vector<uint32_t> seamB = seam(far);
+  if (seamB.size() < 2) return splitChart(c, seed);
+  const std::vector<double> dB = multiSourceDistances(c, start, nbr, seamB, {}, nullptr);
+  // Two regions grown from the triangles on each seam, in order of distance to their own seam.
+  auto key = [&](const std::vector<double>& d, size_t t) {
+    const glm::uvec3 f = c.tri[t];
+    return (d[f.x] + d[f.y] + d[f.z]) / 3.0;
+  };
+  std::vector<uint8_t> onA(nv, 0), onB(nv, 0);
+  for (uint32_t v : seamA) onA[v] = 1;
+  for (uint32_t v : seamB) onB[v] = 1;
+  using Item = std::tuple<double, uint8_t, uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (size_t t = 0; t < nt; ++t) {
+    const glm::uvec3 f = c.tri[t];
+    if (onA[f.x] || onA[f.y] || onA[f.z]) q.push({key(dA, t), 1, uint32_t(t)});
+    if (onB[f.x] || onB[f.y] || onB[f.z]) q.push({key(dB, t), 2, uint32_t(t)});
+  }
+  std::vector<uint8_t> region(nt, 0);
+  while (!q.empty()) {
+    const auto [k, r, t] = q.top();
+    q.pop();
+    if (region[t]) continue;
+    region[t] = r;
+    const std::vector<double>& d = r == 1 ? dA : dB;
+    for (int e = 0; e < 3; ++e) {
+      const int o = c.adj[t][e];
+      if (o >= 0 && !region[size_t(o)]) q.push({key(d, size_t(o)), r, uint32_t(o)});
+    }
+  }
+  std::pair<std::vector<uint32_t>, std::vector<uint32_t>> out;
+  for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
+  if (out.first.empty() || out.second.empty()) return splitChart(c, seed);
+  std::sort(out.first.begin(), out.first.end());
+  std::sort(out.second.begin(), out.second.end());
+  return out;
+}
+
+std::vector<std::vector<uint32_t>> cutAcross(const ChartMesh& c, std::span<const glm::dvec2> uv, glm::dvec2 size,
+                                             double pieceLength) {
+  const size_t nt = c.tri.size();
+  const int axis = size.x >= size.y ? 0 : 1;
+  std::vector<double> lo(nt), hi(nt);
+  double all = std::numeric_limits<double>::infinity(), allHi = -all;
+  for (size_t t = 0; t < nt; ++t) {
+    const glm::uvec3 f = c.tri[t];
+    lo[t] = std::min({uv[f.x][axis], uv[f.y][axis], uv[f.z][axis]});
+    hi[t] = std::max({uv[f.x][axis], uv[f.y][axis], uv[f.z][axis]});
+    all = std::min(all, lo[t]), allHi = std::max(allHi, hi[t]);
+  }
+  std::vector<std::vector<uint32_t>> pieces;
+  if (nt < 2 || !(pieceLength > 0) || !(allHi - all > pieceLength)) {
+    pieces.push_back(c.triangles);
+    std::sort(pieces.back().begin(), pieces.back().end());
+    return pieces;
+  }
+  std::vector<uint32_t> order(nt);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return lo[a] != lo[b] ? lo[a] < lo[b] : a < b; });
+  // Pieces by a threshold on the lowest corner: a piece [s, next) holds every triangle whose
+  // lowest corner is in it; the next piece starts at the first triangle that reaches past s + L.
+  double s = lo[order[0]];
+  pieces.emplace_back();
+  for (uint32_t t : order) {
+    if (hi[t] - s > pieceLength && !pieces.back().empty() && lo[t] > s) {
+      pieces.emplace_back();
+      s = lo[t];
+    }
+    pieces.back().push_back(c.triangles[t]);
+  }
+  for (auto& p : pieces) std::sort(p.begin(), p.end());
+  return pieces;
 }
 
 }  // namespace radatlas::atlas

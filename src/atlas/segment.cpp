@@ -15,6 +15,7 @@ namespace {
 struct Pending {
   std::vector<uint32_t> triangles;
   uint32_t depth = 0;
+  bool longPiece = false;  // a piece of a long chart (SegmentInput::longCharts has its ancestor)
 };
 
 enum class Verdict : uint8_t { Accept, Closed, Overlap, Distortion, Fill, Size, Pack };
@@ -25,6 +26,7 @@ struct Work {
   std::vector<glm::dvec2> uv;
   RasterChart raster;
   Verdict verdict = Verdict::Accept;
+  bool longChart = false;  // Size because of the long-chart rule (not the page size)
 };
 
 /// The CPU checks of one chart: chart mesh, parameterisation, flips, distortion, size. Sets
@@ -76,9 +78,11 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
   w.raster.size = alignToRectangle(w.uv, r.angle);
   const double longSide = std::max(w.raster.size.x, w.raster.size.y) * in.density,
                shortSide = std::min(w.raster.size.x, w.raster.size.y) * in.density;
-  if (w.mesh.tri.size() > 1 &&
-      (longSide > in.maxChartTexels || (longSide > in.longChartTexels && longSide > kLongChartAspect * shortSide))) {
+  const bool isLong = longSide > in.longChartTexels && longSide > kLongChartAspect * shortSide &&
+                      (in.cutLength <= 0 || longSide > kRowCutSlack * in.cutLength * in.density);
+  if (w.mesh.tri.size() > 1 && (longSide > in.maxChartTexels || isLong)) {
     w.verdict = Verdict::Size;
+    w.longChart = isLong && !(longSide > in.maxChartTexels);
     return;
   }
   w.raster.corners.reserve(w.mesh.tri.size() * 3);
@@ -105,8 +109,10 @@ void validate(std::vector<Work>& work, const SegmentInput& in, const Settings& s
   }
 }
 
-/// Splits an invalid chart in two (counted by reason); the halves go into `out`.
-void split(Work& w, const Pending& p, uint64_t seedOption, AtlasReport& rep, std::vector<Pending>& out) {
+/// Splits an invalid chart in two (counted by reason); the halves go into `out`. A long chart in
+/// row-cut mode is cut across into row-length pieces instead; an annulus is split along its length.
+void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, std::vector<Pending>& out) {
+  const uint64_t seedOption = in.seed;
   switch (w.verdict) {
     case Verdict::Closed: ++rep.splitsClosed; break;
     case Verdict::Overlap: ++rep.splitsOverlap; break;
@@ -119,15 +125,24 @@ void split(Work& w, const Pending& p, uint64_t seedOption, AtlasReport& rep, std
   // The seed depends on the chart (its smallest triangle) and the option, not on the order
   // of processing.
   const uint64_t seed = mix64(seedOption ^ mix64(uint64_t(w.mesh.triangles.front()) + 1));
-  auto halves = splitChart(w.mesh, seed);
+  const bool longPiece = p.longPiece || w.longChart;
+  if (w.longChart && in.longCharts && !p.longPiece) in.longCharts->push_back(w.mesh.triangles);
+  if (w.longChart && in.cutLength > 0) {
+    std::vector<std::vector<uint32_t>> pieces = cutAcross(w.mesh, w.uv, w.raster.size, in.cutLength);
+    if (pieces.size() >= 2) {
+      for (std::vector<uint32_t>& piece : pieces) out.push_back({std::move(piece), p.depth + 1, true});
+      return;
+    }
+  }
+  auto halves = isAnnulus(w.mesh) ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
   if (halves.first.empty() || halves.second.empty()) {
     // Never expected; guarantees progress: halves of the triangle list.
     std::vector<uint32_t> all = w.mesh.triangles;
     halves.first.assign(all.begin(), all.begin() + all.size() / 2);
     halves.second.assign(all.begin() + all.size() / 2, all.end());
   }
-  if (!halves.first.empty()) out.push_back({std::move(halves.first), p.depth + 1});
-  if (!halves.second.empty()) out.push_back({std::move(halves.second), p.depth + 1});
+  if (!halves.first.empty()) out.push_back({std::move(halves.first), p.depth + 1, longPiece});
+  if (!halves.second.empty()) out.push_back({std::move(halves.second), p.depth + 1, longPiece});
 }
 
 /// A chart that passed validation (or is one triangle) becomes Accepted.
@@ -176,7 +191,7 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
           work.push_back(std::move(cw[i]));
           workOf.push_back(std::move(cpu[i]));
         } else {
-          split(cw[i], cpu[i], in.seed, rep, again);
+          split(cw[i], cpu[i], in, rep, again);
           ++cpuSplits;
         }
       }
@@ -195,7 +210,7 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
         acceptedTriangles += w.mesh.tri.size();
         accepted.push_back(accept(w, workOf[i]));
       } else {
-        split(w, workOf[i], in.seed, rep, next);
+        split(w, workOf[i], in, rep, next);
         ++gpuSplits;
       }
     }
@@ -225,6 +240,13 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSet
   return accepted;
 }
 
+std::vector<Accepted> segmentCharts(std::vector<std::vector<uint32_t>> charts, const SegmentInput& in,
+                                    const Settings& st, GpuSetup& gpu, AtlasReport& rep, const Progress& progress) {
+  std::vector<Pending> pending;
+  for (std::vector<uint32_t>& c : charts) pending.push_back({std::move(c), 0});
+  return rounds(std::move(pending), in, st, gpu, rep, progress);
+}
+
 std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
                                 AtlasReport& rep, const Progress& progress, bool forPacking) {
   std::vector<Pending> halves;
@@ -233,7 +255,7 @@ std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput
     Work w;
     w.mesh = extractChart(*in.mesh, a.triangles);
     w.verdict = forPacking ? Verdict::Pack : Verdict::Overlap;
-    split(w, {a.triangles, a.depth}, in.seed, rep, halves);
+    split(w, {a.triangles, a.depth}, in, rep, halves);
   }
   std::vector<Accepted> out = rounds(std::move(halves), in, st, gpu, rep, progress);
   for (Accepted& a : folded)

@@ -20,6 +20,7 @@ struct AtlasArgs {
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
   bool noPackSplits = false;
+  bool noRowCuts = false;
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
   float longChartShare = AtlasOptions{}.longChartShare;
 };
@@ -60,6 +61,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
   cmd->add_flag("--no-pack-splits", a->noPackSplits,
                 "With --res: do not split the longest charts and pack again when few charts fill the page poorly");
+  cmd->add_flag("--no-row-cuts", a->noRowCuts,
+                "With --res: do not cut long charts into pieces of one page row (halve them only)");
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
@@ -88,6 +91,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     optional(a->maxStretch, "--max-stretch", o.maxStretch);
     o.splitMaterials = !a->noMaterialCuts;
     o.packSplits = !a->noPackSplits;
+    o.rowCuts = !a->noRowCuts;
     if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
     o.minChartTexels = a->minChartTexels;
     if (!(a->longChartShare >= 0 && a->longChartShare <= 1)) throw Error("atlas: --long-chart-share must be in [0, 1]");
