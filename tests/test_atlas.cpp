@@ -200,6 +200,45 @@ TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
+  // Halved, a long strip gives pieces whose lengths do not add up to the page side; cut into
+  // pieces of one page row, it fills the rows. Measured (lavapipe): the 40 x 1 strip at 256^2
+  // UTIL_STRIP_OFF without row cuts, UTIL_STRIP_ON with them; the tube (radius 0.5, 30 long,
+  // long_pipe of the stress set) at 512^2 UTIL_TUBE_OFF / UTIL_TUBE_ON.
+  AtlasOptions o;
+  o.width = o.height = 256;
+  const PreparedMesh strip = strip40x1();
+  o.rowCuts = false;
+  const Atlas halved = buildAtlas(test::gpu(), strip, o);
+  o.rowCuts = true;
+  const Atlas cut = buildAtlas(test::gpu(), strip, o);
+  std::printf("strip: %.4f -> %.4f (%zu -> %zu charts)\n", halved.report.utilization, cut.report.utilization,
+              halved.report.charts, cut.report.charts);
+  expectValidAtlas(strip, cut);
+  EXPECT_EQ(cut.report.chartsWithoutCentre, 0u);
+  EXPECT_LT(cut.report.l2Stretch, 1.0001);
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(24, 240, [](double u, double v) {
+    return glm::vec3(float(0.5 * std::cos(2 * kPi * u)), float(0.5 * std::sin(2 * kPi * u)), float(30 * v));
+  }, pos, tris, true);
+  const PreparedMesh tube = test::makePrepared(pos, tris);
+  o.width = o.height = 512;
+  o.rowCuts = false;
+  const Atlas tubeHalved = buildAtlas(test::gpu(), tube, o);
+  o.rowCuts = true;
+  const Atlas tubeCut = buildAtlas(test::gpu(), tube, o);
+  std::printf("tube: %.4f -> %.4f (%zu -> %zu charts)\n", tubeHalved.report.utilization, tubeCut.report.utilization,
+              tubeHalved.report.charts, tubeCut.report.charts);
+  expectValidAtlas(tube, tubeCut);
+  EXPECT_EQ(tubeCut.report.chartsWithoutCentre, 0u);
+  EXPECT_LT(tubeCut.report.l2Stretch, 1.0001);
+  // Deterministic.
+  const Atlas again = buildAtlas(test::gpu(), tube, o);
+  EXPECT_EQ(again.cornerUV, tubeCut.cornerUV);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU

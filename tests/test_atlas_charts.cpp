@@ -102,6 +102,71 @@ TEST(AtlasCharts, SplitIsTwoContiguousHalvesAndDeterministic) {
   }
 }
 
+TEST(AtlasCharts, TubeIsAnAnnulusSplitAlongItsLength) {
+  // A tube of 24 x 60 quads, radius 0.5, 10 long: two boundary loops, V - E + F = 0.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(24, 60, [](double u, double v) {
+    return glm::vec3(float(0.5 * std::cos(2 * kPi * u)), float(0.5 * std::sin(2 * kPi * u)), float(10 * v));
+  }, pos, tris, true);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  const ChartMesh c = extractChart(m, allTriangles(m));
+  ASSERT_TRUE(isAnnulus(c));
+  const auto [a, b] = splitAnnulus(c, 5);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(a.size() + b.size(), tris.size());
+  EXPECT_TRUE(edgeConnected(c, a));
+  EXPECT_TRUE(edgeConnected(c, b));
+  // Each half runs the tube's whole length (a half-tube, a disk), not a ring of it.
+  for (const std::vector<uint32_t>* half : {&a, &b}) {
+    const ChartMesh h = extractChart(m, *half);
+    EXPECT_FALSE(isAnnulus(h));
+    float zlo = 1e9f, zhi = -1e9f;
+    for (const glm::dvec3& p : h.pos) zlo = std::min(zlo, float(p.z)), zhi = std::max(zhi, float(p.z));
+    EXPECT_LT(zlo, 1e-4f);
+    EXPECT_GT(zhi, 10.0f - 1e-4f);
+    EXPECT_GT(half->size(), tris.size() / 3);
+  }
+  // Not annuli: a flat strip (one loop), a closed sphere (no loop).
+  std::vector<glm::vec3> p2;
+  std::vector<glm::uvec3> t2;
+  test::grid(8, 2, [](double u, double v) { return glm::vec3(float(u), float(v), 0.0f); }, p2, t2);
+  const PreparedMesh flat = test::makePrepared(p2, t2);
+  EXPECT_FALSE(isAnnulus(extractChart(flat, allTriangles(flat))));
+  p2.clear(), t2.clear();
+  test::sphere(8, 16, 1.0f, p2, t2);
+  const PreparedMesh ball = test::makePrepared(p2, t2);
+  EXPECT_FALSE(isAnnulus(extractChart(ball, allTriangles(ball))));
+}
+
+TEST(AtlasCharts, CutAcrossMakesPiecesOfAtMostTheLength) {
+  // A 10 x 1 strip of 40 x 4 quads laid out by its own coordinates: pieces of at most 3 along x,
+  // cut on the grid lines: 3, 3, 3 and the rest (1).
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(40, 4, [](double u, double v) { return glm::vec3(float(10 * u), float(v), 0.0f); }, pos, tris);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  const ChartMesh c = extractChart(m, allTriangles(m));
+  std::vector<glm::dvec2> uv(c.pos.size());
+  for (size_t v = 0; v < uv.size(); ++v) uv[v] = glm::dvec2(c.pos[v].x, c.pos[v].y);
+  const auto pieces = cutAcross(c, uv, glm::dvec2(10, 1), 3.0);
+  ASSERT_EQ(pieces.size(), 4u);
+  size_t total = 0;
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    total += pieces[i].size();
+    EXPECT_TRUE(edgeConnected(c, pieces[i]));
+    const ChartMesh h = extractChart(m, pieces[i]);
+    double lo = 1e9, hi = -1e9;
+    for (const glm::dvec3& p : h.pos) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+    EXPECT_LE(hi - lo, 3.0 + 1e-6);
+    EXPECT_NEAR(hi - lo, i + 1 < pieces.size() ? 3.0 : 1.0, 1e-5);
+  }
+  EXPECT_EQ(total, tris.size());
+  // No cut when the chart is no longer than the length.
+  EXPECT_EQ(cutAcross(c, uv, glm::dvec2(10, 1), 10.5).size(), 1u);
+}
+
 TEST(AtlasCharts, SplitOfTwoTriangles) {
   const PreparedMesh m = test::makePrepared({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
   const ChartMesh c = extractChart(m, allTriangles(m));

@@ -68,6 +68,13 @@ constexpr double kPackSplitGroup = 0.8;
 /// Row cuts: a row is the page's longer side less this many texels (a piece of extent e touches
 /// up to floor(e) + 2 texels conservatively).
 constexpr double kRowMargin = 2.5;
+/// Row cuts: trial densities from that of kRowCutMaxFill of the page filled with chart area down
+/// to the halving's, in steps of kRowCutStep, at most kRowCutTrials of them, then half a step on
+/// each side of the best (each trial re-parameterises the long charts' pieces and packs everything).
+constexpr double kRowCutMaxFill = 0.98;
+constexpr double kRowCutStep = 1.01;
+constexpr int kRowCutTrials = 16;
+constexpr double kRowCutReach = 1.025;
 
 /// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
 void removeMoved(std::vector<atlas::Accepted>& acc, const std::vector<uint8_t>& moved) {
@@ -225,9 +232,12 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     const double pageTexels = double(options.width) * double(options.height);
     double best = atlas.report.utilization;
     Atlas curAtlas = atlas;
+    size_t cuts = 0;  // charts the last trial cut into row-length pieces
     auto tryDensity = [&](double d) {
       atlas::SegmentInput cut = in;
       cut.cutLength = rowTexels / d;
+      cut.cuts = &cuts;
+      cuts = 0;
       std::vector<atlas::Accepted> cur = rest;
       AtlasReport& cr = curAtlas.report;
       for (atlas::Accepted& a : atlas::segmentCharts(longCharts, cut, settings, gpu, cr, progress)) cur.push_back(std::move(a));
@@ -248,14 +258,29 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
       }
       return cr.texelsPerUnit;
     };
-    if (const char* e = std::getenv("RADATLAS_ROW_CUT_FILLS")) {
-      for (const char* q = e; *q;) {
-        char* endp = nullptr;
-        const double f = std::strtod(q, &endp);
-        if (endp == q) break;
-        tryDensity(std::sqrt(f * pageTexels / in.totalArea));
-        q = *endp ? endp + 1 : endp;
-      }
+    // Trial densities: a scan down from that of kRowCutMaxFill of the page filled with chart area
+    // to the halving's, in steps of kRowCutStep (success is not monotone in the density: which
+    // last pieces share a row changes), then one step of half the size on each side of the best.
+    const double hi = std::sqrt(kRowCutMaxFill * pageTexels / in.totalArea);
+    double lo = atlas.report.texelsPerUnit;
+    if (!(lo > 0) || !(lo < hi)) lo = hi / std::pow(kRowCutStep, kRowCutTrials);
+    double bestD = 0;
+    int trials = 0;
+    // A trial reached up to 1.4% over its density (pieces end at triangle edges, short of the
+    // row): the scan stops where even kRowCutReach over the density could not beat the best.
+    auto fillAt = [&](double d) { return d * d * in.totalArea / pageTexels; };
+    for (double d = hi; d >= lo && trials < kRowCutTrials && fillAt(d * kRowCutReach) > best; d /= kRowCutStep, ++trials) {
+      const double was = best;
+      tryDensity(d);
+      if (best > was) bestD = d;
+      // No cut at d: none at any lower density either (the row is longer), and nothing else in a
+      // trial depends on d (a long tube's split along its length does not).
+      if (!cuts) break;
+    }
+    if (bestD > 0) {
+      const double around = bestD;
+      tryDensity(around * std::sqrt(kRowCutStep));
+      tryDensity(around / std::sqrt(kRowCutStep));
     }
     atlas.report.secondsParam = curAtlas.report.secondsParam;
     atlas.report.secondsValidate = curAtlas.report.secondsValidate;

@@ -123,9 +123,11 @@ struct SegmentInput {
   /// Row cuts: a long chart (the rule above) longer than kRowCutSlack times this (chart units) is
   /// cut across its longer axis into pieces of this length (cutAcross) instead of halved; 0: off.
   double cutLength = 0;
-  /// When set, the long charts that segment() split, as they were before any split of theirs
-  /// (the row-cut search in atlas.cpp cuts them again for each length it tries).
+  /// When set, the long charts (and long tubes, see longAnnulus in segment.cpp) that segment()
+  /// split, as they were before any split of theirs (the row-cut trials in atlas.cpp cut them
+  /// again for each length they try).
   std::vector<std::vector<uint32_t>>* longCharts = nullptr;
+  size_t* cuts = nullptr;               // when set, counts the charts cut into row-length pieces
   uint64_t seed = 1;
   bool splitMaterials = true;
 };

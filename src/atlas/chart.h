@@ -88,6 +88,10 @@ bool isAnnulus(const ChartMesh& chart);
 /// cannot be found. Returns the two triangle sets (prepared ids, increasing). Cost: O(t log t).
 std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const ChartMesh& chart, uint64_t seed);
 
+/// The 3D size of an annulus: `length` = the shortest edge path from one boundary loop to the
+/// other, `girth` = the mean length of the two loops. Cost: O(t log t).
+void annulusSize(const ChartMesh& chart, double& length, double& girth);
+
 /// Cuts a parameterised chart across its longer axis into pieces whose extent along that axis is
 /// at most `pieceLength` (chart units), from the low end: full-length pieces, then what is left.
 /// A triangle goes by its lowest corner along the axis, so the cuts follow mesh edges and a piece

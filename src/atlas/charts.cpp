@@ -449,6 +449,23 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const Chart
   return out;
 }
 
+void annulusSize(const ChartMesh& c, double& length, double& girth) {
+  length = girth = 0;
+  size_t loops = 0;
+  const std::vector<uint32_t> label = boundaryLoopLabels(c, loops);
+  if (loops != 2) return;
+  for (const auto& [a, b] : boundaryEdgeList(c)) girth += 0.5 * glm::length(c.pos[a] - c.pos[b]);
+  std::vector<uint32_t> start, nbr, loop1;
+  vertexGraph(c, start, nbr);
+  for (size_t v = 0; v < c.pos.size(); ++v)
+    if (label[v] == 1) loop1.push_back(uint32_t(v));
+  const std::vector<double> d = multiSourceDistances(c, start, nbr, loop1, {}, nullptr);
+  length = std::numeric_limits<double>::infinity();
+  for (size_t v = 0; v < c.pos.size(); ++v)
+    if (label[v] == 2) length = std::min(length, d[v]);
+  if (!std::isfinite(length)) length = 0;
+}
+
 std::vector<std::vector<uint32_t>> cutAcross(const ChartMesh& c, std::span<const glm::dvec2> uv, glm::dvec2 size,
                                              double pieceLength) {
   const size_t nt = c.tri.size();

@@ -109,6 +109,20 @@ void validate(std::vector<Work>& work, const SegmentInput& in, const Settings& s
   }
 }
 
+/// A tube whose halves along its length would be long charts (the rule of parameteriseAndCheck,
+/// on its 3D length and half its girth): the two-seed split would cut it across its loops, from
+/// its two ends, into shorter tubes and then rings (long_pipe of the stress set: blobs of 150-240 x
+/// 90-160 texels at 1024^2); it is split along its length into two half-tubes (splitAnnulus).
+/// Annuli that are not long (round a hole, short organic tubes) keep the two-seed split; so do
+/// long ones outside the row-cut trials (a knotted tube splits worse along its length: knot1
+/// 0.6147 -> 0.5895 at 1024^2), which try both.
+bool longAnnulus(const ChartMesh& mesh, const SegmentInput& in) {
+  if (!(in.longChartTexels < 1e300) || !isAnnulus(mesh)) return false;
+  double length = 0, girth = 0;
+  annulusSize(mesh, length, girth);
+  return length * in.density > in.longChartTexels && length > kLongChartAspect * 0.5 * girth;
+}
+
 /// Splits an invalid chart in two (counted by reason); the halves go into `out`. A long chart in
 /// row-cut mode is cut across into row-length pieces instead; an annulus is split along its length.
 void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, std::vector<Pending>& out) {
@@ -125,16 +139,20 @@ void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, 
   // The seed depends on the chart (its smallest triangle) and the option, not on the order
   // of processing.
   const uint64_t seed = mix64(seedOption ^ mix64(uint64_t(w.mesh.triangles.front()) + 1));
-  const bool longPiece = p.longPiece || w.longChart;
-  if (w.longChart && in.longCharts && !p.longPiece) in.longCharts->push_back(w.mesh.triangles);
+  // Long charts and long tubes are recorded (the row-cut trials cut them again) and, in a trial,
+  // cut into row-length pieces or split along their length.
+  const bool tube = (in.longCharts || in.cutLength > 0) && longAnnulus(w.mesh, in);
+  const bool longPiece = p.longPiece || w.longChart || tube;
+  if ((w.longChart || tube) && in.longCharts && !p.longPiece) in.longCharts->push_back(w.mesh.triangles);
   if (w.longChart && in.cutLength > 0) {
     std::vector<std::vector<uint32_t>> pieces = cutAcross(w.mesh, w.uv, w.raster.size, in.cutLength);
     if (pieces.size() >= 2) {
+      if (in.cuts) ++*in.cuts;
       for (std::vector<uint32_t>& piece : pieces) out.push_back({std::move(piece), p.depth + 1, true});
       return;
     }
   }
-  auto halves = isAnnulus(w.mesh) ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
+  auto halves = tube && in.cutLength > 0 ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
   if (halves.first.empty() || halves.second.empty()) {
     // Never expected; guarantees progress: halves of the triangle list.
     std::vector<uint32_t> all = w.mesh.triangles;
