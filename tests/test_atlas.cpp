@@ -203,8 +203,9 @@ TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
 TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   // Halved, a long strip gives pieces whose lengths do not add up to the page side; cut into
   // pieces of one page row, it fills the rows. Measured (lavapipe): the 40 x 1 strip at 256^2
-  // UTIL_STRIP_OFF without row cuts, UTIL_STRIP_ON with them; the tube (radius 0.5, 30 long,
-  // long_pipe of the stress set) at 512^2 UTIL_TUBE_OFF / UTIL_TUBE_ON.
+  // 0.7058 without row cuts (9 charts), 0.8761 with them (6); the tube (radius 0.5, 30 long, the
+  // long_pipe of the stress set) at 512^2 0.5843 (74 charts: rings and half-rings) and 0.9357 (6:
+  // two half-tubes, each cut into rows).
   AtlasOptions o;
   o.width = o.height = 256;
   const PreparedMesh strip = strip40x1();
@@ -212,8 +213,8 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   const Atlas halved = buildAtlas(test::gpu(), strip, o);
   o.rowCuts = true;
   const Atlas cut = buildAtlas(test::gpu(), strip, o);
-  std::printf("strip: %.4f -> %.4f (%zu -> %zu charts)\n", halved.report.utilization, cut.report.utilization,
-              halved.report.charts, cut.report.charts);
+  EXPECT_GT(cut.report.utilization, 0.85);
+  EXPECT_GT(cut.report.utilization, halved.report.utilization + 0.1);
   expectValidAtlas(strip, cut);
   EXPECT_EQ(cut.report.chartsWithoutCentre, 0u);
   EXPECT_LT(cut.report.l2Stretch, 1.0001);
@@ -228,8 +229,9 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   const Atlas tubeHalved = buildAtlas(test::gpu(), tube, o);
   o.rowCuts = true;
   const Atlas tubeCut = buildAtlas(test::gpu(), tube, o);
-  std::printf("tube: %.4f -> %.4f (%zu -> %zu charts)\n", tubeHalved.report.utilization, tubeCut.report.utilization,
-              tubeHalved.report.charts, tubeCut.report.charts);
+  EXPECT_GT(tubeCut.report.utilization, 0.9);
+  EXPECT_GT(tubeCut.report.utilization, tubeHalved.report.utilization + 0.25);
+  EXPECT_LT(tubeCut.report.charts, 10u);
   expectValidAtlas(tube, tubeCut);
   EXPECT_EQ(tubeCut.report.chartsWithoutCentre, 0u);
   EXPECT_LT(tubeCut.report.l2Stretch, 1.0001);

@@ -57,9 +57,11 @@ struct AtlasOptions {
   /// the longest charts in two and pack again, keeping the best utilization (at most 8 rounds; see
   /// docs/ATLAS.md, "Pack-driven splits"; issue 9: double-torus 0.581 -> 0.670 at 1024^2).
   bool packSplits = true;
-  /// Fixed-size mode: the long charts split by longChartShare are cut again across their length
-  /// into pieces of one page row at a few trial densities, and the best packing is kept (the
-  /// halving included; docs/ATLAS.md, "Row cuts").
+  /// Fixed-size mode: the long charts split by longChartShare (and long tubes, first split along
+  /// their length) are cut again across their length into pieces of one page row at a scan of
+  /// trial densities, and the best packing is kept, the halving included (docs/ATLAS.md, "Row
+  /// cuts"; issue 9 at 1024^2: long_pipe 0.641 -> 0.947, rail 0.781 -> 0.876, long_box 0.814 ->
+  /// 0.931, twisted blade 0.744 -> 0.948; no corpus mesh has a long chart).
   bool rowCuts = true;
 };
 
