@@ -282,9 +282,13 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
       tryDensity(around * std::sqrt(kRowCutStep));
       tryDensity(around / std::sqrt(kRowCutStep));
     }
-    atlas.report.secondsParam = curAtlas.report.secondsParam;
-    atlas.report.secondsValidate = curAtlas.report.secondsValidate;
-    atlas.report.secondsPack = curAtlas.report.secondsPack;
+    // Every trial's time, splits and validation submissions count, kept or not.
+    AtlasReport& r = atlas.report;
+    const AtlasReport& t = curAtlas.report;
+    r.secondsParam = t.secondsParam, r.secondsValidate = t.secondsValidate, r.secondsPack = t.secondsPack;
+    r.splitsOverlap = t.splitsOverlap, r.splitsDistortion = t.splitsDistortion, r.splitsFill = t.splitsFill;
+    r.splitsClosed = t.splitsClosed, r.splitsSize = t.splitsSize, r.splitsPack = t.splitsPack;
+    r.validationSubmits = t.validationSubmits;
   }
 
   // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few
