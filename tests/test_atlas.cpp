@@ -169,10 +169,11 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   EXPECT_GE(split.report.splitsSize, 4u);
   EXPECT_GT(split.report.utilization, 0.5);
   expectValidAtlas(m, split);
-  // A page shaped like the strip: the share is of the longer side, so at most a few pieces.
+  // A page shaped like the strip: the share is of the longer side, so at most a few pieces (the
+  // report's split counts include every row-cut trial, kept or not: count the charts).
   o.width = 1024, o.height = 64;
   const Atlas shaped = buildAtlas(test::gpu(), m, o);
-  EXPECT_LE(shaped.report.splitsSize, 3u);
+  EXPECT_LE(shaped.report.charts, 4u);
   EXPECT_GT(shaped.report.utilization, 0.4);
   expectValidAtlas(m, shaped);
   test::expectNoValidationMessages();
