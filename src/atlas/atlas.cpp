@@ -233,6 +233,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     double best = atlas.report.utilization;
     Atlas curAtlas = atlas;
     size_t cuts = 0;  // charts the last trial cut into row-length pieces
+    std::vector<std::pair<std::vector<uint32_t>, double>> packedTrials;  // chart triangles, density reached
     auto tryDensity = [&](double d) {
       atlas::SegmentInput cut = in;
       cut.cutLength = rowTexels / d;
@@ -242,6 +243,15 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
       AtlasReport& cr = curAtlas.report;
       for (atlas::Accepted& a : atlas::segmentCharts(longCharts, cut, settings, gpu, cr, progress)) cur.push_back(std::move(a));
       sortCharts(cur);
+      // Cuts snap to mesh edges, so nearby densities often give the same pieces: the same charts
+      // pack the same, and such a trial is not packed again.
+      std::vector<uint32_t> signature;
+      for (const atlas::Accepted& a : cur) {
+        signature.insert(signature.end(), a.triangles.begin(), a.triangles.end());
+        signature.push_back(~0u);
+      }
+      for (const auto& [sig, reached] : packedTrials)
+        if (sig == signature) return reached;
       cr.charts = countCharts(cur, ntPrepared);
       std::vector<glm::vec2> curUV = allUV;
       packAll(cur, curAtlas, curUV);
@@ -256,6 +266,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
         atlas = curAtlas;
         allUV = std::move(curUV);
       }
+      packedTrials.push_back({std::move(signature), cr.texelsPerUnit});
       return cr.texelsPerUnit;
     };
     // Trial densities: a scan down from that of kRowCutMaxFill of the page filled with chart area
