@@ -169,10 +169,11 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   EXPECT_GE(split.report.splitsSize, 4u);
   EXPECT_GT(split.report.utilization, 0.5);
   expectValidAtlas(m, split);
-  // A page shaped like the strip: the share is of the longer side, so at most a few pieces.
+  // A page shaped like the strip: the share is of the longer side, so at most a few pieces (the
+  // report's split counts include every row-cut trial, kept or not: count the charts).
   o.width = 1024, o.height = 64;
   const Atlas shaped = buildAtlas(test::gpu(), m, o);
-  EXPECT_LE(shaped.report.splitsSize, 3u);
+  EXPECT_LE(shaped.report.charts, 4u);
   EXPECT_GT(shaped.report.utilization, 0.4);
   expectValidAtlas(m, shaped);
   test::expectNoValidationMessages();
@@ -197,6 +198,47 @@ TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
   // Deterministic: the same input gives the same UVs.
   const Atlas again = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(again.cornerUV, on.cornerUV);
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
+  // Halved, a long strip gives pieces whose lengths do not add up to the page side; cut into
+  // pieces of one page row, it fills the rows. Measured (lavapipe): the 40 x 1 strip at 256^2
+  // 0.7058 without row cuts (9 charts), 0.8761 with them (6); the tube (radius 0.5, 30 long, the
+  // long_pipe of the stress set) at 512^2 0.5843 (74 charts: rings and half-rings) and 0.9357 (6:
+  // two half-tubes, each cut into rows).
+  AtlasOptions o;
+  o.width = o.height = 256;
+  const PreparedMesh strip = strip40x1();
+  o.rowCuts = false;
+  const Atlas halved = buildAtlas(test::gpu(), strip, o);
+  o.rowCuts = true;
+  const Atlas cut = buildAtlas(test::gpu(), strip, o);
+  EXPECT_GT(cut.report.utilization, 0.85);
+  EXPECT_GT(cut.report.utilization, halved.report.utilization + 0.1);
+  expectValidAtlas(strip, cut);
+  EXPECT_EQ(cut.report.chartsWithoutCentre, 0u);
+  EXPECT_LT(cut.report.l2Stretch, 1.0001);
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::grid(24, 240, [](double u, double v) {
+    return glm::vec3(float(0.5 * std::cos(2 * kPi * u)), float(0.5 * std::sin(2 * kPi * u)), float(30 * v));
+  }, pos, tris, true);
+  const PreparedMesh tube = test::makePrepared(pos, tris);
+  o.width = o.height = 512;
+  o.rowCuts = false;
+  const Atlas tubeHalved = buildAtlas(test::gpu(), tube, o);
+  o.rowCuts = true;
+  const Atlas tubeCut = buildAtlas(test::gpu(), tube, o);
+  EXPECT_GT(tubeCut.report.utilization, 0.9);
+  EXPECT_GT(tubeCut.report.utilization, tubeHalved.report.utilization + 0.25);
+  EXPECT_LT(tubeCut.report.charts, 10u);
+  expectValidAtlas(tube, tubeCut);
+  EXPECT_EQ(tubeCut.report.chartsWithoutCentre, 0u);
+  EXPECT_LT(tubeCut.report.l2Stretch, 1.0001);
+  // Deterministic.
+  const Atlas again = buildAtlas(test::gpu(), tube, o);
+  EXPECT_EQ(again.cornerUV, tubeCut.cornerUV);
   test::expectNoValidationMessages();
 }
 

@@ -65,6 +65,17 @@ constexpr int kPackSplitRounds = 8;
 constexpr int kPackSplitPatience = 3;
 constexpr double kPackSplitGroup = 0.8;
 
+/// Row cuts: a row is the page's longer side less this many texels (a piece of extent e touches
+/// up to floor(e) + 2 texels conservatively).
+constexpr double kRowMargin = 2.5;
+/// Row cuts: trial densities from that of kRowCutMaxFill of the page filled with chart area down
+/// to the halving's, in steps of kRowCutStep, at most kRowCutTrials of them, then half a step on
+/// each side of the best (each trial re-parameterises the long charts' pieces and packs everything).
+constexpr double kRowCutMaxFill = 0.98;
+constexpr double kRowCutStep = 1.01;
+constexpr int kRowCutTrials = 16;
+constexpr double kRowCutReach = 1.025;
+
 /// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
 void removeMoved(std::vector<atlas::Accepted>& acc, const std::vector<uint8_t>& moved) {
   size_t k = 0;
@@ -146,7 +157,10 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     in.longChartTexels = double(options.longChartShare) * double(std::max(options.width, options.height));
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
+  std::vector<std::vector<uint32_t>> longCharts;
+  if (settings.fixed && options.rowCuts) in.longCharts = &longCharts;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);
+  in.longCharts = nullptr;
   // After every segmented chart (they are ordered by smallest triangle, and these come last).
   for (size_t i = 0; i < nFootprints; ++i) accepted.push_back(atlas::footprintChart(uint32_t(nt + i), in.density));
   rep.charts = 0;
@@ -201,6 +215,92 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
     }
   };
   packAll(accepted, atlas, allUV);
+
+  // ---- row cuts (fixed page, some long chart split): halving a strip gives pieces whose lengths
+  // do not add up to the page side. Cut the long charts again across their length into pieces of
+  // one page row (cutAcross) at a trial density d: at d every piece but the last of each strip
+  // fills a row. Pieces are parameterised and validated like any chart; the rest of the charts
+  // stay as they are. The best utilization over the trial densities is kept (the halving too).
+  if (!longCharts.empty()) {
+    std::vector<uint8_t> inLong(nt, 0);
+    for (const std::vector<uint32_t>& c : longCharts)
+      for (uint32_t t : c) inLong[t] = 1;
+    std::vector<atlas::Accepted> rest;
+    for (const atlas::Accepted& a : accepted)
+      if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) rest.push_back(a);
+    const double rowTexels = double(std::max(options.width, options.height)) - kRowMargin;
+    const double pageTexels = double(options.width) * double(options.height);
+    double best = atlas.report.utilization;
+    Atlas curAtlas = atlas;
+    size_t cuts = 0;  // charts the last trial cut into row-length pieces
+    std::vector<std::pair<std::vector<uint32_t>, double>> packedTrials;  // chart triangles, density reached
+    auto tryDensity = [&](double d) {
+      atlas::SegmentInput cut = in;
+      cut.cutLength = rowTexels / d;
+      cut.cuts = &cuts;
+      cuts = 0;
+      std::vector<atlas::Accepted> cur = rest;
+      AtlasReport& cr = curAtlas.report;
+      for (atlas::Accepted& a : atlas::segmentCharts(longCharts, cut, settings, gpu, cr, progress)) cur.push_back(std::move(a));
+      sortCharts(cur);
+      // Cuts snap to mesh edges, so nearby densities often give the same pieces: the same charts
+      // pack the same, and such a trial is not packed again.
+      std::vector<uint32_t> signature;
+      for (const atlas::Accepted& a : cur) {
+        signature.insert(signature.end(), a.triangles.begin(), a.triangles.end());
+        signature.push_back(~0u);
+      }
+      for (const auto& [sig, reached] : packedTrials)
+        if (sig == signature) return reached;
+      cr.charts = countCharts(cur, ntPrepared);
+      std::vector<glm::vec2> curUV = allUV;
+      packAll(cur, curAtlas, curUV);
+      if (std::getenv("RADATLAS_ATLAS_TRACE"))
+        std::fprintf(stderr, "row cuts at %.2f texels/unit (%.4f of the page): %zu charts, utilization %.4f, %.2f texels/unit (best %.4f)\n",
+                     d, d * d * in.totalArea / pageTexels, cur.size(), cr.utilization, cr.texelsPerUnit, best);
+      const bool better = cr.utilization > best && cr.overlapTexels <= atlas.report.overlapTexels &&
+                          cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre;
+      if (better) {
+        best = cr.utilization;
+        accepted = std::move(cur);
+        atlas = curAtlas;
+        allUV = std::move(curUV);
+      }
+      packedTrials.push_back({std::move(signature), cr.texelsPerUnit});
+      return cr.texelsPerUnit;
+    };
+    // Trial densities: a scan down from that of kRowCutMaxFill of the page filled with chart area
+    // to the halving's, in steps of kRowCutStep (success is not monotone in the density: which
+    // last pieces share a row changes), then one step of half the size on each side of the best.
+    const double hi = std::sqrt(kRowCutMaxFill * pageTexels / in.totalArea);
+    double lo = atlas.report.texelsPerUnit;
+    if (!(lo > 0) || !(lo < hi)) lo = hi / std::pow(kRowCutStep, kRowCutTrials);
+    double bestD = 0;
+    int trials = 0;
+    // A trial reached up to 1.4% over its density (pieces end at triangle edges, short of the
+    // row): the scan stops where even kRowCutReach over the density could not beat the best.
+    auto fillAt = [&](double d) { return d * d * in.totalArea / pageTexels; };
+    for (double d = hi; d >= lo && trials < kRowCutTrials && fillAt(d * kRowCutReach) > best; d /= kRowCutStep, ++trials) {
+      const double was = best;
+      tryDensity(d);
+      if (best > was) bestD = d;
+      // No cut at d: none at any lower density either (the row is longer), and nothing else in a
+      // trial depends on d (a long tube's split along its length does not).
+      if (!cuts) break;
+    }
+    if (bestD > 0) {
+      const double around = bestD;
+      tryDensity(around * std::sqrt(kRowCutStep));
+      tryDensity(around / std::sqrt(kRowCutStep));
+    }
+    // Every trial's time, splits and validation submissions count, kept or not.
+    AtlasReport& r = atlas.report;
+    const AtlasReport& t = curAtlas.report;
+    r.secondsParam = t.secondsParam, r.secondsValidate = t.secondsValidate, r.secondsPack = t.secondsPack;
+    r.splitsOverlap = t.splitsOverlap, r.splitsDistortion = t.splitsDistortion, r.splitsFill = t.splitsFill;
+    r.splitsClosed = t.splitsClosed, r.splitsSize = t.splitsSize, r.splitsPack = t.splitsPack;
+    r.validationSubmits = t.validationSubmits;
+  }
 
   // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few
   // large charts, one page and one uniform scale, the chart that does not fit decides the scale
