@@ -98,6 +98,7 @@ include(GNUInstallDirs)
 
 radatlas_stage(core)
 target_compile_definitions(radatlas_core PRIVATE RADATLAS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(radatlas_core PRIVATE PkgConfig::STB)
 radatlas_stage(io)
 target_link_libraries(radatlas_io PUBLIC radatlas_core PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB nlohmann_json::nlohmann_json)
 radatlas_stage(mesh)

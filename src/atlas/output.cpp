@@ -7,7 +7,7 @@
 #include <limits>
 #include <numeric>
 
-#include <stb/stb_image_write.h>
+#include "core/png.h"
 
 #include "core/file.h"
 #include "atlas/chart.h"
@@ -258,14 +258,8 @@ std::vector<std::string> writeAtlasDebugPngs(const std::string& path, const Prep
     }
     // Encoded in memory, written by the output rules (core/file.h): no partial file, targets
     // that are not regular files refused, write errors named.
-    std::vector<uint8_t> png;
-    auto sink = [](void* ctx, void* data, int size) {
-      auto* out = static_cast<std::vector<uint8_t>*>(ctx);
-      out->insert(out->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-    };
-    if (!stbi_write_png_to_func(sink, &png, int(atlas.width), int(atlas.height), 4, pages[p].data(),
-                                int(atlas.width) * 4))
-      throw Error(name + ": cannot encode PNG", Error::System);
+    const std::vector<uint8_t> png = encodePngRgba(pages[p].data(), atlas.width, atlas.height);
+    if (png.empty()) throw Error(name + ": cannot encode PNG", Error::System);
     writeFileAtomic(name, png.data(), png.size());
     written.push_back(name);
   }

@@ -17,7 +17,7 @@
 #include <Iex.h>
 #include <unistd.h>
 
-#include <stb/stb_image_write.h>
+#include "core/png.h"
 
 #include "core/file.h"
 #include "radatlas/lightmap.h"
@@ -167,13 +167,8 @@ std::vector<uint8_t> encodeLightmapPng(const Lightmap& lm, float exposure) {
     rgba[4 * t + 2] = srgb8(v.z * exposure);
     rgba[4 * t + 3] = 255;
   }
-  std::vector<uint8_t> png;
-  auto sink = [](void* ctx, void* data, int size) {
-    auto* out = static_cast<std::vector<uint8_t>*>(ctx);
-    out->insert(out->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-  };
-  if (!stbi_write_png_to_func(sink, &png, int(l.width), int(l.height), 4, rgba.data(), int(l.width) * 4))
-    throw Error("lightmap '" + lm.group + "': PNG encoding failed", Error::System);
+  std::vector<uint8_t> png = encodePngRgba(rgba.data(), l.width, l.height);
+  if (png.empty()) throw Error("lightmap '" + lm.group + "': PNG encoding failed", Error::System);
   return png;
 }
 

@@ -12,7 +12,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/packing.hpp>
 #include <stb/stb_image.h>
-#include <stb/stb_image_write.h>
+#include "core/png.h"
 
 #include "core/file.h"
 #include "gpu/context.h"
@@ -348,13 +348,8 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
 void writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba) {
   if (width == 0 || height == 0 || rgba.size() != size_t(width) * height * 4)
     throw Error(path + ": image size and pixel count do not match");
-  std::vector<uint8_t> png;
-  auto sink = [](void* ctx, void* data, int size) {
-    auto* out = static_cast<std::vector<uint8_t>*>(ctx);
-    out->insert(out->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-  };
-  if (!stbi_write_png_to_func(sink, &png, int(width), int(height), 4, rgba.data(), int(width) * 4))
-    throw Error(path + ": PNG encoding failed", Error::System);
+  const std::vector<uint8_t> png = encodePngRgba(rgba.data(), width, height);
+  if (png.empty()) throw Error(path + ": PNG encoding failed", Error::System);
   writeFileAtomic(path, png.data(), png.size());
 }
 
