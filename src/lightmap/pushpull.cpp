@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel.h"
 #include "radatlas/lightmap.h"
 
 namespace radatlas {
@@ -56,7 +57,9 @@ void buildPushPullMips(Lightmap& lm, const std::vector<uint8_t>& definedIn, bool
 
   // Push: every level from its finer neighbour, weights = coverage only. Dilated texels of level 0
   // (defined but alpha 0) have no weight: the coarse levels see the charts' own texels.
-  std::vector<LightmapLevel> chain{base};
+  // Level 0 moves into the chain and back (a copy of a 4096^2 level was a second in itself).
+  std::vector<LightmapLevel> chain;
+  chain.push_back(std::move(base));
   std::vector<std::vector<uint8_t>> weightDefined(1);
   while (chain.back().width > 1 || chain.back().height > 1) {
     const LightmapLevel& f = chain.back();
@@ -65,7 +68,9 @@ void buildPushPullMips(Lightmap& lm, const std::vector<uint8_t>& definedIn, bool
     c.height = std::max(1u, f.height / 2);
     c.texels.assign(size_t(c.width) * c.height, glm::vec4(0.0f));
     std::vector<uint8_t> def(c.texels.size(), 0);
-    for (uint32_t j = 0; j < c.height; ++j) {
+    // Rows in parallel: each writes its own texels.
+    parallelFor(c.height, 0, [&](size_t row) {
+      const uint32_t j = uint32_t(row);
       uint32_t jb, je;
       childRange(j, c.height, f.height, jb, je);
       for (uint32_t i = 0; i < c.width; ++i) {
@@ -86,7 +91,7 @@ void buildPushPullMips(Lightmap& lm, const std::vector<uint8_t>& definedIn, bool
           def[size_t(j) * c.width + i] = 1;
         }
       }
-    }
+    });
     chain.push_back(std::move(c));
     weightDefined.push_back(std::move(def));
   }
@@ -96,7 +101,7 @@ void buildPushPullMips(Lightmap& lm, const std::vector<uint8_t>& definedIn, bool
   bool anything = !weightDefined.back().empty() && weightDefined.back()[0];
   if (!anything) {
     for (size_t t = 0; t < n0; ++t)
-      if (!defined[0][t]) base.texels[t] = glm::vec4(0.0f);
+      if (!defined[0][t]) chain[0].texels[t] = glm::vec4(0.0f);
     for (size_t k = 1; k < chain.size(); ++k)
       for (glm::vec4& v : chain[k].texels) v = glm::vec4(0.0f);
   } else {
@@ -105,16 +110,18 @@ void buildPushPullMips(Lightmap& lm, const std::vector<uint8_t>& definedIn, bool
       const LightmapLevel& c = chain[k + 1];
       const std::vector<uint8_t>& def = k == 0 ? defined[0] : weightDefined[k];
       float sx = float(c.width) / float(f.width), sy = float(c.height) / float(f.height);
-      for (uint32_t j = 0; j < f.height; ++j)
+      parallelFor(f.height, 0, [&](size_t row) {
+        const uint32_t j = uint32_t(row);
         for (uint32_t i = 0; i < f.width; ++i) {
           size_t t = size_t(j) * f.width + i;
           if (def[t]) continue;
           glm::vec3 v = bilinear(c, (float(i) + 0.5f) * sx, (float(j) + 0.5f) * sy);
           f.texels[t] = glm::vec4(v, f.texels[t].w);  // alpha stays the coverage (0 here)
         }
+      });
     }
   }
-  base = chain[0];
+  base = std::move(chain[0]);
   if (mipmaps)
     for (size_t k = 1; k < chain.size(); ++k) lm.levels.push_back(std::move(chain[k]));
 }
