@@ -319,7 +319,9 @@ struct Gather {
   // Pass results, per page: [group][texel].
   std::vector<std::vector<std::vector<glm::vec3>>> direct, indirect;
   std::vector<std::vector<uint8_t>> valid;     // per page, per texel: 1 valid
-  std::vector<std::vector<uint64_t>> signature;  // per page, per texel: light visibility class
+  // Per page, per texel: light visibility class (a 32-bit hash: two classes alike by chance
+  // only interpolate when their spread is small anyway).
+  std::vector<std::vector<uint32_t>> signature;
   std::vector<std::vector<uint8_t>> done;      // per page, per texel (per pass)
   // Per page, per texel, pass 2: harmonic mean distance of the hemisphere's hits (Ward's R_i,
   // over the rays that hit: counting escaped rays as infinitely far made an open scene's reach
@@ -458,7 +460,7 @@ struct Gather {
       penumbra |= cls == 3;   // partly visible: never interpolated across
     }
     // Bit 0 marks a penumbra; the other bits say which lights are seen, to compare neighbours.
-    signature[page][i] = (sig & ~uint64_t(1)) | uint64_t(penumbra);
+    signature[page][i] = (uint32_t(sig ^ (sig >> 32)) & ~1u) | uint32_t(penumbra);
     for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
   }
 
@@ -784,14 +786,20 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   g.done.resize(P);
   g.reach.resize(P);
   g.floorLum.assign(P, 0.0f);
+  // The per-texel arrays, each allocated and zeroed by its own task: first touches of fresh
+  // memory cost about 2.5 s per GiB on the 2-core machine of the benchmarks (page faults).
   for (uint32_t p = 0; p < P; ++p) {
     const size_t texels = size_t(pages[p].width) * pages[p].height;
-    g.points[p] = texelPoints(mesh, atlas, pages[p], p, options.threads);
-    g.direct[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
-    g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0)));
-    g.valid[p].assign(texels, 0);
-    g.signature[p].assign(texels, 0);
-    g.reach[p].assign(texels, 0.0f);
+    rad::parallelFor(6, options.threads, [&](size_t task) {
+      switch (task) {
+        case 0: g.points[p] = texelPoints(mesh, atlas, pages[p], p, options.threads); break;
+        case 1: g.direct[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0))); break;
+        case 2: g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0))); break;
+        case 3: g.signature[p].assign(texels, 0); break;
+        case 4: g.reach[p].assign(texels, 0.0f); break;
+        default: g.valid[p].assign(texels, 0); break;
+      }
+    });
     for (size_t i = 0; i < texels; ++i) report.texels += pages[p].chart[i] != 0;
   }
   size_t interpolatedDirect = 0;
