@@ -457,9 +457,11 @@ struct Gather {
       out[g] += sum * float(e.area / N);
       const uint64_t cls = tried == 0 ? 0 : seen == 0 ? 1 : seen == tried ? 2 : 3;
       sig = mix64(sig ^ (cls << (2 * (g % 32))) ^ g);
-      penumbra |= cls == 3;   // partly visible: never interpolated across
+      penumbra |= cls == 3;   // partly visible (the class is in the signature too)
     }
     // Bit 0 marks a penumbra; the other bits say which lights are seen, to compare neighbours.
+    // Neighbours in the same penumbra class interpolate only when their spread is small
+    // (interpDirect): across a penumbra the values change and the spread test sends it to rays.
     signature[page][i] = (uint32_t(sig ^ (sig >> 32)) & ~1u) | uint32_t(penumbra);
     for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
   }
