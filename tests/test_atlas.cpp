@@ -221,9 +221,7 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   EXPECT_LT(cut.report.l2Stretch, 1.0001);
   std::vector<glm::vec3> pos;
   std::vector<glm::uvec3> tris;
-  test::grid(24, 240, [](double u, double v) {
-    return glm::vec3(float(0.5 * std::cos(2 * kPi * u)), float(0.5 * std::sin(2 * kPi * u)), float(30 * v));
-  }, pos, tris, true);
+  test::tube(24, 240, 0.5, 30, pos, tris);
   const PreparedMesh tube = test::makePrepared(pos, tris);
   o.width = o.height = 512;
   o.rowCuts = false;
@@ -271,9 +269,7 @@ TEST(Atlas, OpenCylinderIsSplitAndValidates) {
   // A tube (annulus): LSCM with two pins cannot lay it flat without overlap or distortion.
   std::vector<glm::vec3> pos;
   std::vector<glm::uvec3> tris;
-  test::grid(48, 12, [](double u, double v) {
-    return glm::vec3(float(std::cos(2 * kPi * u)), float(std::sin(2 * kPi * u)), float(3 * v));
-  }, pos, tris, true);
+  test::tube(48, 12, 1, 3, pos, tris);
   const PreparedMesh m = test::makePrepared(pos, tris);
   AtlasOptions o;
   o.width = o.height = 256;

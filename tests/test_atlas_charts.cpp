@@ -106,9 +106,7 @@ TEST(AtlasCharts, TubeIsAnAnnulusSplitAlongItsLength) {
   // A tube of 24 x 60 quads, radius 0.5, 10 long: two boundary loops, V - E + F = 0.
   std::vector<glm::vec3> pos;
   std::vector<glm::uvec3> tris;
-  test::grid(24, 60, [](double u, double v) {
-    return glm::vec3(float(0.5 * std::cos(2 * kPi * u)), float(0.5 * std::sin(2 * kPi * u)), float(10 * v));
-  }, pos, tris, true);
+  test::tube(24, 60, 0.5, 10, pos, tris);
   const PreparedMesh m = test::makePrepared(pos, tris);
   const ChartMesh c = extractChart(m, allTriangles(m));
   ASSERT_TRUE(isAnnulus(c));

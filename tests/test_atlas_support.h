@@ -79,6 +79,16 @@ inline void grid(int nu, int nv, const std::function<glm::vec3(double, double)>&
     }
 }
 
+/// An open tube along z: `segments` quads around, `rings` along, radius r, length `length` (an
+/// annulus: two boundary loops).
+inline void tube(int segments, int rings, double r, double length, std::vector<glm::vec3>& pos,
+                 std::vector<glm::uvec3>& tris) {
+  const double twoPi = 2 * 3.14159265358979323846;
+  grid(segments, rings, [&](double u, double v) {
+    return glm::vec3(float(r * std::cos(twoPi * u)), float(r * std::sin(twoPi * u)), float(length * v));
+  }, pos, tris, true);
+}
+
 /// A closed UV sphere of radius r: `rings` latitude bands, `segments` longitudes, single poles.
 inline void sphere(int rings, int segments, float r, std::vector<glm::vec3>& pos, std::vector<glm::uvec3>& tris) {
   const uint32_t base = uint32_t(pos.size());

@@ -217,10 +217,12 @@ std::vector<std::pair<uint32_t, uint32_t>> boundaryEdgeList(const ChartMesh& c) 
   return e;
 }
 
-bool edgeConnected(const ChartMesh& c) {
+// Marks in `seen` the local triangles edge-connected to triangle 0; returns how many (0 for an
+// empty chart).
+size_t componentOfFirst(const ChartMesh& c, std::vector<uint8_t>& seen) {
   const size_t nt = c.tri.size();
-  if (nt == 0) return false;
-  std::vector<uint8_t> seen(nt, 0);
+  seen.assign(nt, 0);
+  if (nt == 0) return 0;
   std::vector<uint32_t> stack{0};
   seen[0] = 1;
   size_t count = 1;
@@ -232,7 +234,12 @@ bool edgeConnected(const ChartMesh& c) {
       if (o >= 0 && !seen[size_t(o)]) seen[size_t(o)] = 1, ++count, stack.push_back(uint32_t(o));
     }
   }
-  return count == nt;
+  return count;
+}
+
+bool edgeConnected(const ChartMesh& c) {
+  std::vector<uint8_t> seen;
+  return !c.tri.empty() && componentOfFirst(c, seen) == c.tri.size();
 }
 
 /// Boundary loop label per local vertex (0: interior, 1.. loops), or an empty vector when the
@@ -279,19 +286,8 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   // A chart that is not edge-connected inside (possible after the prepared mesh split an edge)
   // is first cut into its first component and the rest.
   {
-    std::vector<uint8_t> seen(nt, 0);
-    std::vector<uint32_t> stack{0};
-    seen[0] = 1;
-    size_t count = 1;
-    while (!stack.empty()) {
-      const uint32_t t = stack.back();
-      stack.pop_back();
-      for (int k = 0; k < 3; ++k) {
-        const int o = c.adj[t][k];
-        if (o >= 0 && !seen[size_t(o)]) seen[size_t(o)] = 1, ++count, stack.push_back(uint32_t(o));
-      }
-    }
-    if (count < nt) {
+    std::vector<uint8_t> seen;
+    if (componentOfFirst(c, seen) < nt) {
       for (size_t t = 0; t < nt; ++t) (seen[t] ? out.first : out.second).push_back(c.triangles[t]);
       return out;
     }

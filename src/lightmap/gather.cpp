@@ -30,8 +30,9 @@ namespace radatlas::lightmap {
 namespace {
 
 constexpr float kPi = 3.14159265358979323846f;
-// Neighbours whose normals differ by more than about 14 degrees are not interpolated (a crease
-// inside a chart); on a curved mesh adjacent triangles differ by a few degrees.
+// A neighbour whose normal differs by more than about 14 degrees lies on another facet (a crease
+// inside a chart, or a coarse tessellation) and is not interpolated from (sameFacet); on a finely
+// tessellated curved mesh adjacent triangles differ by a few degrees.
 constexpr float kSmoothNormalCos = 0.97f;
 // Spreads are judged against at least this share of the page's mean brightness: dimmer places
 // may differ by that much in absolute terms without a gather (noise nobody sees).
@@ -40,6 +41,13 @@ constexpr float kFloorShare = 0.3f;
 constexpr size_t kChunk = 256;
 // Strides on which a chart-edge texel may take its in-chart neighbours alone (interpIndirect).
 constexpr uint32_t kExtrapolateStride = 2;
+
+// The coarsest lattice stride: interpolationStep rounded down to a power of two (at least 1).
+uint32_t latticeStep(const GatherOptions& o) {
+  uint32_t step = 1;
+  while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
+  return step;
+}
 
 uint64_t mix64(uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -378,9 +386,8 @@ struct Gather {
     const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
     eps = float(1e-5 * diag);
     rays = std::make_unique<rad::RayScene>(tris);
-    uint32_t step = 1;
-    while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
-    azimuths = azimuthTable(std::max({o.validityRays, indirectRaysAt(o, step), indirectRaysAt(o, 1)}));
+    // indirectRaysAt grows with the stride: the coarsest lattice casts the most rays.
+    azimuths = azimuthTable(std::max(o.validityRays, indirectRaysAt(o, latticeStep(o))));
   }
 
   uint64_t rng(uint32_t page, size_t texel, uint32_t pass) const {
@@ -464,13 +471,6 @@ struct Gather {
     // (interpDirect): across a penumbra the values change and the spread test sends it to rays.
     signature[page][i] = (uint32_t(sig ^ (sig >> 32)) & ~1u) | uint32_t(penumbra);
     for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
-  }
-
-  bool similarNormals(uint32_t page, size_t i, const uint32_t* par, int n) const {
-    const glm::vec3 ni = tris.normal[points[page].triangle[i]];
-    for (int k = 0; k < n; ++k)
-      if (glm::dot(tris.normal[points[page].triangle[par[k]]], ni) < kSmoothNormalCos) return false;
-    return true;
   }
 
   // The neighbours agree: their spread is at most interpolationThreshold of the larger of their
@@ -600,13 +600,13 @@ struct Gather {
       if (done[page][j] && valid[page][j] && pg.chart[j] == pg.chart[i]) use[m++] = j;
     }
     if (m == 0 || (m < n && (stride > kExtrapolateStride || !(o.interpolationError > 0)))) return false;
-    bool ok = m == n && similarNormals(page, i, par, n) && spreadSmall(page, indirect[page], par, n);
+    uint32_t own[4];
+    const int f = sameFacet(page, i, use, m, own);
+    bool ok = m == n && f == m && spreadSmall(page, indirect[page], par, n);
     if (!ok && o.interpolationError > 0) {
       // Ward's rule over the neighbours on the texel's facet (sameFacet): each must be within
       // the error; one across a facet edge is left out rather than forcing a gather (on curved
       // parts of flat facets most gathers were of texels beside a facet edge).
-      uint32_t own[4];
-      const int f = sameFacet(page, i, use, m, own);
       const uint32_t ti = points[page].triangle[i];
       const glm::vec3 p = position(ti, points[page].bary[i]), ni = tris.normal[ti];
       ok = f > 0;
@@ -647,8 +647,7 @@ struct Gather {
   template <class EvalBatch, class Interp, class Skip>
   void adaptive(const char* stage, double base, double span, EvalBatch evalBatch, Interp interp, Skip skip,
                 size_t& evaluated, size_t& interpolatedCount, double& rayCount, const Progress& progress) {
-    uint32_t step = 1;
-    while (step * 2 <= std::max(1u, o.interpolationStep)) step *= 2;
+    const uint32_t step = latticeStep(o);
     for (uint32_t page = 0; page < pages.size(); ++page) {
       const PageSplat& pg = pages[page];
       done[page].assign(size_t(pg.width) * pg.height, 0);
