@@ -387,8 +387,18 @@ TEST(Atlas, GpuTileCountsEqualExactCpuCounts) {
   gpu::CounterRaster raster(test::gpu());
   const double density = 64.0;
   size_t submits = 0;
-  const auto res = atlas::rasterizeCharts(raster, 1024, ptrs, density, submits);
+  const auto res = atlas::rasterizeCharts(&raster, 1024, ptrs, density, submits);
   EXPECT_EQ(submits, 1u);
+  // The CPU path (no raster) rasterises the same tiles at the same places: the same figures.
+  size_t cpuSubmits = 0;
+  const auto onCpu = atlas::rasterizeCharts(nullptr, 1024, ptrs, density, cpuSubmits, 3);
+  EXPECT_EQ(cpuSubmits, 0u);
+  ASSERT_EQ(onCpu.size(), res.size());
+  for (size_t i = 0; i < res.size(); ++i) {
+    EXPECT_EQ(onCpu[i].used, res[i].used) << "chart " << i;
+    EXPECT_EQ(onCpu[i].overlap, res[i].overlap) << "chart " << i;
+    EXPECT_EQ(onCpu[i].density, res[i].density) << "chart " << i;
+  }
   ASSERT_EQ(res.size(), charts.size());
   for (size_t i = 0; i < charts.size(); ++i) {
     const float d = float(res[i].density);
@@ -710,7 +720,9 @@ TEST(Atlas, EmptyAndOneTriangleMeshes) {
 
 TEST(Atlas, GpuSourceOverloadMatchesAndRethrows) {
   // The context handed over lazily (what the CLI does while the driver starts) gives the same
-  // atlas; a source that fails makes buildAtlas throw its error, not hang or crash.
+  // atlas; a source that fails makes buildAtlas throw its error, not hang or crash. Under
+  // Validation::Auto a small mesh is validated on the CPU and the source is never called; the
+  // atlas is the same again.
   Scene s;
   Object o;
   std::vector<glm::uvec3> tris;
@@ -725,12 +737,30 @@ TEST(Atlas, GpuSourceOverloadMatchesAndRethrows) {
   AtlasOptions ao;
   ao.width = ao.height = 256;
   const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+  EXPECT_TRUE(a.report.validatedOnGpu);
+  auto expectSame = [&](const Atlas& b) {
+    EXPECT_EQ(atlasReportJson(a).substr(0, 300), atlasReportJson(b).substr(0, 300));
+    ASSERT_EQ(a.cornerUV.size(), b.cornerUV.size());
+    EXPECT_EQ(0, std::memcmp(a.cornerUV.data(), b.cornerUV.data(), a.cornerUV.size() * sizeof(glm::vec2)));
+  };
   int calls = 0;
-  const Atlas b = buildAtlas([&]() -> gpu::Context& { ++calls; return test::gpu(); }, s, m, ao);
+  const auto counted = [&]() -> gpu::Context& { ++calls; return test::gpu(); };
+  const auto failing = []() -> gpu::Context& { throw Error("no device"); };
+  EXPECT_FALSE(atlasNeedsGpu(ao, m));
+  const Atlas onCpu = buildAtlas(counted, s, m, ao);
+  EXPECT_EQ(calls, 0);
+  EXPECT_FALSE(onCpu.report.validatedOnGpu);
+  expectSame(onCpu);
+  EXPECT_NO_THROW(buildAtlas(failing, s, m, ao));
+  ao.validation = Validation::Gpu;
+  EXPECT_TRUE(atlasNeedsGpu(ao, m));
+  const Atlas b = buildAtlas(counted, s, m, ao);
   EXPECT_EQ(calls, 1);
-  EXPECT_EQ(atlasReportJson(a).substr(0, 300), atlasReportJson(b).substr(0, 300));
-  ASSERT_EQ(a.cornerUV.size(), b.cornerUV.size());
-  EXPECT_EQ(0, std::memcmp(a.cornerUV.data(), b.cornerUV.data(), a.cornerUV.size() * sizeof(glm::vec2)));
-  EXPECT_THROW(buildAtlas([]() -> gpu::Context& { throw Error("no device"); }, s, m, ao), Error);
+  EXPECT_TRUE(b.report.validatedOnGpu);
+  expectSame(b);
+  EXPECT_THROW(buildAtlas(failing, s, m, ao), Error);
+  // A context handed in is used under Auto; Cpu never touches it.
+  ao.validation = Validation::Cpu;
+  EXPECT_FALSE(buildAtlas(test::gpu(), s, m, ao).report.validatedOnGpu);
   test::expectNoValidationMessages();
 }

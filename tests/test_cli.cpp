@@ -128,4 +128,31 @@ TEST(Cli, DevicesListsTheChosenDevice) {
   EXPECT_NE(bad.err.find("no-such-gpu-name"), std::string::npos) << bad.err;
 }
 
+TEST(Cli, AtlasValidatesOnEitherBackEndWithTheSameBytes) {
+  // Two quads at an angle and a small sphere-like fan: a few charts. --validate-on cpu, gpu and
+  // auto (the CPU for a mesh this small) write the same OBJ and say where they validated.
+  const std::string d = radatlas::test::tempDir();
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 2 0.5 0.5\n"
+                    "f 1 2 3 4\nf 1 2 6 5\nf 2 7 3\nf 2 6 7\n";
+  const std::string mesh = write("twoquads.obj", obj);
+  std::string bytes[3];
+  const char* modes[3] = {"cpu", "gpu", "auto"};
+  for (int k = 0; k < 3; ++k) {
+    const std::string out = d + "/a_" + modes[k] + ".obj";
+    CliResult r = run("atlas " + mesh + " -o " + out + " --res 64 --quiet --report " + d + "/r.json --validate-on " +
+                      modes[k]);
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::ifstream f(out, std::ios::binary), rj(d + "/r.json");
+    std::string text(std::istreambuf_iterator<char>(f), {});
+    bytes[k] = text.substr(text.find("\no "));  // from the object, past the mtllib line that names the file
+    const auto j = nlohmann::json::parse(rj);
+    EXPECT_EQ(j["validation"], k == 1 ? "gpu" : "cpu") << modes[k];
+  }
+  EXPECT_EQ(bytes[0], bytes[1]);
+  EXPECT_EQ(bytes[0], bytes[2]);
+  CliResult bad = run("atlas " + mesh + " -o " + d + "/b.obj --validate-on tpu");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--validate-on"), std::string::npos) << bad.err;
+}
+
 }  // namespace

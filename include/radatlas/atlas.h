@@ -14,6 +14,26 @@
 
 namespace radatlas {
 
+/// Where charts are rasterised for validation (AtlasOptions::validation). Both back ends apply the
+/// same exact fill rule (texel centres, top-left rule, corners snapped to 1/256 texel) to the same
+/// tiles at the same places, so they give the same atlas, byte for byte, on any device whose
+/// subPixelPrecisionBits is 8 (lavapipe and the common GPUs).
+enum class Validation : uint8_t {
+  /// The GPU when buildAtlas is handed a gpu::Context (it exists: no start-up to pay); with a
+  /// GpuSource, the CPU for meshes under kGpuValidationTriangles prepared triangles (the source is
+  /// then never called, so no device starts), else the GPU. See atlasNeedsGpu().
+  Auto,
+  Gpu,  ///< counter raster on the GPU, many charts per submission
+  Cpu,  ///< gpu::addTrianglesCpuWindow per chart tile, on AtlasOptions::threads threads
+};
+
+/// Validation::Auto with a GpuSource validates on the GPU from this many prepared triangles.
+/// Measured (lavapipe, 2 cores): the CPU raster takes 8 ms for 13k-52k triangles and 0.13 s for
+/// 1.05M, where the GPU's takes 0.26 s plus a device start of about 0.2 s (the Vulkan loader opens
+/// every installed driver; lavapipe loads LLVM). Real GPUs start in 0.1-0.3 s, so the CPU raster is
+/// the cheaper one up to about this size on a small machine.
+constexpr size_t kGpuValidationTriangles = 2'000'000;
+
 struct AtlasOptions {
   /// Fixed atlas size: all charts get one uniform texel density, the largest that fits.
   /// 0 = use texelsPerUnit instead.
@@ -63,6 +83,8 @@ struct AtlasOptions {
   /// cuts"; issue 9 at 1024^2: long_pipe 0.641 -> 0.947, rail 0.781 -> 0.876, long_box 0.814 ->
   /// 0.931, twisted blade 0.744 -> 0.948; no corpus mesh has a long chart).
   bool rowCuts = true;
+  /// Validation raster back end (see Validation; the atlas is the same with either).
+  Validation validation = Validation::Auto;
 };
 
 struct AtlasChart {
@@ -84,7 +106,8 @@ struct AtlasReport {
   double l2Stretch = 0, linfStretch = 0;
   double texelsPerUnit = 0;          // the uniform density chosen
   double secondsCharts = 0, secondsParam = 0, secondsValidate = 0, secondsPack = 0, secondsTotal = 0;
-  size_t validationSubmits = 0;
+  size_t validationSubmits = 0;      // GPU submissions (0 when validated on the CPU)
+  bool validatedOnGpu = false;       // which back end validated (AtlasOptions::validation)
   size_t removedCharts = 0;          // charts made of removed triangles (scene overload only)
   /// Minimum footprint (AtlasOptions::minChartTexels): charts moved by a sub-texel shift, charts
   /// scaled up, and charts (prepared and removed) that still cover fewer texel centres than asked
@@ -127,7 +150,7 @@ struct Atlas {
 };
 
 /// Builds the atlas of a prepared mesh. Validation rasterises charts on `gpu` (many charts per
-/// submission). Deterministic for given mesh, options and device. Throws Error on absurd options
+/// submission), or on the CPU with Validation::Cpu. Deterministic for given mesh, options and device. Throws Error on absurd options
 /// or when the charts cannot fit (e.g. padding larger than the atlas). Cost: segmentation O(n log n)
 /// in triangles, one sparse complex LSCM solve per chart, a few GPU validation submissions per
 /// round, and the packer's scale search (a handful of trial packings of every chart's footprint);
@@ -144,14 +167,21 @@ Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions
 Atlas buildAtlas(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options = {},
                  const Progress& progress = {});
 
-/// Where buildAtlas gets its GPU context: called once, on a thread of buildAtlas's own, and must
-/// return a context that outlives the call. buildAtlas starts it at once and meanwhile makes and
+/// Where buildAtlas gets its GPU context: called at most once (never when validation runs on the
+/// CPU, see atlasNeedsGpu), on a thread of buildAtlas's own, and must return a context that
+/// outlives the call. buildAtlas starts it at once and meanwhile makes and
 /// parameterises the first charts on the CPU, so a caller that creates the context inside it (or
 /// waits there for a context being created on another thread) overlaps the driver start-up
 /// with that work. An exception it throws is rethrown by buildAtlas.
 using GpuSource = std::function<gpu::Context&()>;
 
-/// Same as the Scene overload above, with the context from `gpu` (see GpuSource).
+/// Whether buildAtlas with a GpuSource will call it for `mesh` under `options`: a caller that
+/// starts the device ahead (to overlap its start-up with import) starts it only when this is true.
+/// Cost: O(1).
+bool atlasNeedsGpu(const AtlasOptions& options, const PreparedMesh& mesh);
+
+/// Same as the Scene overload above, with the context from `gpu` (see GpuSource), called only
+/// when atlasNeedsGpu(options, mesh).
 Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options = {},
                  const Progress& progress = {});
 

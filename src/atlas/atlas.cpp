@@ -111,12 +111,12 @@ void clearPlacement(Atlas& atlas) {
   r.utilization = 0;
 }
 
-Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const PreparedMesh& prepared,
+Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene* scene, const PreparedMesh& prepared,
                      const AtlasOptions& options, const Progress& progress) {
   checkOptions(options);
   const auto tStart = Clock::now();
-  atlas::GpuSetup gpu(gpuSource);
-  const atlas::Settings settings = atlas::resolve(options);
+  const atlas::Settings settings = atlas::resolve(options, contextGiven, prepared.triangles.size());
+  atlas::GpuSetup gpu(gpuSource, settings.gpuValidation);
 
   // ---- augment: removed triangles that need texels become extra triangles nt..
   std::vector<atlas::EdgeAttachment> onEdges;
@@ -360,6 +360,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
   }
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.zeroAreaFootprints = nFootprints;
+  rep.validatedOnGpu = settings.gpuValidation;
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;
@@ -369,8 +370,10 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, const Scene* scene, const Prepa
 
 namespace atlas {
 
-Settings resolve(const AtlasOptions& o) {
+Settings resolve(const AtlasOptions& o, bool contextGiven, size_t triangles) {
   Settings s;
+  s.gpuValidation = o.validation == Validation::Gpu ||
+                    (o.validation == Validation::Auto && (contextGiven || triangles >= kGpuValidationTriangles));
   s.fixed = o.width != 0;
   s.crease = o.creaseAngleDegrees >= 0 ? o.creaseAngleDegrees : kDefaultCreaseAngle;
   s.maxDistortion = o.maxDistortion >= 0 ? o.maxDistortion : kDefaultMaxDistortion;
@@ -384,17 +387,21 @@ Settings resolve(const AtlasOptions& o) {
 }  // namespace atlas
 
 Atlas buildAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions& options, const Progress& progress) {
-  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, nullptr, mesh, options, progress);
+  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, true, nullptr, mesh, options, progress);
 }
 
 Atlas buildAtlas(gpu::Context& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options,
                  const Progress& progress) {
-  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, &scene, mesh, options, progress);
+  return buildAtlasCore([&gpu]() -> gpu::Context& { return gpu; }, true, &scene, mesh, options, progress);
+}
+
+bool atlasNeedsGpu(const AtlasOptions& options, const PreparedMesh& mesh) {
+  return atlas::resolve(options, false, mesh.triangles.size()).gpuValidation;
 }
 
 Atlas buildAtlas(const GpuSource& gpu, const Scene& scene, const PreparedMesh& mesh, const AtlasOptions& options,
                  const Progress& progress) {
-  return buildAtlasCore(gpu, &scene, mesh, options, progress);
+  return buildAtlasCore(gpu, false, &scene, mesh, options, progress);
 }
 
 }  // namespace radatlas

@@ -32,8 +32,11 @@ struct Settings {
   double maxDistortion = kDefaultMaxDistortion, minFill = kDefaultMinFill, maxStretch = kDefaultMaxStretch;
   double stretchShare = kStretchShare;
   unsigned threads = 1;           // parameterisation threads
+  bool gpuValidation = true;      // validation raster on the GPU (else the exact CPU raster)
 };
-Settings resolve(const AtlasOptions& options);
+/// `contextGiven`: buildAtlas was handed a gpu::Context (Validation::Auto then validates there);
+/// else a GpuSource, and Auto decides by the mesh's size (kGpuValidationTriangles).
+Settings resolve(const AtlasOptions& options, bool contextGiven, size_t triangles);
 
 /// The prepared mesh plus, as triangles nt.., the removed triangles that get charts of their
 /// own: duplicates over their twin's vertices in their own corner order, and non-degenerate
@@ -79,14 +82,15 @@ void attachZeroArea(const std::vector<EdgeAttachment>& attached, const PreparedM
 /// shader compiling take tens of milliseconds on lavapipe) while the CPU makes the first charts.
 class GpuSetup {
  public:
-  explicit GpuSetup(const GpuSource& source);
+  /// Starts the set-up thread when `start`; else context() and raster() are errors.
+  GpuSetup(const GpuSource& source, bool start);
   ~GpuSetup();
   GpuSetup(const GpuSetup&) = delete;
   GpuSetup& operator=(const GpuSetup&) = delete;
   /// Waits for the set-up; rethrows its exception. Later calls return at once.
   void wait();
-  gpu::Context& context() { return wait(), *ctx_; }
-  gpu::CounterRaster& raster() { return wait(), *raster_; }
+  gpu::Context& context() { return wait(), check(), *ctx_; }
+  gpu::CounterRaster& raster() { return wait(), check(), *raster_; }
   double secondsWaited() const { return waited_; }
 
  private:
@@ -94,7 +98,11 @@ class GpuSetup {
   gpu::Context* ctx_ = nullptr;
   std::optional<gpu::CounterRaster> raster_;
   std::exception_ptr error_;
+  bool started_ = true;
   double waited_ = 0;
+  void check() const {
+    if (!started_) std::rethrow_exception(error_);
+  }
 };
 
 /// A chart that passed validation, in chart units, aligned to its minimal rectangle.

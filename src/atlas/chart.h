@@ -174,9 +174,11 @@ struct RasterResult { uint32_t used = 0, overlap = 0; double density = 0; double
 /// Rasterises every chart at `density` texels per unit (lower for a chart that would not fit
 /// the counter image), each in its own tile of a big counter image, with centre coverage;
 /// many charts per submission (a new submission only when the image is full). Adds the number
-/// of submissions to `submits`.
-std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t imageSize,
+/// of submissions to `submits`. With `raster` null, each tile is rasterised on the CPU instead
+/// (gpu::addTrianglesCpuWindow at 8 sub-pixel bits, tiles on `threads` threads) at the same place
+/// in the same image, so the results are those of a GPU with 8 sub-pixel bits, texel for texel.
+std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster* raster, uint32_t imageSize,
                                           const std::vector<const RasterChart*>& charts, double density,
-                                          size_t& submits);
+                                          size_t& submits, unsigned threads = 1);
 
 }  // namespace radatlas::atlas

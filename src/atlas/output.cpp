@@ -202,6 +202,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("under_minimum", double(r.chartsUnderMinimum));
   num("without_centre", double(r.chartsWithoutCentre), true);
   s += "}, ";
+  s += std::string("\"validation\": \"") + (r.validatedOnGpu ? "gpu" : "cpu") + "\", ";
   num("validation_submits", double(r.validationSubmits), true);
   s += "}";
   return s;

@@ -93,14 +93,18 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
 /// GPU validation of every accepted multi-triangle chart of `work`: overlap and fill.
 void validate(std::vector<Work>& work, const SegmentInput& in, const Settings& st, GpuSetup& gpu, uint32_t& counterSize,
               AtlasReport& rep) {
+  // 4096 on every Vulkan device (maxImageDimension2D is at least 4096): the CPU raster uses the
+  // same image, so both back ends place every chart's tile alike.
   if (!counterSize)
-    counterSize = std::min<uint32_t>(4096, std::max<uint32_t>(256, gpu.context().properties().limits.maxImageDimension2D));
+    counterSize = st.gpuValidation
+                      ? std::min<uint32_t>(4096, std::max<uint32_t>(256, gpu.context().properties().limits.maxImageDimension2D))
+                      : 4096;
   std::vector<const RasterChart*> toRaster;
   std::vector<size_t> rasterOf;
   for (size_t i = 0; i < work.size(); ++i)
     if (work[i].verdict == Verdict::Accept && work[i].mesh.tri.size() > 1)
       toRaster.push_back(&work[i].raster), rasterOf.push_back(i);
-  const std::vector<RasterResult> rr = rasterizeCharts(gpu.raster(), counterSize, toRaster, in.density, rep.validationSubmits);
+  const std::vector<RasterResult> rr = rasterizeCharts(st.gpuValidation ? &gpu.raster() : nullptr, counterSize, toRaster, in.density, rep.validationSubmits, st.threads);
   for (size_t k = 0; k < rr.size(); ++k) {
     Work& w = work[rasterOf[k]];
     if (rr[k].overlap > 0) w.verdict = Verdict::Overlap;

@@ -6,11 +6,17 @@
 
 #include "atlas/build.h"
 #include "atlas/chart.h"
+#include "core/parallel.h"
 #include "gpu/raster_count.h"
 
 namespace radatlas::atlas {
 
-GpuSetup::GpuSetup(const GpuSource& source) {
+GpuSetup::GpuSetup(const GpuSource& source, bool start) {
+  if (!start) {
+    error_ = std::make_exception_ptr(Error("atlas: internal: GPU validation asked of an atlas validated on the CPU"));
+    started_ = false;
+    return;
+  }
   thread_ = std::thread([this, &source] {
     try {
       ctx_ = &source();
@@ -27,6 +33,7 @@ GpuSetup::~GpuSetup() {
 }
 
 void GpuSetup::wait() {
+  if (!started_) return;
   if (thread_.joinable()) {
     const auto t = Clock::now();
     thread_.join();
@@ -35,9 +42,9 @@ void GpuSetup::wait() {
   if (error_) std::rethrow_exception(error_);
 }
 
-std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t imageSize,
+std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster* raster, uint32_t imageSize,
                                           const std::vector<const RasterChart*>& charts, double density,
-                                          size_t& submits) {
+                                          size_t& submits, unsigned threads) {
   const size_t n = charts.size();
   std::vector<RasterResult> out(n);
   if (n == 0) return out;
@@ -69,15 +76,31 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
   std::vector<glm::vec2> corners;
   std::vector<gpu::Tile> tiles;
   std::vector<uint32_t> members;
+  std::vector<size_t> firstCorner;  // per member, its first corner in `corners` (CPU path)
   uint32_t x = 0, y = 0, shelf = 0, usedW = 0, usedH = 0;
   auto flush = [&] {
     if (members.empty()) return;
-    // The counter image only needs to cover what this batch used.
-    const std::vector<gpu::TileStats> st =
-        raster.countTiles(corners, std::max(usedW, 1u), std::max(usedH, 1u), gpu::Coverage::Centre, tiles);
-    ++submits;
-    for (size_t k = 0; k < members.size(); ++k) out[members[k]].used = st[k].used, out[members[k]].overlap = st[k].overlap;
-    corners.clear(), tiles.clear(), members.clear();
+    if (raster) {
+      // The counter image only needs to cover what this batch used.
+      const std::vector<gpu::TileStats> st =
+          raster->countTiles(corners, std::max(usedW, 1u), std::max(usedH, 1u), gpu::Coverage::Centre, tiles);
+      ++submits;
+      for (size_t k = 0; k < members.size(); ++k) out[members[k]].used = st[k].used, out[members[k]].overlap = st[k].overlap;
+    } else {
+      // Tiles never overlap and a chart's triangles lie inside its tile (one texel of margin),
+      // so the whole image's counts restricted to a tile are those of its own chart.
+      firstCorner.push_back(corners.size());
+      parallelFor(members.size(), threads, [&](size_t k) {
+        const gpu::Tile& t = tiles[k];
+        std::vector<uint32_t> counts(size_t(t.width) * t.height, 0);
+        const std::span<const glm::vec2> own(corners.data() + firstCorner[k], firstCorner[k + 1] - firstCorner[k]);
+        gpu::addTrianglesCpuWindow(own, t, gpu::Coverage::Centre, counts);
+        uint32_t used = 0, overlap = 0;
+        for (uint32_t c : counts) used += c >= 1, overlap += c >= 2;
+        out[members[k]].used = used, out[members[k]].overlap = overlap;
+      });
+    }
+    corners.clear(), tiles.clear(), members.clear(), firstCorner.clear();
     x = y = shelf = usedW = usedH = 0;
   };
   for (uint32_t i : order) {
@@ -89,6 +112,7 @@ std::vector<RasterResult> rasterizeCharts(gpu::CounterRaster& raster, uint32_t i
     const gpu::Tile tile{x, y, t.w, t.h};
     const float d = float(out[i].density);
     const glm::vec2 o(float(x + 1), float(y + 1));
+    firstCorner.push_back(corners.size());
     for (const glm::vec2& c : charts[i]->corners) corners.push_back(c * d + o);
     tiles.push_back(tile);
     members.push_back(i);

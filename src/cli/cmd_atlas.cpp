@@ -21,6 +21,7 @@ struct AtlasArgs {
   bool noMaterialCuts = false;
   bool noPackSplits = false;
   bool noRowCuts = false;
+  std::string validateOn = "auto";
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
   float longChartShare = AtlasOptions{}.longChartShare;
 };
@@ -63,6 +64,11 @@ void registerAtlas(CLI::App& app, Globals& g) {
                 "With --res: do not split the longest charts and pack again when few charts fill the page poorly");
   cmd->add_flag("--no-row-cuts", a->noRowCuts,
                 "With --res: do not cut long charts into pieces of one page row (halve them only)");
+  cmd->add_option("--validate-on", a->validateOn,
+                  "Where charts are rasterised for validation: auto (the CPU under 2M triangles, so no GPU starts), "
+                  "gpu or cpu; the atlas is the same")
+      ->check(CLI::IsMember({"auto", "gpu", "cpu"}))
+      ->capture_default_str();
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
@@ -92,6 +98,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
     o.splitMaterials = !a->noMaterialCuts;
     o.packSplits = !a->noPackSplits;
     o.rowCuts = !a->noRowCuts;
+    o.validation = a->validateOn == "gpu" ? Validation::Gpu : a->validateOn == "cpu" ? Validation::Cpu : Validation::Auto;
+    // A device named with --device is one the user wants used (and checked): auto validates there.
+    if (o.validation == Validation::Auto && !g.device.empty()) o.validation = Validation::Gpu;
     if (a->minChartTexels > 65536) throw Error("atlas: --min-chart-texels must be at most 65536");
     o.minChartTexels = a->minChartTexels;
     if (!(a->longChartShare >= 0 && a->longChartShare <= 1)) throw Error("atlas: --long-chart-share must be in [0, 1]");
@@ -102,9 +111,15 @@ void registerAtlas(CLI::App& app, Globals& g) {
 
     ProgressPrinter progress(g);
     auto cb = progress.callback();
-    // The Vulkan driver starts (tens of milliseconds on lavapipe) while the mesh is read and the
-    // first charts are parameterised. A file error still comes first: import runs on this thread.
-    std::shared_future<std::shared_ptr<gpu::Context>> gpu = std::async(std::launch::async, [&g] { return makeGpu(g); });
+    // The Vulkan driver starts (0.2 s on lavapipe) while the mesh is read and the first charts
+    // are parameterised, when validation will need it: a forced --validate-on gpu starts it at
+    // once, auto once the prepared mesh's size is known. A file error still comes first: import
+    // runs on this thread.
+    std::shared_future<std::shared_ptr<gpu::Context>> gpu;
+    auto startGpu = [&] {
+      if (!gpu.valid()) gpu = std::async(std::launch::async, [&g] { return makeGpu(g); });
+    };
+    if (o.validation == Validation::Gpu) startGpu();
     report(cb, "import", 0.0);
     Scene scene = loadScene(a->mesh, g);
     report(cb, "import", 1.0);
@@ -125,7 +140,11 @@ void registerAtlas(CLI::App& app, Globals& g) {
     // As bake refuses it: an atlas of no area would put every UV at (0, 0).
     if (mesh.triangles.empty())
       throw Error((scene.source.empty() ? a->mesh : scene.source) + ": no triangle with an area is left to build an atlas for");
-    Atlas atlas = buildAtlas([&gpu]() -> gpu::Context& { return *gpu.get(); }, scene, mesh, o, cb);
+    if (atlasNeedsGpu(o, mesh)) startGpu();
+    Atlas atlas = buildAtlas([&]() -> gpu::Context& {
+      startGpu();
+      return *gpu.get();
+    }, scene, mesh, o, cb);
     report(cb, "export", 0.0);
     const std::vector<std::vector<glm::vec2>> uvs = inputLightmapUVs(scene, mesh, atlas);
     eo.lightmapUVs = &uvs;
@@ -176,7 +195,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     row("seconds", "charts " + num("%.3f", r.secondsCharts) + ", parameterise " + num("%.3f", r.secondsParam) +
                        ", validate " + num("%.3f", r.secondsValidate) + ", pack " + num("%.3f", r.secondsPack) +
                        ", total " + num("%.3f", r.secondsTotal));
-    row("validation submits", std::to_string(r.validationSubmits));
+    row("validation", r.validatedOnGpu ? "gpu, " + std::to_string(r.validationSubmits) + " submits" : std::string("cpu"));
     row("min chart texels", std::to_string(o.minChartTexels) + ": " + std::to_string(r.shiftedCharts) + " charts shifted, " +
                                 std::to_string(r.grownCharts) + " scaled up, " + std::to_string(r.chartsWithoutCentre) +
                                 " without a texel centre");

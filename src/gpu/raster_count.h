@@ -106,6 +106,13 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
 void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage,
                      std::span<uint32_t> counts, uint32_t subPixelBits = 8);
 
+/// addTrianglesCpu restricted to `window` of a larger image: corners are in that image's texel
+/// units and snapped there, so the counts are exactly those of the window's texels in the whole
+/// image's raster; `counts` holds window.width x window.height entries (row-major). Cost:
+/// O(rows of each triangle's box within the window + texels covered).
+void addTrianglesCpuWindow(std::span<const glm::vec2> corners, const Tile& window, Coverage coverage,
+                           std::span<uint32_t> counts, uint32_t subPixelBits = 8);
+
 /// Per-tile stats of a counter image (row-major, width x height) as countTiles computes them;
 /// tiles are clipped to the image.
 std::vector<TileStats> tileStatsCpu(std::span<const uint32_t> counts, uint32_t width, uint32_t height,

@@ -52,8 +52,9 @@ P snap(const glm::vec2& v, double scale, int64_t factor) {
 }
 
 // Adds 1 to every texel (i, j) with i in [i0, i1], j in [j0, j1] satisfying all constraints.
-void fill(uint32_t* counts, uint32_t width, int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t unit,
-          const Constraint* ks, int nk) {
+// (counts covers the window whose first texel is (x0, y0), `width` texels a row.)
+void fill(uint32_t* counts, uint32_t width, int64_t x0, int64_t y0, int64_t i0, int64_t i1, int64_t j0, int64_t j1,
+          int64_t unit, const Constraint* ks, int nk) {
   for (int64_t j = j0; j <= j1; ++j) {
     int64_t lo = i0, hi = i1;
     for (int n = 0; n < nk && lo <= hi; ++n) {
@@ -70,8 +71,8 @@ void fill(uint32_t* counts, uint32_t width, int64_t i0, int64_t i1, int64_t j0, 
         hi = std::min(hi, i0 + floorDiv(-r, -s));
       }
     }
-    uint32_t* row = counts + size_t(j) * width;
-    for (int64_t i = lo; i <= hi; ++i) ++row[i];
+    uint32_t* row = counts + size_t(j - y0) * width;
+    for (int64_t i = lo; i <= hi; ++i) ++row[i - x0];
   }
 }
 
@@ -89,6 +90,12 @@ std::vector<uint32_t> countTrianglesCpu(std::span<const glm::vec2> corners, uint
 
 void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_t height, Coverage coverage,
                      std::span<uint32_t> counts, uint32_t subPixelBits) {
+  addTrianglesCpuWindow(corners, Tile{0, 0, width, height}, coverage, counts, subPixelBits);
+}
+
+void addTrianglesCpuWindow(std::span<const glm::vec2> corners, const Tile& window, Coverage coverage,
+                           std::span<uint32_t> counts, uint32_t subPixelBits) {
+  const uint32_t width = window.width, height = window.height;
   if (corners.size() % 3 != 0)
     throw Error("addTrianglesCpu: " + std::to_string(corners.size()) + " corners is not a multiple of 3");
   if (subPixelBits > 16) throw Error("addTrianglesCpu: subPixelBits " + std::to_string(subPixelBits) + " > 16");
@@ -96,12 +103,12 @@ void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_
     throw Error("addTrianglesCpu: " + std::to_string(counts.size()) + " counts for a " + std::to_string(width) + "x" +
                 std::to_string(height) + " image");
   if (counts.empty()) return;
+  const int64_t X0 = window.x, Y0 = window.y;
   const bool centre = coverage == Coverage::Centre;
   // Centre mode works on a grid twice as fine so that texel centres are integers.
   const int64_t factor = centre ? 2 : 1;
   const int64_t unit = (int64_t(1) << subPixelBits) * factor;
   const double scale = double(int64_t(1) << subPixelBits);
-  const int64_t W = width, H = height;
   for (size_t t = 0; t + 2 < corners.size(); t += 3) {
     if (!usable(corners[t], corners[t + 1], corners[t + 2])) continue;
     P a = snap(corners[t], scale, factor), b = snap(corners[t + 1], scale, factor), c = snap(corners[t + 2], scale, factor);
@@ -147,10 +154,10 @@ void addTrianglesCpu(std::span<const glm::vec2> corners, uint32_t width, uint32_
       }
       // A point: the box test alone decides.
     }
-    i0 = std::max<int64_t>(i0, 0), i1 = std::min<int64_t>(i1, W - 1);
-    j0 = std::max<int64_t>(j0, 0), j1 = std::min<int64_t>(j1, H - 1);
+    i0 = std::max<int64_t>(i0, X0), i1 = std::min<int64_t>(i1, X0 + width - 1);
+    j0 = std::max<int64_t>(j0, Y0), j1 = std::min<int64_t>(j1, Y0 + height - 1);
     if (i0 > i1 || j0 > j1) continue;
-    fill(counts.data(), width, i0, i1, j0, j1, unit, ks, nk);
+    fill(counts.data(), width, X0, Y0, i0, i1, j0, j1, unit, ks, nk);
   }
 }
 
