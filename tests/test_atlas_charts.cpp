@@ -102,6 +102,41 @@ TEST(AtlasCharts, SplitIsTwoContiguousHalvesAndDeterministic) {
   }
 }
 
+TEST(AtlasCharts, SplitBorderHasNoTeeth) {
+  // A finely triangulated sheet (and a sphere): the flood from two seeds meets along a zigzag front
+  // one triangle deep. After the split no triangle has more edge neighbours in the other half than
+  // in its own (such a tooth costs the packer a gutter round it), and the halves stay connected.
+  std::vector<glm::vec3> pos[2];
+  std::vector<glm::uvec3> tris[2];
+  test::grid(40, 25, [](double u, double v) { return glm::vec3(float(2 * u), float(v), 0.0f); }, pos[0], tris[0]);
+  test::sphere(20, 40, 1.0f, pos[1], tris[1]);
+  for (int k = 0; k < 2; ++k) {
+    const PreparedMesh m = test::makePrepared(pos[k], tris[k]);
+    const ChartMesh c = extractChart(m, allTriangles(m));
+    for (uint64_t seed : {1ull, 5ull, 17ull}) {
+      const auto [a, b] = splitChart(c, seed);
+      ASSERT_FALSE(a.empty());
+      ASSERT_FALSE(b.empty());
+      EXPECT_TRUE(edgeConnected(c, a));
+      EXPECT_TRUE(edgeConnected(c, b));
+      std::vector<int> half(c.tri.size(), 0);
+      const std::set<uint32_t> inB(b.begin(), b.end());
+      for (size_t t = 0; t < c.tri.size(); ++t) half[t] = inB.count(c.triangles[t]) ? 1 : 0;
+      size_t teeth = 0, border = 0;
+      for (size_t t = 0; t < c.tri.size(); ++t) {
+        int own = 0, across = 0;
+        for (int e = 0; e < 3; ++e)
+          if (const int o = c.adj[t][e]; o >= 0) (half[size_t(o)] == half[t] ? own : across) += 1;
+        teeth += across > own;
+        border += size_t(across);
+      }
+      EXPECT_GT(border, 0u);
+      // Only a seed may be a tooth (seeds never move).
+      EXPECT_LE(teeth, 2u) << "mesh " << k << " seed " << seed;
+    }
+  }
+}
+
 TEST(AtlasCharts, TubeIsAnAnnulusSplitAlongItsLength) {
   // A tube of 24 x 60 quads, radius 0.5, 10 long: two boundary loops, V - E + F = 0.
   std::vector<glm::vec3> pos;

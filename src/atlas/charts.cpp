@@ -274,6 +274,27 @@ uint32_t farthest(const std::vector<double>& d) {
   return best;
 }
 
+/// Straightens the border between the two regions (1, 2) of a split: a triangle with more edge
+/// neighbours across the border than in its own region (a tooth of the flood's front, which on a
+/// regular triangulation zigzags one triangle deep) moves across, in triangle order, pass after
+/// pass until none does. Each move shortens the border by at least one edge, so it ends; the moved
+/// triangle had at most one neighbour in its region (a leaf of its dual graph), so no region loses
+/// its edge-connectivity, and the seeds stay, so neither empties. Teeth cost the packer: the
+/// gutter is dilated round every one (bear at 2048^2: utilization 0.7214 -> 0.7354; docs/ATLAS.md).
+void smoothSplit(const ChartMesh& c, std::vector<uint8_t>& region, size_t tA, size_t tB) {
+  const size_t nt = c.tri.size();
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (size_t t = 0; t < nt; ++t) {
+      if (t == tA || t == tB) continue;
+      int own = 0, across = 0;
+      for (int e = 0; e < 3; ++e)
+        if (const int o = c.adj[t][e]; o >= 0) (region[size_t(o)] == region[t] ? own : across) += 1;
+      if (across > own) region[t] = uint8_t(3 - region[t]), moved = true;
+    }
+  }
+}
+
 }  // namespace
 
 std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& c, uint64_t seed) {
@@ -337,6 +358,7 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
       if (o >= 0 && !region[size_t(o)]) q.push({key(d, size_t(o)), r, uint32_t(o)});
     }
   }
+  smoothSplit(c, region, tA, tB);
   for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
   std::sort(out.first.begin(), out.first.end());
   std::sort(out.second.begin(), out.second.end());
