@@ -83,6 +83,11 @@ struct AtlasOptions {
   /// cuts"; issue 9 at 1024^2: long_pipe 0.641 -> 0.947, rail 0.781 -> 0.876, long_box 0.814 ->
   /// 0.931, twisted blade 0.744 -> 0.948; no corpus mesh has a long chart).
   bool rowCuts = true;
+  /// Fixed-size mode, at most 1000 charts: pack the final charts once more with charts that fill
+  /// under 0.8 of their aligned box also trying 45-degree turns, and keep that packing when its
+  /// utilization is higher (AtlasReport::eighthTurns). Costs one more packing. Measured at the bench's pages
+  /// (docs/ATLAS.md, "Eighth turns"): bear 0.7354 -> 0.7459, refined_elephant 0.7548 -> 0.7625.
+  bool eighthTurns = true;
   /// Validation raster back end (see Validation; the atlas is the same with either).
   Validation validation = Validation::Auto;
 };
@@ -108,6 +113,7 @@ struct AtlasReport {
   double secondsCharts = 0, secondsParam = 0, secondsValidate = 0, secondsPack = 0, secondsTotal = 0;
   size_t validationSubmits = 0;      // GPU submissions (0 when validated on the CPU)
   bool validatedOnGpu = false;       // which back end validated (AtlasOptions::validation)
+  bool eighthTurns = false;          // the packing kept is the one with eighth turns (AtlasOptions::eighthTurns)
   size_t removedCharts = 0;          // charts made of removed triangles (scene overload only)
   /// Minimum footprint (AtlasOptions::minChartTexels): charts moved by a sub-texel shift, charts
   /// scaled up, and charts (prepared and removed) that still cover fewer texel centres than asked

@@ -60,6 +60,11 @@ constexpr int kFoldPasses = 3;
 /// utilization; each round splits the charts at least kPackSplitGroup as long as the longest (the
 /// best of long side / box area and group 0.5 / 0.8 / 0.95 on double-torus, long_pipe, knot1, bear).
 constexpr size_t kPackSplitCharts = 160;
+// Eighth turns (AtlasOptions::eighthTurns) up to this many charts: a packing costs in proportion
+// to the charts, and on the bench the second opinion gained 0.3-2 points on meshes of 61-413
+// charts and at most 0.16 on those of over 1000 (fordFocus, poolTable, b9_mesh, bolts, specks),
+// where it added 0.4-1.5 s.
+constexpr size_t kEighthTurnCharts = 1000;
 constexpr double kPackSplitBelow = 0.70;
 constexpr int kPackSplitRounds = 8;
 constexpr int kPackSplitPatience = 3;
@@ -186,12 +191,17 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     atlas.removedPage.assign(prepared.removed.size(), 0);
     atlas.removedHasChart.assign(prepared.removed.size(), 0);
   }
-  auto packAll = [&](std::vector<atlas::Accepted>& acc, Atlas& at, std::vector<glm::vec2>& uvs) {
+  // scaleHint: the scale a packing of the same charts reached (PackOptions::scaleHint). Only the
+  // eighth-turn packing takes one: a hinted search ends finer near the top, and in the pack-split
+  // and row-cut rounds that alone would make more charts look better (a quad split in two on a
+  // 1000 x 1537 page: 0.6480 -> 0.6493, the same layout at a 0.1% larger scale).
+  auto packAll = [&](std::vector<atlas::Accepted>& acc, Atlas& at, std::vector<glm::vec2>& uvs, bool eighthTurns = false,
+                     double scaleHint = 0) {
     AtlasReport& r = at.report;
     for (int pass = 0;; ++pass) {
       const auto tPack = Clock::now();
       report(progress, "atlas: pack", 0.0);
-      atlas::Packed packed = atlas::pack(acc, options, in.density);
+      atlas::Packed packed = atlas::pack(acc, options, in.density, eighthTurns, scaleHint);
       clearPlacement(at);
       const atlas::Placed placed = atlas::place(acc, packed, ntPrepared, removedOf, at, uvs);
       r.pageChoice = atlas::pageChoice(packed.result, options);
@@ -357,6 +367,29 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     atlas.report.secondsParam = curAtlas.report.secondsParam;
     atlas.report.secondsValidate = curAtlas.report.secondsValidate;
     atlas.report.secondsPack = curAtlas.report.secondsPack;
+  }
+  // ---- eighth turns (fixed page): the final charts packed once more, irregular ones also trying
+  // 45-degree turns (PackOptions::eighthTurns). Greedy first-fit gains from more orientations on
+  // organic charts and loses on some polygonal sets (measured in docs/ATLAS.md), so it is a second
+  // opinion, kept only when its utilization is higher with no more fold texels and no more
+  // charts without a texel centre.
+  if (settings.fixed && options.eighthTurns && accepted.size() <= kEighthTurnCharts) {
+    std::vector<atlas::Accepted> cur = accepted;
+    Atlas curAtlas = atlas;
+    std::vector<glm::vec2> curUV = allUV;
+    packAll(cur, curAtlas, curUV, true, atlas.report.texelsPerUnit);
+    const AtlasReport& cr = curAtlas.report;
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "eighth turns: utilization %.4f (best %.4f)\n", cr.utilization, atlas.report.utilization);
+    const double seconds[3] = {cr.secondsParam, cr.secondsValidate, cr.secondsPack};
+    if (cr.utilization > atlas.report.utilization && cr.overlapTexels <= atlas.report.overlapTexels &&
+        cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre) {
+      accepted = std::move(cur);
+      atlas = std::move(curAtlas);
+      allUV = std::move(curUV);
+      atlas.report.eighthTurns = true;
+    }
+    atlas.report.secondsParam = seconds[0], atlas.report.secondsValidate = seconds[1], atlas.report.secondsPack = seconds[2];
   }
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.zeroAreaFootprints = nFootprints;

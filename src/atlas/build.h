@@ -168,7 +168,9 @@ struct Packed {
   std::vector<PackChart> charts;   // per accepted chart: 3 UVs per triangle, chart units
   PackResult result;
 };
-Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density);
+/// `eighthTurns`, `scaleHint`: PackOptions' (fixed-size mode's later packings, see buildAtlasCore).
+Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density,
+            bool eighthTurns = false, double scaleHint = 0);
 
 /// One sentence for AtlasReport::pageChoice: the page size and density chosen, and why.
 std::string pageChoice(const PackResult& packed, const AtlasOptions& options);

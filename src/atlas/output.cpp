@@ -203,6 +203,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("without_centre", double(r.chartsWithoutCentre), true);
   s += "}, ";
   s += std::string("\"validation\": \"") + (r.validatedOnGpu ? "gpu" : "cpu") + "\", ";
+  s += std::string("\"eighth_turns\": ") + (r.eighthTurns ? "true" : "false") + ", ";
   num("validation_submits", double(r.validationSubmits), true);
   s += "}";
   return s;

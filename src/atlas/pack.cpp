@@ -108,11 +108,37 @@ int Packer::buildShapes(uint32_t i, float scale) {
   const bool halfTurns = double(differ) > kHalfTurnShare * double(cells);
   turnShape(shapes[0], 1, shapes[1], turnTmp);
   dilate(shapes[1], pad, scratch);
-  if (!halfTurns) return 2;
-  halfTurnDerived(shapes[0], shapes[2]);
-  turnShape(shapes[1], 2, shapes[3], turnTmp);  // three quarter turns = one, then a half
-  halfTurnDerived(shapes[1], shapes[3]);
-  return 4;
+  int n = 2;
+  if (halfTurns) {
+    halfTurnDerived(shapes[0], shapes[2]);
+    turnShape(shapes[1], 2, shapes[3], turnTmp);  // three quarter turns = one, then a half
+    halfTurnDerived(shapes[1], shapes[3]);
+    n = 4;
+  }
+  for (int k = 0; k < 8; ++k) shapeIdx[k] = k;
+  if (!halfTurns) shapeIdx[2] = 4, shapeIdx[3] = 5;
+  // Eighth turns (PackOptions::eighthTurns): only for charts the minimum footprint left alone, and
+  // only when the turned footprint still covers the texel centres it asks for (an eighth turn,
+  // unlike a quarter turn, moves the texel grid under the chart).
+  const bool irregular = p.area < kEighthTurnBoxFill * p.box.x * p.box.y;
+  if (opt.eighthTurns && irregular && grow == 1.0f && shift == glm::vec2(0.0f) && thicken == glm::vec2(1.0f)) {
+    const Frame f45 = makeFrame(scale, p.angle + kEighthTurn, 0);
+    for (size_t k = 0; k < pts.size(); ++k) pts[k] = applyFrame(uv[k], f45);
+    const bool centres = !opt.minChartTexels || centresCovered(pts, opt.minChartTexels, kCentreMargin) >= opt.minChartTexels;
+    if (centres && rasterise(pts, shapes[4], double(maxSide))) {
+      dilate(shapes[4], pad, scratch);
+      turnShape(shapes[4], 1, shapes[5], turnTmp);
+      dilate(shapes[5], pad, scratch);
+      if (halfTurns) {
+        turnShape(shapes[4], 2, shapes[6], turnTmp);
+        halfTurnDerived(shapes[4], shapes[6]);
+        turnShape(shapes[5], 2, shapes[7], turnTmp);
+        halfTurnDerived(shapes[5], shapes[7]);
+      }
+      n *= 2;
+    }
+  }
+  return n;
 }
 
 bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {
@@ -120,7 +146,8 @@ bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {
   long bestKey = std::numeric_limits<long>::max();
   // Flattest orientation first: it tends to give the lowest top, and a low best key prunes the
   // searches of the other orientations (they stop at that height).
-  int idx[4] = {0, 1, 2, 3};
+  int idx[8];
+  for (int k = 0; k < nShapes; ++k) idx[k] = shapeIdx[k];
   std::stable_sort(idx, idx + nShapes, [&](int a, int b) { return shapes[a].dil.h < shapes[b].dil.h; });
   for (int oi = 0; oi < nShapes; ++oi) {
     const int o = idx[oi];
@@ -141,11 +168,11 @@ bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {
   if (bestO < 0) return false;
   const Shape& s = shapes[bestO];
   page.place(s, bestX, bestY);
-  out.rotation = uint8_t(bestO);
+  out.rotation = uint8_t(bestO & 3);
   out.grow = grow;
   out.shift = shift;
   out.thicken = thicken;
-  out.angle = prep[i].angle;
+  out.angle = prep[i].angle + (bestO >= 4 ? kEighthTurn : 0.0f);
   out.offset = glm::vec2(float(double(bestX) - s.origin.x), float(double(bestY) - s.origin.y));
   return true;
 }
@@ -164,9 +191,6 @@ bool Packer::packOne(int W, int H, float scale, std::vector<Placement>& out, Pag
 }
 
 void Packer::meetMinimumFootprint(const Prepared& p, float scale) {
-  // A 1/1024-texel margin keeps a counted centre covered through float UVs (ulp 4.9e-4 near 4096
-  // at worst, half of it in rounding) and the evaluator's 1/65536-texel snapping.
-  constexpr double kCentreMargin = 1.0 / 1024.0;
   const uint32_t need = opt.minChartTexels;
   if (centresCovered(pts, need, kCentreMargin) >= need) return;
   const auto& uv = p.chart->uv;

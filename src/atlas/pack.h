@@ -33,7 +33,7 @@ namespace radatlas::atlas {
 /// One chart to pack: its UV triangles (3 corners each) in chart-local units, where one unit is
 /// one scene-length unit at texel density 1 (LSCM output rescaled to the chart's 3D area).
 /// Any rotation to a minimal rectangle may already have been applied; the packer may rotate by
-/// multiples of 90 degrees and mirror nothing. Degenerate (zero-area) triangles are allowed:
+/// multiples of 90 degrees (of 45 with PackOptions::eighthTurns) and mirror nothing. Degenerate (zero-area) triangles are allowed:
 /// they are packed by the texels they touch like any other.
 struct PackChart {
   std::vector<glm::vec2> uv;
@@ -60,6 +60,16 @@ struct PackOptions {
   /// texel centre), then grown about its origin (Placement::grow) until it does, or for a
   /// sliver, scaled across its thin axis (Placement::thicken). 0: off.
   uint32_t minChartTexels = 0;
+  /// Also try each chart turned by 45 degrees (then by its quarter turns, and half turns when
+  /// asymmetric) when its area fills under 0.8 of its aligned box and the turned footprint still
+  /// covers minChartTexels texel centres: irregular (organic) charts interlock better in more
+  /// orientations. Placement::angle then includes the 45 degrees. Doubles the search for such charts.
+  bool eighthTurns = false;
+  /// packFixed: a scale expected to be near the result (e.g. that of a packing of nearly the same
+  /// charts), tried first, with 1% above it, instead of the estimate from the charts' area: saves
+  /// the search a round or two. 0: none. The result may differ (success is not monotone in the
+  /// scale) but is deterministic for a given hint.
+  double scaleHint = 0;
 };
 
 /// Where a chart went: texel position

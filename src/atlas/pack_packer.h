@@ -13,6 +13,13 @@ constexpr uint32_t kMaxSide = 32768;
 
 // Footprints differing from their half turn in more than this share of texels also try half turns.
 constexpr double kHalfTurnShare = 0.1;
+// PackOptions::eighthTurns: the angle, and the charts that try it (area under this share of the
+// aligned box: near-rectangles gain nothing from it).
+constexpr float kEighthTurn = 0.785398163f;
+constexpr double kEighthTurnBoxFill = 0.8;
+// A 1/1024-texel margin keeps a counted centre covered through float UVs (ulp 4.9e-4 near 4096
+// at worst, half of it in rounding) and the evaluator's 1/65536-texel snapping.
+constexpr double kCentreMargin = 1.0 / 1024.0;
 
 // A chart prepared once: alignment angle, area and box at scale 1.
 struct Prepared {
@@ -32,7 +39,8 @@ struct Packer {
   std::vector<uint32_t> orderAlt;  // the second opinion: by area
   std::vector<glm::dvec2> pts;
   DilateScratch scratch;
-  Shape shapes[4];
+  Shape shapes[8];  // 0-3: quarter turns; 4-7: the same after an eighth turn (eighthTurns)
+  int shapeIdx[8] = {0, 1, 2, 3, 4, 5, 6, 7};  // the first buildShapes() of these are in use
   int maxSide = 0;       // longest footprint side that can fit a page
   bool tooBig = false;   // the last buildShapes refused the chart (too big or too far out)
   float grow = 1.0f;     // the last buildShapes' minimum-footprint growth, thickening and shift
@@ -42,7 +50,7 @@ struct Packer {
 
   Packer(const std::vector<PackChart>& c, const PackOptions& o);
 
-  // Footprints of chart i at `scale` in every allowed orientation; returns how many.
+  // Footprints of chart i at `scale` in every allowed orientation; returns how many (shapeIdx).
   int buildShapes(uint32_t i, float scale);
 
   // PackOptions::minChartTexels: shifts / grows pts (chart p at `scale`) and sets grow, shift.

@@ -133,7 +133,10 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     const double hi = hf ? hf->s : std::numeric_limits<double>::infinity();
     double c0, c1;
     bool alt0 = false;
-    if (lo == 0 && !std::isfinite(hi)) {
+    if (lo == 0 && !std::isfinite(hi) && round == 0 && options.scaleHint > 0) {
+      c0 = std::min(sMax, options.scaleHint);
+      c1 = std::min(sMax, options.scaleHint * 1.01);
+    } else if (lo == 0 && !std::isfinite(hi)) {
       c0 = std::min(sMax, sFull * std::sqrt(0.70));
       c1 = std::min(sMax, sFull * std::sqrt(0.78));
     } else if (lo == 0) {

@@ -9,7 +9,8 @@
 
 namespace radatlas::atlas {
 
-Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density) {
+Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density, bool eighthTurns,
+            double scaleHint) {
   const bool fixed = options.width != 0;
   Packed out;
   out.charts.resize(accepted.size());
@@ -25,6 +26,8 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
   po.alignToMinimalRectangle = false;  // charts are already aligned (the fill test needed it)
   po.threads = options.threads;
   po.minChartTexels = options.minChartTexels;
+  po.eighthTurns = eighthTurns;
+  po.scaleHint = scaleHint;
   PackResult& pr = out.result;
   if (accepted.empty()) {
     pr.width = fixed ? options.width : 1, pr.height = fixed ? options.height : 1, pr.pages = 1;

@@ -21,6 +21,7 @@ struct AtlasArgs {
   bool noMaterialCuts = false;
   bool noPackSplits = false;
   bool noRowCuts = false;
+  bool noEighthTurns = false;
   std::string validateOn = "auto";
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
   float longChartShare = AtlasOptions{}.longChartShare;
@@ -64,6 +65,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
                 "With --res: do not split the longest charts and pack again when few charts fill the page poorly");
   cmd->add_flag("--no-row-cuts", a->noRowCuts,
                 "With --res: do not cut long charts into pieces of one page row (halve them only)");
+  cmd->add_flag("--no-eighth-turns", a->noEighthTurns,
+                "With --res: do not pack once more with irregular charts also turned by 45 degrees");
   cmd->add_option("--validate-on", a->validateOn,
                   "Where charts are rasterised for validation: auto (the CPU under 2M triangles, so no GPU starts), "
                   "gpu or cpu; the atlas is the same")
@@ -98,6 +101,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     o.splitMaterials = !a->noMaterialCuts;
     o.packSplits = !a->noPackSplits;
     o.rowCuts = !a->noRowCuts;
+    o.eighthTurns = !a->noEighthTurns;
     o.validation = a->validateOn == "gpu" ? Validation::Gpu : a->validateOn == "cpu" ? Validation::Cpu : Validation::Auto;
     // A device named with --device is one the user wants used (and checked): auto validates there.
     if (o.validation == Validation::Auto && !g.device.empty()) o.validation = Validation::Gpu;
