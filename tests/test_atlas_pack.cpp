@@ -423,6 +423,42 @@ TEST(AtlasPack, MinimumFootprintGivesEveryChartTexelCentres) {
   }
 }
 
+TEST(AtlasPack, EighthTurnsStayExactAndKeepTexelCentres) {
+  // Random sets (rings, combs, L-shapes and triangles are irregular: they also try 45 degrees)
+  // packed with eighth turns, square and odd pages: the independent checker finds no conflict,
+  // every chart keeps its texel centres, and some charts do use an eighth turn.
+  const uint32_t sizes[3][2] = {{512, 512}, {1000, 1537}, {317, 129}};
+  size_t eighths = 0;
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    Gen g(40 + uint64_t(k));
+    auto charts = g.charts(90, 0.3);
+    PackOptions o;
+    o.width = sizes[k][0];
+    o.height = sizes[k][1];
+    o.padding = 2;
+    o.minChartTexels = 1;
+    o.eighthTurns = true;
+    const PackResult r = radatlas::atlas::packFixed(charts, o);
+    const CheckResult cr = check(charts, r, 2);
+    EXPECT_EQ(cr.outside, 0);
+    EXPECT_EQ(cr.conflicts, 0);
+    EXPECT_EQ(cr.chartsWithoutTexel, 0);
+    for (size_t c = 0; c < charts.size(); ++c) {
+      if (totalArea({charts[c]}) > 0) EXPECT_GE(centresOf(charts[c], r, r.placements[c]), 1) << c;
+      // The angle a placement records is its chart's minimal-rectangle angle, or that plus 45 degrees.
+      const float base = radatlas::atlas::minimalRectangleAngle(charts[c]);
+      const float extra = r.placements[c].angle - base;
+      EXPECT_TRUE(extra == 0.0f || std::abs(extra - 0.785398163f) < 1e-6f) << c << " " << extra;
+      eighths += extra != 0.0f;
+    }
+    // The same with packScaled.
+    const PackResult rs = radatlas::atlas::packScaled(charts, r.scale * 0.9f, o);
+    EXPECT_EQ(check(charts, rs, 2).conflicts, 0);
+  }
+  EXPECT_GT(eighths, 0u);
+}
+
 TEST(AtlasPack, MinimumFootprintThickensSliversThatGrowingCannotReach) {
   // One-triangle slivers 40 texels long and a millionth of a texel high (a zero-area triangle's
   // chart): uniform growth would have to make them about a thousand times longer than the page
