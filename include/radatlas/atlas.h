@@ -86,7 +86,7 @@ struct AtlasOptions {
   /// Fixed-size mode, at most 1000 charts: pack the final charts once more with charts that fill
   /// under 0.8 of their aligned box also trying 45-degree turns, and keep that packing when its
   /// utilization is higher (AtlasReport::eighthTurns). Costs one more packing. Measured at the bench's pages
-  /// (docs/ATLAS.md, "Eighth turns"): bear 0.7354 -> 0.7459, refined_elephant 0.7548 -> 0.7625.
+  /// (docs/ATLAS.md, "Eighth turns"): bear 0.7354 -> 0.7452, refined_elephant 0.7548 -> 0.7715.
   bool eighthTurns = true;
   /// Validation raster back end (see Validation; the atlas is the same with either).
   Validation validation = Validation::Auto;
