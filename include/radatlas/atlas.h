@@ -83,8 +83,9 @@ struct AtlasOptions {
   /// cuts"; issue 9 at 1024^2: long_pipe 0.641 -> 0.947, rail 0.781 -> 0.876, long_box 0.814 ->
   /// 0.931, twisted blade 0.744 -> 0.948; no corpus mesh has a long chart).
   bool rowCuts = true;
-  /// Fixed-size mode, at most 1000 charts: pack the final charts once more with charts that fill
-  /// under 0.8 of their aligned box also trying 45-degree turns, and keep that packing when its
+  /// Fixed-size mode, at most 1000 charts with at least 0.9 of their area in irregular ones: pack
+  /// the final charts once more with charts that fill under 0.8 of their aligned box (irregular)
+  /// also trying 45-degree turns, and keep that packing when its
   /// utilization is higher (AtlasReport::eighthTurns). Costs one more packing. Measured at the bench's pages
   /// (docs/ATLAS.md, "Eighth turns"): bear 0.7354 -> 0.7452, refined_elephant 0.7548 -> 0.7715.
   bool eighthTurns = true;

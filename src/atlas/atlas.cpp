@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "atlas/build.h"
+#include "atlas/pack_packer.h"
 #include "core/parallel.h"
 
 namespace radatlas {
@@ -65,6 +67,30 @@ constexpr size_t kPackSplitCharts = 160;
 // charts and at most 0.16 on those of over 1000 (fordFocus, poolTable, b9_mesh, bolts, specks),
 // where it added 0.4-1.5 s.
 constexpr size_t kEighthTurnCharts = 1000;
+// ... and when at least this share of the chart area is in charts that would try them (area under
+// kEighthTurnBoxFill of their aligned box). On the bench the packing was kept on meshes with all of
+// it there (armadillo, bear, bunny00, elephant-with-holes, knot1, refined_elephant: 1.000) and not on
+// those with 0.39-0.94 (renault-scenic, cheese, fandisk, bathroom3, double-torus), polygonal charts
+// that interlock as they are.
+constexpr double kEighthTurnAreaShare = 0.9;
+
+/// Share of the charts' UV area in charts whose area is under kEighthTurnBoxFill of their box
+/// (Accepted charts are aligned to their minimal rectangle). Cost: O(triangles).
+double irregularShare(const std::vector<atlas::Accepted>& charts) {
+  double all = 0, irregular = 0;
+  for (const atlas::Accepted& a : charts) {
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+    for (const glm::dvec2& q : a.uv) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    double area = 0;
+    for (const glm::uvec3& f : a.tri) {
+      const glm::dvec2 p = a.uv[f.x], q = a.uv[f.y], r = a.uv[f.z];
+      area += std::abs((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x)) * 0.5;
+    }
+    all += area;
+    if (area < atlas::packing::kEighthTurnBoxFill * (hi.x - lo.x) * (hi.y - lo.y)) irregular += area;
+  }
+  return all > 0 ? irregular / all : 0.0;
+}
 constexpr double kPackSplitBelow = 0.70;
 constexpr int kPackSplitRounds = 8;
 constexpr int kPackSplitPatience = 3;
@@ -373,7 +399,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // organic charts and loses on some polygonal sets (measured in docs/ATLAS.md), so it is a second
   // opinion, kept only when its utilization is higher with no more fold texels and no more
   // charts without a texel centre.
-  if (settings.fixed && options.eighthTurns && accepted.size() <= kEighthTurnCharts) {
+  if (settings.fixed && options.eighthTurns && accepted.size() <= kEighthTurnCharts &&
+      irregularShare(accepted) >= kEighthTurnAreaShare) {
     std::vector<atlas::Accepted> cur = accepted;
     Atlas curAtlas = atlas;
     std::vector<glm::vec2> curUV = allUV;
