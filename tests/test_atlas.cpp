@@ -240,6 +240,33 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, FixedDensityTubesAreSplitAlongTheirLength) {
+  // --texels-per-unit: the two-seed split cuts a long tube across into shorter tubes and rings; the
+  // tube trial splits it along its length into two half-tubes (strips) and keeps that when it packs
+  // better. The tube of long_pipe at 17 texels per unit (measured): 512 x 58 texels, 2 charts,
+  // utilization 0.927, against 230 x 229, 56 charts (rings and half-rings), 0.515.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::tube(24, 240, 0.5, 30, pos, tris);
+  const PreparedMesh tube = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  o.width = o.height = 0;
+  o.texelsPerUnit = 17.0f;
+  o.tubeTrial = false;
+  const Atlas rings = buildAtlas(test::gpu(), tube, o);
+  o.tubeTrial = true;
+  const Atlas strips = buildAtlas(test::gpu(), tube, o);
+  EXPECT_FALSE(rings.report.tubesAlong);
+  EXPECT_TRUE(strips.report.tubesAlong);
+  EXPECT_GT(strips.report.utilization, rings.report.utilization + 0.15);
+  EXPECT_LT(strips.report.charts, rings.report.charts);
+  EXPECT_LT(double(strips.width) * strips.height, double(rings.width) * rings.height);
+  expectValidAtlas(tube, strips);
+  EXPECT_EQ(strips.report.chartsWithoutCentre, 0u);
+  EXPECT_LT(strips.report.l2Stretch, 1.0001);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU

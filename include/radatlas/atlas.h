@@ -89,6 +89,11 @@ struct AtlasOptions {
   /// utilization is higher (AtlasReport::eighthTurns). Costs one more packing. Measured at the bench's pages
   /// (docs/ATLAS.md, "Eighth turns"): bear 0.7354 -> 0.7452, refined_elephant 0.7548 -> 0.7715.
   bool eighthTurns = true;
+  /// Fixed-density mode (texelsPerUnit): when a long tube (over twice as long as half its girth)
+  /// was split, split those tubes along their length instead, into half-tubes, pack again and keep
+  /// the better utilization (AtlasReport::tubesAlong; docs/ATLAS.md, "Tube trial"). Costs one more
+  /// segmentation of the tubes and one more packing, only when there is such a tube.
+  bool tubeTrial = true;
   /// Validation raster back end (see Validation; the atlas is the same with either).
   Validation validation = Validation::Auto;
 };
@@ -115,6 +120,7 @@ struct AtlasReport {
   size_t validationSubmits = 0;      // GPU submissions (0 when validated on the CPU)
   bool validatedOnGpu = false;       // which back end validated (AtlasOptions::validation)
   bool eighthTurns = false;          // the packing kept is the one with eighth turns (AtlasOptions::eighthTurns)
+  bool tubesAlong = false;           // the long tubes kept are split along their length (AtlasOptions::tubeTrial)
   size_t removedCharts = 0;          // charts made of removed triangles (scene overload only)
   /// Minimum footprint (AtlasOptions::minChartTexels): charts moved by a sub-texel shift, charts
   /// scaled up, and charts (prepared and removed) that still cover fewer texel centres than asked

@@ -189,7 +189,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
   std::vector<std::vector<uint32_t>> longCharts;
-  if (settings.fixed && options.rowCuts) in.longCharts = &longCharts;
+  in.fixedDensity = !settings.fixed;
+  if ((settings.fixed && options.rowCuts) || (!settings.fixed && options.tubeTrial)) in.longCharts = &longCharts;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);
   in.longCharts = nullptr;
   // After every segmented chart (they are ordered by smallest triangle, and these come last).
@@ -336,6 +337,40 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     r.splitsOverlap = t.splitsOverlap, r.splitsDistortion = t.splitsDistortion, r.splitsFill = t.splitsFill;
     r.splitsClosed = t.splitsClosed, r.splitsSize = t.splitsSize, r.splitsPack = t.splitsPack;
     r.validationSubmits = t.validationSubmits;
+  }
+
+  // ---- tube trial (fixed density, some long tube split): the two-seed split cuts a tube across,
+  // into shorter tubes and then rings; split along its length, its halves lay out as strips
+  // (long_pipe). A knotted tube's halves are far from developable and split worse (knot1), so both
+  // are packed and the better utilization kept (at a fixed density: the smaller pages).
+  if (!settings.fixed && !longCharts.empty()) {
+    std::vector<uint8_t> inLong(nt, 0);
+    for (const std::vector<uint32_t>& c : longCharts)
+      for (uint32_t t : c) inLong[t] = 1;
+    std::vector<atlas::Accepted> cur;
+    for (const atlas::Accepted& a : accepted)
+      if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) cur.push_back(a);
+    Atlas curAtlas = atlas;
+    std::vector<glm::vec2> curUV = allUV;
+    atlas::SegmentInput along = in;
+    along.tubesAlong = true;
+    AtlasReport& cr = curAtlas.report;
+    for (atlas::Accepted& a : atlas::segmentCharts(longCharts, along, settings, gpu, cr, progress)) cur.push_back(std::move(a));
+    sortCharts(cur);
+    cr.charts = countCharts(cur, ntPrepared);
+    packAll(cur, curAtlas, curUV);
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "tubes split along: %zu charts, utilization %.4f (across %.4f)\n", cur.size(), cr.utilization,
+                   atlas.report.utilization);
+    const double seconds[3] = {cr.secondsParam, cr.secondsValidate, cr.secondsPack};
+    if (cr.utilization > atlas.report.utilization && cr.overlapTexels <= atlas.report.overlapTexels &&
+        cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre) {
+      accepted = std::move(cur);
+      atlas = std::move(curAtlas);
+      allUV = std::move(curUV);
+      atlas.report.tubesAlong = true;
+    }
+    atlas.report.secondsParam = seconds[0], atlas.report.secondsValidate = seconds[1], atlas.report.secondsPack = seconds[2];
   }
 
   // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few

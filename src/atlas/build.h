@@ -136,6 +136,12 @@ struct SegmentInput {
   /// again for each length they try).
   std::vector<std::vector<uint32_t>>* longCharts = nullptr;
   size_t* cuts = nullptr;               // when set, counts the charts cut into row-length pieces
+  /// Fixed-density mode: a tube is long (longAnnulus) when it is over kLongChartAspect times as
+  /// long as half its girth, whatever its length in texels (there is no page side to compare with).
+  bool fixedDensity = false;
+  /// A long tube is split along its length into two half-tubes (splitAnnulus) rather than by the
+  /// two-seed split (across, into shorter tubes and rings): the fixed-density tube trial.
+  bool tubesAlong = false;
   uint64_t seed = 1;
   bool splitMaterials = true;
 };

@@ -204,6 +204,7 @@ std::string atlasReportJson(const Atlas& atlas) {
   s += "}, ";
   s += std::string("\"validation\": \"") + (r.validatedOnGpu ? "gpu" : "cpu") + "\", ";
   s += std::string("\"eighth_turns\": ") + (r.eighthTurns ? "true" : "false") + ", ";
+  s += std::string("\"tubes_along\": ") + (r.tubesAlong ? "true" : "false") + ", ";
   num("validation_submits", double(r.validationSubmits), true);
   s += "}";
   return s;

@@ -121,10 +121,10 @@ void validate(std::vector<Work>& work, const SegmentInput& in, const Settings& s
 /// long ones outside the row-cut trials (a knotted tube splits worse along its length: knot1
 /// 0.6147 -> 0.5895 at 1024^2), which try both.
 bool longAnnulus(const ChartMesh& mesh, const SegmentInput& in) {
-  if (!(in.longChartTexels < 1e300) || !isAnnulus(mesh)) return false;
+  if (!(in.longChartTexels < 1e300 || in.fixedDensity) || !isAnnulus(mesh)) return false;
   double length = 0, girth = 0;
   annulusSize(mesh, length, girth);
-  return length * in.density > in.longChartTexels && length > kLongChartAspect * 0.5 * girth;
+  return (in.fixedDensity || length * in.density > in.longChartTexels) && length > kLongChartAspect * 0.5 * girth;
 }
 
 /// Splits an invalid chart in two (counted by reason); the halves go into `out`. A long chart in
@@ -145,7 +145,7 @@ void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, 
   const uint64_t seed = mix64(seedOption ^ mix64(uint64_t(w.mesh.triangles.front()) + 1));
   // Long charts and long tubes are recorded (the row-cut trials cut them again) and, in a trial,
   // cut into row-length pieces or split along their length.
-  const bool tube = (in.longCharts || in.cutLength > 0) && longAnnulus(w.mesh, in);
+  const bool tube = (in.longCharts || in.cutLength > 0 || in.tubesAlong) && longAnnulus(w.mesh, in);
   const bool longPiece = p.longPiece || w.longChart || tube;
   if ((w.longChart || tube) && in.longCharts && !p.longPiece) in.longCharts->push_back(w.mesh.triangles);
   if (w.longChart && in.cutLength > 0) {
@@ -156,7 +156,7 @@ void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, 
       return;
     }
   }
-  auto halves = tube && in.cutLength > 0 ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
+  auto halves = tube && (in.cutLength > 0 || in.tubesAlong) ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
   if (halves.first.empty() || halves.second.empty()) {
     // Never expected; guarantees progress: halves of the triangle list.
     std::vector<uint32_t> all = w.mesh.triangles;

@@ -22,6 +22,7 @@ struct AtlasArgs {
   bool noPackSplits = false;
   bool noRowCuts = false;
   bool noEighthTurns = false;
+  bool noTubeTrial = false;
   std::string validateOn = "auto";
   uint32_t minChartTexels = AtlasOptions{}.minChartTexels;
   float longChartShare = AtlasOptions{}.longChartShare;
@@ -67,6 +68,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
                 "With --res: do not cut long charts into pieces of one page row (halve them only)");
   cmd->add_flag("--no-eighth-turns", a->noEighthTurns,
                 "With --res: do not pack once more with irregular charts also turned by 45 degrees");
+  cmd->add_flag("--no-tube-trial", a->noTubeTrial,
+                "With --texels-per-unit: do not also try long tubes split along their length");
   cmd->add_option("--validate-on", a->validateOn,
                   "Where charts are rasterised for validation: auto (the CPU under 2M triangles, so no GPU starts), "
                   "gpu or cpu; the atlas is the same")
@@ -102,6 +105,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     o.packSplits = !a->noPackSplits;
     o.rowCuts = !a->noRowCuts;
     o.eighthTurns = !a->noEighthTurns;
+    o.tubeTrial = !a->noTubeTrial;
     o.validation = a->validateOn == "gpu" ? Validation::Gpu : a->validateOn == "cpu" ? Validation::Cpu : Validation::Auto;
     // A device named with --device is one the user wants used (and checked): auto validates there.
     if (o.validation == Validation::Auto && !g.device.empty()) o.validation = Validation::Gpu;
