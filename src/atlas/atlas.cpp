@@ -62,6 +62,11 @@ constexpr int kFoldPasses = 3;
 /// utilization; each round splits the charts at least kPackSplitGroup as long as the longest (the
 /// best of long side / box area and group 0.5 / 0.8 / 0.95 on double-torus, long_pipe, knot1, bear).
 constexpr size_t kPackSplitCharts = 160;
+constexpr double kPackSplitBelow = 0.70;
+constexpr int kPackSplitRounds = 8;
+constexpr int kPackSplitPatience = 3;
+constexpr double kPackSplitGroup = 0.8;
+
 // Eighth turns (AtlasOptions::eighthTurns) up to this many charts: a packing costs in proportion
 // to the charts, and on the bench the second opinion gained 0.3-2 points on meshes of 61-413
 // charts and at most 0.16 on those of over 1000 (fordFocus, poolTable, b9_mesh, bolts, specks),
@@ -91,10 +96,12 @@ double irregularShare(const std::vector<atlas::Accepted>& charts) {
   }
   return all > 0 ? irregular / all : 0.0;
 }
-constexpr double kPackSplitBelow = 0.70;
-constexpr int kPackSplitRounds = 8;
-constexpr int kPackSplitPatience = 3;
-constexpr double kPackSplitGroup = 0.8;
+
+/// A trial atlas may replace the kept one only with no more fold texels and no more charts without
+/// a texel centre (and then only with a higher utilization).
+bool noWorseGuarantees(const AtlasReport& trial, const AtlasReport& kept) {
+  return trial.overlapTexels <= kept.overlapTexels && trial.chartsWithoutCentre <= kept.chartsWithoutCentre;
+}
 
 /// Row cuts: a row is the page's longer side less this many texels (a piece of extent e touches
 /// up to floor(e) + 2 texels conservatively).
@@ -252,6 +259,21 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     }
   };
   packAll(accepted, atlas, allUV);
+  // A second opinion (its charts, atlas and UVs) replaces the kept atlas when its utilization is
+  // higher and its guarantees no worse; the time it took counts either way. Returns whether it did.
+  auto keepIfBetter = [&](std::vector<atlas::Accepted>& cur, Atlas& curAtlas, std::vector<glm::vec2>& curUV) {
+    const AtlasReport& cr = curAtlas.report;
+    const double seconds[3] = {cr.secondsParam, cr.secondsValidate, cr.secondsPack};
+    const bool better = cr.utilization > atlas.report.utilization && noWorseGuarantees(cr, atlas.report);
+    if (better) {
+      accepted = std::move(cur);
+      atlas = std::move(curAtlas);
+      allUV = std::move(curUV);
+    }
+    AtlasReport& r = atlas.report;
+    r.secondsParam = seconds[0], r.secondsValidate = seconds[1], r.secondsPack = seconds[2];
+    return better;
+  };
 
   // ---- row cuts (fixed page, some long chart split): halving a strip gives pieces whose lengths
   // do not add up to the page side. Cut the long charts again across their length into pieces of
@@ -295,8 +317,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
       if (std::getenv("RADATLAS_ATLAS_TRACE"))
         std::fprintf(stderr, "row cuts at %.2f texels/unit (%.4f of the page): %zu charts, utilization %.4f, %.2f texels/unit (best %.4f)\n",
                      d, d * d * in.totalArea / pageTexels, cur.size(), cr.utilization, cr.texelsPerUnit, best);
-      const bool better = cr.utilization > best && cr.overlapTexels <= atlas.report.overlapTexels &&
-                          cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre;
+      const bool better = cr.utilization > best && noWorseGuarantees(cr, atlas.report);
       if (better) {
         best = cr.utilization;
         accepted = std::move(cur);
@@ -362,15 +383,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
       std::fprintf(stderr, "tubes split along: %zu charts, utilization %.4f (across %.4f)\n", cur.size(), cr.utilization,
                    atlas.report.utilization);
-    const double seconds[3] = {cr.secondsParam, cr.secondsValidate, cr.secondsPack};
-    if (cr.utilization > atlas.report.utilization && cr.overlapTexels <= atlas.report.overlapTexels &&
-        cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre) {
-      accepted = std::move(cur);
-      atlas = std::move(curAtlas);
-      allUV = std::move(curUV);
-      atlas.report.tubesAlong = true;
-    }
-    atlas.report.secondsParam = seconds[0], atlas.report.secondsValidate = seconds[1], atlas.report.secondsPack = seconds[2];
+    if (keepIfBetter(cur, curAtlas, curUV)) atlas.report.tubesAlong = true;
   }
 
   // ---- pack-driven splits (fixed page, few charts, page under kPackSplitBelow used). With a few
@@ -413,8 +426,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
         std::fprintf(stderr, "pack split round %d: %zu charts, utilization %.4f (best %.4f)\n", round, cur.size(),
                      cr.utilization, best);
       // A round is kept only when it adds no fold texels and no chart without a texel centre.
-      if (cr.utilization > best && cr.overlapTexels <= atlas.report.overlapTexels &&
-          cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre) {
+      if (cr.utilization > best && noWorseGuarantees(cr, atlas.report)) {
         best = cr.utilization;
         accepted = cur;
         atlas = curAtlas;
@@ -443,15 +455,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     const AtlasReport& cr = curAtlas.report;
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
       std::fprintf(stderr, "eighth turns: utilization %.4f (best %.4f)\n", cr.utilization, atlas.report.utilization);
-    const double seconds[3] = {cr.secondsParam, cr.secondsValidate, cr.secondsPack};
-    if (cr.utilization > atlas.report.utilization && cr.overlapTexels <= atlas.report.overlapTexels &&
-        cr.chartsWithoutCentre <= atlas.report.chartsWithoutCentre) {
-      accepted = std::move(cur);
-      atlas = std::move(curAtlas);
-      allUV = std::move(curUV);
-      atlas.report.eighthTurns = true;
-    }
-    atlas.report.secondsParam = seconds[0], atlas.report.secondsValidate = seconds[1], atlas.report.secondsPack = seconds[2];
+    if (keepIfBetter(cur, curAtlas, curUV)) atlas.report.eighthTurns = true;
   }
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.zeroAreaFootprints = nFootprints;
