@@ -267,6 +267,50 @@ TEST(Atlas, FixedDensityTubesAreSplitAlongTheirLength) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ChartsThatCannotGetTheirTexelCentresAreWarnedAbout) {
+  // 600 separate triangles on small pages with a padding of 2: a chart touches at least one texel
+  // and keeps two empty ones from the next, so up to 64 x 64 they do not fit at all (an error), and
+  // a little above that they fit only as specks that cover no texel centre. Whenever the report
+  // counts charts short of AtlasOptions::minChartTexels, one warning says so and names the options
+  // to change; on a page large enough there is none (measured: 72 x 72, all 600 without a centre).
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  for (uint32_t i = 0; i < 600; ++i) {
+    const float x = float(i % 25) * 2.0f, y = float(i / 25) * 2.0f;
+    pos.insert(pos.end(), {{x, y, 0.0f}, {x + 1.0f, y, 0.0f}, {x, y + 1.0f, 0.0f}});
+    tris.push_back(glm::uvec3(3 * i, 3 * i + 1, 3 * i + 2));
+  }
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  size_t warned = 0;
+  for (uint32_t side : {64u, 72u, 80u, 256u}) {
+    SCOPED_TRACE(side);
+    o.width = o.height = side;
+    if (side == 64) {
+      EXPECT_THROW(buildAtlas(test::gpu(), m, o), Error);
+      continue;
+    }
+    const Atlas a = buildAtlas(test::gpu(), m, o);
+    EXPECT_EQ(a.report.charts, 600u);
+    if (a.report.chartsUnderMinimum == 0) {
+      EXPECT_TRUE(a.report.warnings.empty());
+      EXPECT_NE(atlasReportJson(a).find("\"warnings\": []"), std::string::npos);
+      continue;
+    }
+    ++warned;
+    ASSERT_EQ(a.report.warnings.size(), 1u);
+    const std::string& w = a.report.warnings[0];
+    EXPECT_NE(w.find(std::to_string(a.report.chartsUnderMinimum) + " of 600 charts"), std::string::npos) << w;
+    EXPECT_NE(w.find("AtlasOptions::minChartTexels"), std::string::npos) << w;
+    EXPECT_NE(w.find("AtlasOptions::width/height"), std::string::npos) << w;
+    EXPECT_NE(atlasReportJson(a).find("\"warnings\": [\"atlas: "), std::string::npos);
+  }
+  EXPECT_GE(warned, 1u);  // the case needs the warning
+  o.width = o.height = 256;
+  EXPECT_EQ(buildAtlas(test::gpu(), m, o).report.chartsUnderMinimum, 0u);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, SubTexelFoldOverIsSplit) {
   // The fold-over regression case: the ribbon's ends overlap by 0.0005 radians (a sliver under a
   // texel wide), the fill test is off so that nothing else splits it, and at 97 x 72 the GPU

@@ -140,6 +140,10 @@ struct AtlasReport {
   size_t foldRepacks = 0;
   /// What page size and density were chosen, and why (one sentence; "page_choice" in the JSON).
   std::string pageChoice;
+  /// What the atlas could not give that the options asked for, one sentence each naming the option
+  /// to change (today: charts under AtlasOptions::minChartTexels when the page cannot hold every
+  /// chart at that size). "warnings" in the JSON; the CLI prints them on stderr.
+  std::vector<std::string> warnings;
 };
 
 /// The atlas: lightmap UVs for every prepared triangle, normalised to [0,1] of its page.

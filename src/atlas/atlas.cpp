@@ -460,6 +460,23 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   if (scene) atlas::attachZeroArea(onEdges, prepared, atlas);
   rep.zeroAreaFootprints = nFootprints;
   rep.validatedOnGpu = settings.gpuValidation;
+  if (options.minChartTexels > 0 && rep.chartsUnderMinimum > 0) {
+    char b[600];
+    const int n = std::snprintf(b, sizeof b, "atlas: %zu of %zu charts cover fewer than AtlasOptions::minChartTexels %u texel centres (%zu none): ",
+                                rep.chartsUnderMinimum, rep.charts + rep.removedCharts, options.minChartTexels,
+                                rep.chartsWithoutCentre);
+    if (settings.fixed)
+      std::snprintf(b + n, sizeof b - size_t(n),
+                    "the page is too small to give every chart that many with AtlasOptions::padding %g (raise "
+                    "AtlasOptions::width/height or lower AtlasOptions::padding)",
+                    double(options.padding));
+    else
+      std::snprintf(b + n, sizeof b - size_t(n),
+                    "their triangles are degenerate, or they would outgrow half a page at AtlasOptions::texelsPerUnit "
+                    "%g (raise AtlasOptions::maxResolution)",
+                    double(options.texelsPerUnit));
+    rep.warnings.push_back(b);
+  }
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;

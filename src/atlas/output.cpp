@@ -196,6 +196,9 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("points", double(r.zeroAreaPoints), true);
   s += "}, ";
   s += "\"page_choice\": \"" + r.pageChoice + "\", ";
+  s += "\"warnings\": [";
+  for (size_t i = 0; i < r.warnings.size(); ++i) s += (i ? ", \"" : "\"") + r.warnings[i] + "\"";
+  s += "], ";
   s += "\"min_chart_texels\": {";
   num("shifted", double(r.shiftedCharts));
   num("grown", double(r.grownCharts));

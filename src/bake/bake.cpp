@@ -34,6 +34,7 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
 
   t = Clock::now();
   r.atlas = bake::buildBakeAtlas(gpu, r.mesh, options, progress, r.warnings);
+  for (const std::string& w : r.atlas.report.warnings) r.warnings.push_back(w);
   r.timings.atlas = since(t);
 
   t = Clock::now();

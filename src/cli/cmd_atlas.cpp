@@ -162,6 +162,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     std::vector<std::string> pngs;
     if (!a->debugPng.empty()) pngs = writeAtlasDebugPngs(a->debugPng, mesh, atlas);
     progress.finish();
+    for (const std::string& w : atlas.report.warnings) warn(g, w);
 
     const std::string json = atlasReportJson(atlas);
     if (!a->reportPath.empty()) {

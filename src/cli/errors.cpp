@@ -46,6 +46,7 @@ constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
     {"AtlasOptions::maxDistortion", "--max-distortion"},
     {"AtlasOptions::maxStretch", "--max-stretch"},
     {"AtlasOptions::minFill", "--min-fill"},
+    {"AtlasOptions::minChartTexels", "--min-chart-texels"},
 };
 
 }  // namespace
