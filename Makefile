@@ -14,7 +14,9 @@ build: configure
 	@cmake --build --preset $(PRESET) -j $(JOBS)
 demo: build
 	./build/$(PRESET)/radatlas bake -o $(OUT)
-	./build/$(PRESET)/radatlas render $(OUT) -o $(OUT)/preview.png
+	@# The picture goes beside the bake directory, not in it: a bake refuses to replace a directory
+	@# holding files it did not write, so a second `make demo` would fail.
+	./build/$(PRESET)/radatlas render $(OUT) -o $(OUT)-preview.png
 test: test-deps build
 	ctest --preset $(PRESET) -j $(JOBS)
 asan:
