@@ -219,10 +219,7 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   expectValidAtlas(strip, cut);
   EXPECT_EQ(cut.report.chartsWithoutCentre, 0u);
   EXPECT_LT(cut.report.l2Stretch, 1.0001);
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
-  test::tube(24, 240, 0.5, 30, pos, tris);
-  const PreparedMesh tube = test::makePrepared(pos, tris);
+  const PreparedMesh tube = test::tubeMesh(24, 240, 0.5, 30);
   o.width = o.height = 512;
   o.rowCuts = false;
   const Atlas tubeHalved = buildAtlas(test::gpu(), tube, o);
@@ -245,10 +242,7 @@ TEST(Atlas, FixedDensityTubesAreSplitAlongTheirLength) {
   // tube trial splits it along its length into two half-tubes (strips) and keeps that when it packs
   // better. The tube of long_pipe at 17 texels per unit (measured): 512 x 58 texels, 2 charts,
   // utilization 0.927, against 230 x 229, 56 charts (rings and half-rings), 0.515.
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
-  test::tube(24, 240, 0.5, 30, pos, tris);
-  const PreparedMesh tube = test::makePrepared(pos, tris);
+  const PreparedMesh tube = test::tubeMesh(24, 240, 0.5, 30);
   AtlasOptions o;
   o.width = o.height = 0;
   o.texelsPerUnit = 17.0f;
@@ -338,10 +332,7 @@ TEST(Atlas, SubTexelFoldOverIsSplit) {
 
 TEST(Atlas, OpenCylinderIsSplitAndValidates) {
   // A tube (annulus): LSCM with two pins cannot lay it flat without overlap or distortion.
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
-  test::tube(48, 12, 1, 3, pos, tris);
-  const PreparedMesh m = test::makePrepared(pos, tris);
+  const PreparedMesh m = test::tubeMesh(48, 12, 1, 3);
   AtlasOptions o;
   o.width = o.height = 256;
   const Atlas a = buildAtlas(test::gpu(), m, o);

@@ -139,16 +139,13 @@ TEST(AtlasCharts, SplitBorderHasNoTeeth) {
 
 TEST(AtlasCharts, TubeIsAnAnnulusSplitAlongItsLength) {
   // A tube of 24 x 60 quads, radius 0.5, 10 long: two boundary loops, V - E + F = 0.
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
-  test::tube(24, 60, 0.5, 10, pos, tris);
-  const PreparedMesh m = test::makePrepared(pos, tris);
+  const PreparedMesh m = test::tubeMesh(24, 60, 0.5, 10);
   const ChartMesh c = extractChart(m, allTriangles(m));
   ASSERT_TRUE(isAnnulus(c));
   const auto [a, b] = splitAnnulus(c, 5);
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());
-  EXPECT_EQ(a.size() + b.size(), tris.size());
+  EXPECT_EQ(a.size() + b.size(), m.triangles.size());
   EXPECT_TRUE(edgeConnected(c, a));
   EXPECT_TRUE(edgeConnected(c, b));
   // Each half runs the tube's whole length (a half-tube, a disk), not a ring of it.
@@ -159,7 +156,7 @@ TEST(AtlasCharts, TubeIsAnAnnulusSplitAlongItsLength) {
     for (const glm::dvec3& p : h.pos) zlo = std::min(zlo, float(p.z)), zhi = std::max(zhi, float(p.z));
     EXPECT_LT(zlo, 1e-4f);
     EXPECT_GT(zhi, 10.0f - 1e-4f);
-    EXPECT_GT(half->size(), tris.size() / 3);
+    EXPECT_GT(half->size(), m.triangles.size() / 3);
   }
   // Not annuli: a flat strip (one loop), a closed sphere (no loop).
   std::vector<glm::vec3> p2;

@@ -89,6 +89,14 @@ inline void tube(int segments, int rings, double r, double length, std::vector<g
   }, pos, tris, true);
 }
 
+/// test::tube as a prepared mesh.
+inline PreparedMesh tubeMesh(int segments, int rings, double r, double length) {
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  tube(segments, rings, r, length, pos, tris);
+  return makePrepared(pos, tris);
+}
+
 /// A closed UV sphere of radius r: `rings` latitude bands, `segments` longitudes, single poles.
 inline void sphere(int rings, int segments, float r, std::vector<glm::vec3>& pos, std::vector<glm::uvec3>& tris) {
   const uint32_t base = uint32_t(pos.size());

@@ -97,6 +97,19 @@ double irregularShare(const std::vector<atlas::Accepted>& charts) {
   return all > 0 ? irregular / all : 0.0;
 }
 
+/// The accepted charts that are not made of the long charts' triangles (of the nt triangles of the
+/// measured mesh): what a trial that segments the long charts again keeps as they are.
+std::vector<atlas::Accepted> chartsOutside(const std::vector<atlas::Accepted>& accepted,
+                                           const std::vector<std::vector<uint32_t>>& longCharts, size_t nt) {
+  std::vector<uint8_t> inLong(nt, 0);
+  for (const std::vector<uint32_t>& c : longCharts)
+    for (uint32_t t : c) inLong[t] = 1;
+  std::vector<atlas::Accepted> rest;
+  for (const atlas::Accepted& a : accepted)
+    if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) rest.push_back(a);
+  return rest;
+}
+
 /// A trial atlas may replace the kept one only with no more fold texels and no more charts without
 /// a texel centre (and then only with a higher utilization).
 bool noWorseGuarantees(const AtlasReport& trial, const AtlasReport& kept) {
@@ -280,13 +293,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // one page row (cutAcross) at a trial density d: at d every piece but the last of each strip
   // fills a row. Pieces are parameterised and validated like any chart; the rest of the charts
   // stay as they are. The best utilization over the trial densities is kept (the halving too).
-  if (!longCharts.empty()) {
-    std::vector<uint8_t> inLong(nt, 0);
-    for (const std::vector<uint32_t>& c : longCharts)
-      for (uint32_t t : c) inLong[t] = 1;
-    std::vector<atlas::Accepted> rest;
-    for (const atlas::Accepted& a : accepted)
-      if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) rest.push_back(a);
+  if (settings.fixed && !longCharts.empty()) {
+    const std::vector<atlas::Accepted> rest = chartsOutside(accepted, longCharts, nt);
     const double rowTexels = double(std::max(options.width, options.height)) - kRowMargin;
     const double pageTexels = double(options.width) * double(options.height);
     double best = atlas.report.utilization;
@@ -365,12 +373,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // (long_pipe). A knotted tube's halves are far from developable and split worse (knot1), so both
   // are packed and the better utilization kept (at a fixed density: the smaller pages).
   if (!settings.fixed && !longCharts.empty()) {
-    std::vector<uint8_t> inLong(nt, 0);
-    for (const std::vector<uint32_t>& c : longCharts)
-      for (uint32_t t : c) inLong[t] = 1;
-    std::vector<atlas::Accepted> cur;
-    for (const atlas::Accepted& a : accepted)
-      if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) cur.push_back(a);
+    std::vector<atlas::Accepted> cur = chartsOutside(accepted, longCharts, nt);
     Atlas curAtlas = atlas;
     std::vector<glm::vec2> curUV = allUV;
     atlas::SegmentInput along = in;

@@ -101,7 +101,7 @@ class GpuSetup {
   bool started_ = true;
   double waited_ = 0;
   void check() const {
-    if (!started_) std::rethrow_exception(error_);
+    if (!started_) throw Error("atlas: internal: GPU validation asked of an atlas validated on the CPU");
   }
 };
 

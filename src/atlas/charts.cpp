@@ -134,30 +134,6 @@ ChartMesh extractChart(const PreparedMesh& mesh, std::span<const uint32_t> trian
 
 namespace {
 
-/// Dijkstra over the chart's edges weighted by 3D length, from one source.
-std::vector<double> edgeDistances(const ChartMesh& c, const std::vector<uint32_t>& start,
-                                  const std::vector<uint32_t>& nbr, uint32_t source) {
-  std::vector<double> d(c.pos.size(), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  d[source] = 0;
-  q.push({0.0, source});
-  while (!q.empty()) {
-    const auto [dv, v] = q.top();
-    q.pop();
-    if (dv > d[v]) continue;
-    for (uint32_t e = start[v]; e < start[v + 1]; ++e) {
-      const uint32_t w = nbr[e];
-      const double nd = dv + glm::length(c.pos[w] - c.pos[v]);
-      if (nd < d[w]) {
-        d[w] = nd;
-        q.push({nd, w});
-      }
-    }
-  }
-  return d;
-}
-
 /// The chart's vertex graph in CSR form (each triangle edge listed from both ends).
 void vertexGraph(const ChartMesh& c, std::vector<uint32_t>& start, std::vector<uint32_t>& nbr) {
   const size_t nv = c.pos.size();
@@ -175,11 +151,12 @@ void vertexGraph(const ChartMesh& c, std::vector<uint32_t>& start, std::vector<u
     }
 }
 
-/// Dijkstra from several sources over the vertices with allowed[v] (all when empty); pred[v] is
-/// the vertex it was reached from (~0u for a source or an unreached vertex).
-std::vector<double> multiSourceDistances(const ChartMesh& c, const std::vector<uint32_t>& start,
-                                         const std::vector<uint32_t>& nbr, const std::vector<uint32_t>& sources,
-                                         const std::vector<uint8_t>& allowed, std::vector<uint32_t>* pred) {
+/// Dijkstra over the chart's edges weighted by 3D length, from several sources, over the vertices
+/// with allowed[v] (all when empty); pred[v] is the vertex it was reached from (~0u for a source or
+/// an unreached vertex).
+std::vector<double> edgeDistances(const ChartMesh& c, const std::vector<uint32_t>& start, const std::vector<uint32_t>& nbr,
+                                  const std::vector<uint32_t>& sources, const std::vector<uint8_t>& allowed = {},
+                                  std::vector<uint32_t>* pred = nullptr) {
   std::vector<double> d(c.pos.size(), std::numeric_limits<double>::infinity());
   if (pred) pred->assign(c.pos.size(), ~0u);
   using Item = std::pair<double, uint32_t>;
@@ -318,10 +295,10 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   std::vector<uint32_t> start, nbr;
   vertexGraph(c, start, nbr);
   const uint32_t v0 = uint32_t(mix64(seed) % nv);
-  const uint32_t A = farthest(edgeDistances(c, start, nbr, v0));
-  const std::vector<double> dA = edgeDistances(c, start, nbr, A);
+  const uint32_t A = farthest(edgeDistances(c, start, nbr, {v0}));
+  const std::vector<double> dA = edgeDistances(c, start, nbr, {A});
   const uint32_t B = farthest(dA);
-  const std::vector<double> dB = edgeDistances(c, start, nbr, B);
+  const std::vector<double> dB = edgeDistances(c, start, nbr, {B});
   auto key = [&](const std::vector<double>& d, size_t t) {
     const glm::uvec3 f = c.tri[t];
     return (d[f.x] + d[f.y] + d[f.z]) / 3.0;
@@ -390,7 +367,7 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const Chart
   // A loop-to-loop path: Dijkstra from loop 1 to the nearest vertex of loop 2, back to loop 1.
   auto seam = [&](const std::vector<uint8_t>& allowed) {
     std::vector<uint32_t> pred;
-    const std::vector<double> d = multiSourceDistances(c, start, nbr, loop1, allowed, &pred);
+    const std::vector<double> d = edgeDistances(c, start, nbr, loop1, allowed, &pred);
     uint32_t end = ~0u;
     for (size_t v = 0; v < nv; ++v)
       if (label[v] == 2 && std::isfinite(d[v]) && (end == ~0u || d[v] < d[end])) end = uint32_t(v);
@@ -400,7 +377,7 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const Chart
   };
   const std::vector<uint32_t> seamA = seam({});
   if (seamA.size() < 2) return splitChart(c, seed);
-  const std::vector<double> dA = multiSourceDistances(c, start, nbr, seamA, {}, nullptr);
+  const std::vector<double> dA = edgeDistances(c, start, nbr, seamA);
   // tau: the largest distance from seam A such that the vertices at least that far still join
   // the two loops (vertices added in order of decreasing distance, union-find).
   std::vector<uint32_t> order(nv);
@@ -431,7 +408,7 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitAnnulus(const Chart
   for (size_t v = 0; v < nv; ++v) far[v] = dA[v] >= tau;
   const std::vector<uint32_t> seamB = seam(far);
   if (seamB.size() < 2) return splitChart(c, seed);
-  const std::vector<double> dB = multiSourceDistances(c, start, nbr, seamB, {}, nullptr);
+  const std::vector<double> dB = edgeDistances(c, start, nbr, seamB);
   // Two regions grown from the triangles on each seam, in order of distance to their own seam.
   auto key = [&](const std::vector<double>& d, size_t t) {
     const glm::uvec3 f = c.tri[t];
@@ -477,7 +454,7 @@ void annulusSize(const ChartMesh& c, double& length, double& girth) {
   vertexGraph(c, start, nbr);
   for (size_t v = 0; v < c.pos.size(); ++v)
     if (label[v] == 1) loop1.push_back(uint32_t(v));
-  const std::vector<double> d = multiSourceDistances(c, start, nbr, loop1, {}, nullptr);
+  const std::vector<double> d = edgeDistances(c, start, nbr, loop1);
   length = std::numeric_limits<double>::infinity();
   for (size_t v = 0; v < c.pos.size(); ++v)
     if (label[v] == 2) length = std::min(length, d[v]);

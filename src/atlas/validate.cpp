@@ -13,7 +13,6 @@ namespace radatlas::atlas {
 
 GpuSetup::GpuSetup(const GpuSource& source, bool start) {
   if (!start) {
-    error_ = std::make_exception_ptr(Error("atlas: internal: GPU validation asked of an atlas validated on the CPU"));
     started_ = false;
     return;
   }
