@@ -112,52 +112,49 @@ uint64_t dilHash(const Bitmap& dil) {
   return h;
 }
 
+namespace {
+
+// r |= r shifted up by sh bits (towards higher bit indices), in place: words high to low, so
+// every word read is still unchanged.
+void orShiftedUp(uint64_t* r, int words, int sh) {
+  const int ws = sh >> 6, bs = sh & 63;
+  for (int q = words - 1; q >= ws; --q) {
+    uint64_t v = r[q - ws] << bs;
+    if (bs && q - ws >= 1) v |= r[q - ws - 1] >> (64 - bs);
+    r[q] |= v;
+  }
+}
+
+}  // namespace
+
 void dilate(Shape& s, int pad, DilateScratch& sc) {
-  std::vector<uint64_t>& tmp = sc.tmp;
   if (s.empty) return;
-  const int wd = s.w + 2 * pad, hd = s.h + 2 * pad;
+  const int wd = s.w + 2 * pad, hd = s.h + 2 * pad, n = 2 * pad + 1;
   s.dil.reset(wd, hd);
   const int dw = s.dil.wpr;
-  // Horizontal dilation of each fp row, written into dil at row j + pad.
-  tmp.assign(dw, 0);
+  // Chebyshev dilation as two 1D window ORs of n = 2 pad + 1, each by doubling (a window of c
+  // ORed with itself shifted by c' <= c is a window of c + c'): log2(n) passes, not n.
+  // Horizontal: dil bit x covers fp bits x - 2 pad .. x. Fp row j goes to dil row j + 2 pad, so
+  // that the vertical window below is the rows J .. J + 2 pad, read from above only.
   for (int j = 0; j < s.h; ++j) {
-    const uint64_t* r = s.fp.row(j);
-    std::fill(tmp.begin(), tmp.end(), 0);
-    std::copy(r, r + s.fp.wpr, tmp.begin());
-    uint64_t* out = s.dil.row(j + pad);
-    // Shift by pad to make room on the left, then OR shifted copies 0..2*pad.
-    int rem = pad;
-    while (rem > 0) {
-      int k = std::min(rem, 63);
-      shiftRowUp(tmp.data(), dw, k);
-      rem -= k;
-    }
-    for (int q = 0; q < dw; ++q) out[q] = tmp[q];
-    // out = OR_{d=-pad..pad} shift(tmp, d): do it as repeated one-bit spreads.
-    for (int it = 0; it < pad; ++it) {
-      uint64_t carryL = 0;
-      for (int q = 0; q < dw; ++q) {
-        uint64_t v = out[q];
-        uint64_t nextLow = q + 1 < dw ? out[q + 1] : 0;
-        uint64_t spread = v | (v << 1) | carryL | (v >> 1) | (nextLow << 63);
-        carryL = v >> 63;
-        tmp[q] = spread;
-      }
-      for (int q = 0; q < dw; ++q) out[q] = tmp[q];
+    uint64_t* out = s.dil.row(j + 2 * pad);
+    std::copy(s.fp.row(j), s.fp.row(j) + s.fp.wpr, out);
+    for (int cover = 1; cover < n;) {
+      const int step = std::min(cover, n - cover);
+      orShiftedUp(out, dw, step);
+      cover += step;
     }
   }
-  // Vertical dilation: row J = OR of horizontally dilated rows J-pad..J+pad (they sit at
-  // dil rows pad..pad+h-1).
-  std::vector<uint64_t>& hor = sc.hor;
-  hor = s.dil.bits;
-  for (int J = 0; J < hd; ++J) {
-    uint64_t* out = s.dil.row(J);
-    std::fill(out, out + dw, 0);
-    int a = std::max(pad, J - pad), b = std::min(pad + s.h - 1, J + pad);
-    for (int k = a; k <= b; ++k) {
-      const uint64_t* in = hor.data() + size_t(k) * dw;
+  // Vertical: row J = OR of rows J .. J + 2 pad (fp rows J - 2 pad .. J), rows low to high so
+  // every row read is still unchanged.
+  for (int cover = 1; cover < n;) {
+    const int step = std::min(cover, n - cover);
+    for (int J = 0; J + step < hd; ++J) {
+      uint64_t* out = s.dil.row(J);
+      const uint64_t* in = s.dil.row(J + step);
       for (int q = 0; q < dw; ++q) out[q] |= in[q];
     }
+    cover += step;
   }
   // Band cores, level by level: the rows of a band of 2^(k+1) are the AND of two bands of 2^k.
   std::vector<uint64_t>&lev = sc.lev, &next = sc.next;
@@ -225,7 +222,6 @@ void dilate(Shape& s, int pad, DilateScratch& sc) {
     spans.push_back({mid, hi});
   }
   for (int r = 0; r < hd; ++r) take(r);
-  s.hash = dilHash(s.dil);
 }
 
 void halfTurnDerived(const Shape& a, Shape& b) {
@@ -249,7 +245,6 @@ void halfTurnDerived(const Shape& a, Shape& b) {
   }
   b.probe.resize(a.probe.size());
   for (size_t i = 0; i < a.probe.size(); ++i) b.probe[i] = hd - 1 - a.probe[i];
-  b.hash = dilHash(b.dil);
 }
 
 uint32_t centresCovered(const std::vector<glm::dvec2>& pts, uint32_t need, double margin) {

@@ -69,7 +69,6 @@ struct Shape {
   std::vector<int> coreAt[kLevels]; // where it starts
   std::vector<int> ticks[kLevels];  // band starts tiling the height, top first
   std::vector<int> probe;         // dil rows in collision-test order
-  uint64_t hash = 0;              // of the dilated bitmap and its size
 };
 
 // Conservative rasterisation of transformed points (3 per triangle) into shape.fp: texel (i, j)
@@ -95,7 +94,7 @@ uint32_t centresCovered(const std::vector<glm::dvec2>& pts, uint32_t need, doubl
 glm::vec2 centreShift(const std::vector<glm::dvec2>& pts, double& inradius);
 
 struct DilateScratch {
-  std::vector<uint64_t> tmp, hor, lev, next;
+  std::vector<uint64_t> lev, next;
   std::vector<uint8_t> seen;
   std::vector<std::pair<int, int>> spans;
 };

@@ -100,7 +100,7 @@ bool Page::find(const Shape& s, int yMax, int& outX, int& outY) {
   Resume* rs = nullptr;
   int startY = 0, startX = 0;
   if (s.dil.bits.size() <= kResumeMaxWords) {
-    rs = &resume[s.hash];
+    rs = &resume[dilHash(s.dil)];
     if (rs->w == wd && rs->h == hd && rs->bits == s.dil.bits) {
       startY = rs->Y;
       startX = rs->X;
@@ -157,10 +157,9 @@ bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int
     // have cores as long.
     int skip = 0;
     for (int k = top; k >= std::max(0, top - 2) && !skip; --k) {
-      const std::vector<int>& mf = maxFree[k];
       const std::vector<int>& core = s.core[k];
       for (int r : s.ticks[k]) {
-        const int m = mf[Y + r];
+        const int m = freeRun(k, Y + r);
         if (m < core[r]) {
           int j0 = r;
           while (j0 > 0 && core[j0 - 1] > m) --j0;
@@ -194,10 +193,10 @@ bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int
   return false;
 }
 
-void Page::updateFree(int k, int R, const uint64_t* row, int cx0, int cx1) {
+void Page::updateFree(int k, int R, int cx0, int cx1) {
   const int at = maxFreeAt[k][R], len = maxFree[k][R];
-  if (len == 0 || at > cx1 || at + len - 1 < cx0) return;
-  maxFree[k][R] = longestFreeRun(row, PW, &maxFreeAt[k][R]);
+  if (len <= 0 || at > cx1 || at + len - 1 < cx0) return;  // stale already, full, or not cut
+  maxFree[k][R] = kStale;
 }
 
 void Page::place(const Shape& s, int X, int Y) {
@@ -213,7 +212,7 @@ void Page::place(const Shape& s, int X, int Y) {
       a[q0 + k] |= v << sh;
       if (sh) a[q0 + k + 1] |= v >> (64 - sh);
     }
-    updateFree(0, y0 + j, a, cx0, cx1);
+    updateFree(0, y0 + j, cx0, cx1);
   }
   const int qa = q0, qb = std::min(blk[0].wpr - 1, q0 + s.fp.wpr);
   for (int k = 1; k < levels; ++k) {
@@ -222,7 +221,7 @@ void Page::place(const Shape& s, int X, int Y) {
       uint64_t* o = blk[k].row(R);
       const uint64_t *l0 = blk[k - 1].row(R), *l1 = blk[k - 1].row(R + half);
       for (int q = qa; q <= qb; ++q) o[q] = l0[q] | l1[q];
-      updateFree(k, R, o, cx0, cx1);
+      updateFree(k, R, cx0, cx1);
     }
   }
   usedW = std::max(usedW, X + s.w);

@@ -16,8 +16,17 @@ struct Page {
   // blk[0] is the occupancy (PW x PH, one spare word per row so windows never read past it);
   // row R of blk[k] is the OR of occupancy rows R .. R + 2^k - 1.
   Bitmap blk[kLevels];
-  std::vector<int> maxFree[kLevels];  // longest free run per row of each level
-  std::vector<int> maxFreeAt[kLevels];  // where it starts
+  // Longest free run per row of each level and where it starts, computed when the search reads
+  // it: kStale marks a row whose run a placement may have cut (most rows a placement touches are
+  // touched again before any search reads them). A cache, hence mutable.
+  static constexpr int kStale = -1;
+  mutable std::vector<int> maxFree[kLevels];
+  mutable std::vector<int> maxFreeAt[kLevels];
+  int freeRun(int k, int R) const {
+    int& m = maxFree[k][size_t(R)];
+    if (m == kStale) m = longestFreeRun(blk[k].row(R), PW, &maxFreeAt[k][size_t(R)]);
+    return m;
+  }
   int usedW = 0, usedH = 0;           // box of placed footprints, page coordinates
   bool exhaustive = false;            // PackOptions::exhaustiveSearch
   // Occupancy only grows, so a shape's first fit in scanline order only moves forward: for small
@@ -56,9 +65,9 @@ struct Page {
 
   bool scan(const Shape& s, int startY, int startX, int yMax, int& outX, int& outY) const;
 
-  // Recomputes a row's longest free run only when the new texels, all in columns cx0..cx1, may
+  // Marks a row's longest free run stale only when the new texels, all in columns cx0..cx1, may
   // have cut it: runs only shrink, so an untouched longest run stays the longest.
-  void updateFree(int k, int R, const uint64_t* row, int cx0, int cx1);
+  void updateFree(int k, int R, int cx0, int cx1);
 
   // Marks the footprint placed with its dilated box at padded (X, Y); the undilated box then sits
   // at page texel (X, Y).
