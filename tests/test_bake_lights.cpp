@@ -96,3 +96,16 @@ TEST(ManyLights, TenThousandLightsCastRaysBoundedByTheSampleCount) {
   const glm::dvec3 m = coveredMean(group(r, "lamps"));
   EXPECT_TRUE(std::isfinite(m.x) && m.x > 0) << m.x;
 }
+
+TEST(BakeLights, LightFilesGiveWorldPositionsForFarModels) {
+  // Scene::origin (300001, -4200000, 0) from the first vertex; the file's point light is in
+  // world coordinates, the scene's less the origin.
+  const std::string obj = "v 300000.5 -4200000.25 12\nv 300000.52 -4200000.25 12\nv 300000.5 -4200000.24 12\nf 1 2 3\n";
+  ImportOptions io;
+  io.readExternalFiles = false;
+  Scene s = importSceneFromMemory("tri.obj", obj.data(), obj.size(), io);
+  ASSERT_EQ(s.origin, glm::dvec3(300001.0, -4200000.0, 0.0));
+  loadLightsJson("lights.json", R"({"lights": [{"type": "point", "position": [300000.75, -4199999.5, 13.0], "intensity": 1}]})", s);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_EQ(s.lights[0].position, glm::vec3(-0.25f, 0.5f, 13.0f));
+}

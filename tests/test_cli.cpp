@@ -106,6 +106,24 @@ TEST(Cli, InfoCountsAQuadMesh) {
   EXPECT_EQ(j["nonmanifold_edges"], 0);
 }
 
+TEST(Cli, InfoOfAFarModelGivesWorldBoundsAndItsOrigin) {
+  // A 2 x 1 quad pair 4.2e6 units from 0 on y: in world floats (a step of 0.5 there) its 0.01
+  // steps would vanish; the origin keeps them, the bounds are world coordinates.
+  std::string p = write("far.obj", "v 10 -4200000.25 0\nv 10.02 -4200000.25 0\nv 10.04 -4200000.25 0\n"
+                                   "v 10 -4200000.24 0\nv 10.02 -4200000.24 0\nv 10.04 -4200000.24 0\n"
+                                   "f 1 2 5 4\nf 2 3 6 5\n");
+  CliResult r = run("info --json " + p);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["degenerate_triangles"], 0);
+  EXPECT_EQ(j["origin"], nlohmann::json::array({0.0, -4200000.0, 0.0}));
+  EXPECT_NEAR(j["bounds"]["min"][1].get<double>(), -4200000.25, 1e-6);
+  EXPECT_NEAR(j["bounds"]["max"][0].get<double>(), 10.04, 1e-6);
+  CliResult text = run("info " + p);
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("origin"), std::string::npos) << text.out;
+}
+
 TEST(Cli, InfoOfBuiltinScene) {
   CliResult r = run("info --json cornell");
   ASSERT_EQ(r.status, 0) << r.err;

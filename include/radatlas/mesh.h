@@ -131,7 +131,7 @@ struct MeshInfo {
                                          // endpoints; each point counted once
   size_t lights = 0;                     // Scene::lights.size()
   size_t emissiveMaterials = 0;          // materials with an emission component > 0
-  glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};  // of all input vertices; 0 when there are none
+  glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};  // of all input vertices, less Scene::origin; 0 when there are none
 };
 
 /// Computes MeshInfo (runs prepareMesh). Cost: O(n log n) in triangles. Throws as prepareMesh.

@@ -1,4 +1,5 @@
-// radatlas: the scene as imported, before any processing. Plain arrays, world space.
+// radatlas: the scene as imported, before any processing. Plain arrays, world space less
+// Scene::origin (0 unless the model lies far from 0).
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -36,7 +37,7 @@ struct Light {
   enum class Type { Point, Spot, Directional };
   Type type = Type::Point;
   std::string name;
-  glm::vec3 position{0.0f};                // world space, scene units (point, spot)
+  glm::vec3 position{0.0f};                // world space less Scene::origin, scene units (point, spot)
   glm::vec3 direction{0.0f, -1.0f, 0.0f};  // the direction light travels (spot, directional); any non-zero length
   glm::vec3 color{1.0f};
   float intensity = 1.0f;
@@ -46,7 +47,8 @@ struct Light {
   std::string group = "default";    // light group (docs/LIGHTS.md)
 };
 
-/// One imported object: a triangle mesh in world space (node transforms already applied).
+/// One imported object: a triangle mesh in world space less Scene::origin (node transforms
+/// already applied).
 /// Corner arrays hold 3 entries per triangle (corner k of triangle t at 3*t+k), or are empty.
 struct Object {
   std::string name;
@@ -63,7 +65,7 @@ struct Object {
 };
 
 /// A pinhole camera (the preview renderer's default view, e.g. the published Cornell camera).
-/// eye and target in world space (scene units); up need be neither unit nor orthogonal to the view,
+/// eye and target in world space less Scene::origin (scene units); up need be neither unit nor orthogonal to the view,
 /// only not parallel to it.
 struct Camera {
   glm::vec3 eye{0.0f}, target{0.0f, 0.0f, -1.0f}, up{0.0f, 1.0f, 0.0f};
@@ -79,6 +81,14 @@ struct Scene {
   std::vector<Light> lights;
   glm::vec3 sky{0.0f};               // uniform sky radiance, W/(sr m^2)
   std::string unit = "m";            // length unit of positions, when known
+  /// World position of every position's (0, 0, 0): a point is at origin + position, lights and
+  /// the camera too. Floats hold 24 bits: a model a few metres across placed 300 km from 0 (a
+  /// georeferenced building) would keep 3 cm of its shape in world floats, so the importers
+  /// subtract a whole-unit origin in double before they round to float: on each axis, the first
+  /// position's coordinate rounded to an integer when its magnitude is at least 16384 units
+  /// (there a float's step is 1/512 unit), else 0. Exports add it back (OBJ: in the printed
+  /// coordinates; glTF: as each node's translation).
+  glm::dvec3 origin{0.0};
   std::optional<Camera> camera;
   /// Import warnings, one line each, in file order (skipped points/lines, missing material
   /// libraries or textures, ...): things that were tolerated rather than refused.

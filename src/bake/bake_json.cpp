@@ -100,8 +100,10 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                                  {"bounces", ro.bounces}, {"gpuVisibility", ro.useGpuVisibility}}}};
   if (scene.camera) {
     const Camera& c = *scene.camera;
-    j["camera"] = {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
-                   {"target", {c.target.x, c.target.y, c.target.z}},
+    // World positions: the scene's are less Scene::origin.
+    const glm::dvec3 eye = glm::dvec3(c.eye) + scene.origin, target = glm::dvec3(c.target) + scene.origin;
+    j["camera"] = {{"eye", {eye.x, eye.y, eye.z}},
+                   {"target", {target.x, target.y, target.z}},
                    {"up", {c.up.x, c.up.y, c.up.z}},
                    {"verticalFovDegrees", c.verticalFovDegrees}};
   }

@@ -89,10 +89,11 @@ RenderInput loadBakeDirectory(const std::string& directory, const std::string& j
     const auto& c = j["camera"];
     try {
       Camera cam;
-      auto v3 = [](const nlohmann::json& a) { return glm::vec3(a.at(0).get<float>(), a.at(1).get<float>(), a.at(2).get<float>()); };
-      cam.eye = v3(c.at("eye"));
-      cam.target = v3(c.at("target"));
-      cam.up = v3(c.at("up"));
+      auto d3 = [](const nlohmann::json& a) { return glm::dvec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); };
+      // World positions; the scene's (from scene.glb) are less its origin.
+      cam.eye = glm::vec3(d3(c.at("eye")) - in.scene.origin);
+      cam.target = glm::vec3(d3(c.at("target")) - in.scene.origin);
+      cam.up = glm::vec3(d3(c.at("up")));
       cam.verticalFovDegrees = c.at("verticalFovDegrees").get<float>();
       in.scene.camera = cam;
     } catch (const std::exception&) {

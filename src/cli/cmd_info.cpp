@@ -48,12 +48,14 @@ void registerInfo(CLI::App& app, Globals& g) {
         {"t_junctions", "T-junctions", info.tJunctions},
     };
     std::string source = scene.source.empty() ? *file : scene.source;
+    // World bounds: the analysis sees positions less Scene::origin.
+    const glm::dvec3 lo = glm::dvec3(info.boundsMin) + scene.origin, hi = glm::dvec3(info.boundsMax) + scene.origin;
     if (g.json) {
       nlohmann::json j;
       j["file"] = source;
       for (const Row& r : rows) j[r.key] = r.value;
-      j["bounds"] = {{"min", {info.boundsMin.x, info.boundsMin.y, info.boundsMin.z}},
-                     {"max", {info.boundsMax.x, info.boundsMax.y, info.boundsMax.z}}};
+      j["bounds"] = {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}};
+      j["origin"] = {scene.origin.x, scene.origin.y, scene.origin.z};
       j["unit"] = scene.unit;
       j["warnings"] = scene.warnings;
       std::printf("%s\n", j.dump(2).c_str());
@@ -65,10 +67,19 @@ void registerInfo(CLI::App& app, Globals& g) {
       std::snprintf(line, sizeof line, "  %-30s %zu\n", r.label, r.value);
       out += line;
     }
-    std::snprintf(line, sizeof line, "  %-30s (%g, %g, %g) .. (%g, %g, %g) %s\n", "bounding box",
-                  info.boundsMin.x, info.boundsMin.y, info.boundsMin.z, info.boundsMax.x, info.boundsMax.y,
-                  info.boundsMax.z, scene.unit.c_str());
+    // Six digits as ever; far from 0 (an origin), enough for the model's own size to show.
+    if (scene.origin != glm::dvec3(0.0))
+      std::snprintf(line, sizeof line, "  %-30s (%.12g, %.12g, %.12g) .. (%.12g, %.12g, %.12g) %s\n", "bounding box", lo.x,
+                    lo.y, lo.z, hi.x, hi.y, hi.z, scene.unit.c_str());
+    else
+      std::snprintf(line, sizeof line, "  %-30s (%g, %g, %g) .. (%g, %g, %g) %s\n", "bounding box", lo.x, lo.y, lo.z,
+                    hi.x, hi.y, hi.z, scene.unit.c_str());
     out += line;
+    if (scene.origin != glm::dvec3(0.0)) {
+      std::snprintf(line, sizeof line, "  %-30s (%.17g, %.17g, %.17g): positions are kept relative to it\n", "origin",
+                    scene.origin.x, scene.origin.y, scene.origin.z);
+      out += line;
+    }
     for (const std::string& w : scene.warnings) out += "  warning: " + w + "\n";
     print(g, out);
   });

@@ -25,11 +25,11 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-float number(const std::string& what, const std::string& s) {
+double number(const std::string& what, const std::string& s) {
   try {
     size_t used = 0;
-    float v = std::stof(s, &used);
-    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !(std::abs(v) <= 3.4e38)) throw std::invalid_argument(s);  // a finite float
     return v;
   } catch (const std::exception&) {
     throw Error(what + ": '" + s + "' is not a number");
@@ -68,7 +68,7 @@ void registerRender(CLI::App& app, Globals& g) {
     {
       auto x = a->size.find('x');
       if (x == std::string::npos) throw Error("--size: '" + a->size + "' is not WxH");
-      float w = number("--size", a->size.substr(0, x)), h = number("--size", a->size.substr(x + 1));
+      float w = float(number("--size", a->size.substr(0, x))), h = float(number("--size", a->size.substr(x + 1)));
       if (w < 1 || h < 1 || w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h))
         throw Error("--size: " + a->size + " must be whole numbers in 1..16384");
       o.width = uint32_t(w);
@@ -78,7 +78,7 @@ void registerRender(CLI::App& app, Globals& g) {
       for (const std::string& item : split(a->weights, ',')) {
         auto eq = item.rfind('=');
         if (eq == std::string::npos || eq == 0) throw Error("--weights: '" + item + "' is not group=weight");
-        o.weights.emplace_back(item.substr(0, eq), number("--weights", item.substr(eq + 1)));
+        o.weights.emplace_back(item.substr(0, eq), float(number("--weights", item.substr(eq + 1))));
       }
 
     outputTarget(a->out);  // a device, FIFO or directory at -o: refused before the work
@@ -116,12 +116,14 @@ void registerRender(CLI::App& app, Globals& g) {
     if (!a->camera.empty()) {
       std::vector<std::string> v = split(a->camera, ',');
       if (v.size() != 10) throw Error("--camera: expected 10 numbers eye,target,up,fov, got " + std::to_string(v.size()));
-      float f[10];
+      double f[10];
       for (int i = 0; i < 10; ++i) f[i] = number("--camera", v[i]);
-      o.camera.eye = {f[0], f[1], f[2]};
-      o.camera.target = {f[3], f[4], f[5]};
-      o.camera.up = {f[6], f[7], f[8]};
-      o.camera.verticalFovDegrees = f[9];
+      // Eye and target are world positions; the scene's are less its origin (Scene::origin).
+      const glm::dvec3 origin = in.scene.origin;
+      o.camera.eye = glm::vec3(glm::dvec3(f[0], f[1], f[2]) - origin);
+      o.camera.target = glm::vec3(glm::dvec3(f[3], f[4], f[5]) - origin);
+      o.camera.up = glm::vec3(f[6], f[7], f[8]);
+      o.camera.verticalFovDegrees = float(f[9]);
     }
     report(cb, "render", 0.0);
     std::vector<uint8_t> px = renderPreview(*gpu, in, o);
@@ -134,8 +136,10 @@ void registerRender(CLI::App& app, Globals& g) {
       j["width"] = o.width;
       j["height"] = o.height;
       j["mode"] = a->mode;
-      j["camera"] = {{"eye", {o.camera.eye.x, o.camera.eye.y, o.camera.eye.z}},
-                     {"target", {o.camera.target.x, o.camera.target.y, o.camera.target.z}},
+      const glm::dvec3 eye = glm::dvec3(o.camera.eye) + in.scene.origin;
+      const glm::dvec3 target = glm::dvec3(o.camera.target) + in.scene.origin;
+      j["camera"] = {{"eye", {eye.x, eye.y, eye.z}},
+                     {"target", {target.x, target.y, target.z}},
                      {"up", {o.camera.up.x, o.camera.up.y, o.camera.up.z}},
                      {"verticalFovDegrees", o.camera.verticalFovDegrees}};
       std::printf("%s\n", j.dump(2).c_str());

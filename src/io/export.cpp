@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -30,6 +31,24 @@ using nlohmann::json;
 void appendFloat(std::string& out, float v) {
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+  out.append(buf, r.ptr);
+}
+
+// origin + v, with the digits v's 9 carry beyond the origin's, up to 15 (Scene::origin: a whole
+// number).
+// v's shortest decimal form is added, not its binary value, so that 0.17 from the origin prints
+// as ...0.17 rather than with the float's binary tail.
+void appendOffset(std::string& out, double origin, float v) {
+  if (origin == 0.0) return appendFloat(out, v);
+  char buf[40];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round trip
+  *r.ptr = 0;
+  const double w = origin + std::strtod(buf, nullptr);
+  const int digitsOrigin = int(std::floor(std::log10(std::abs(origin)))) + 1;
+  const int digitsV = v != 0.0f ? int(std::floor(std::log10(std::abs(double(v))))) + 1 : digitsOrigin;
+  // At most 15: a double's decimal digits; more would print the binary tail of the sum.
+  const int precision = std::clamp(9 + std::max(0, digitsOrigin - digitsV), 9, 15);
+  r = std::to_chars(buf, buf + sizeof buf, w, std::chars_format::general, precision);
   out.append(buf, r.ptr);
 }
 
@@ -78,6 +97,8 @@ const std::vector<std::vector<uint32_t>>* checkedLightmapPages(const std::string
 }
 
 void checkScene(const std::string& path, const Scene& scene) {
+  for (int a = 0; a < 3; ++a)
+    if (!(std::abs(scene.origin[a]) <= 1e30)) throw Error(path + ": the scene's origin is not finite or beyond 1e30");
   for (const Object& o : scene.objects) {
     if (o.triangleMaterial.size() != o.triangles.size())
       throw Error(path + ": object '" + o.name + "' has " + std::to_string(o.triangleMaterial.size()) +
@@ -169,11 +190,11 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
       out += "o " + objName(o.name, "object" + std::to_string(oi)) + "\n";
       for (const glm::vec3& p : o.positions) {
         out += "v ";
-        appendFloat(out, p.x);
+        appendOffset(out, scene.origin.x, p.x);
         out += ' ';
-        appendFloat(out, p.y);
+        appendOffset(out, scene.origin.y, p.y);
         out += ' ';
-        appendFloat(out, p.z);
+        appendOffset(out, scene.origin.z, p.z);
         out += '\n';
         piece();
       }
@@ -482,7 +503,11 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
     }
     const std::string name = o.name.empty() ? "object" + std::to_string(oi) : o.name;
     meshes.push_back({{"name", name}, {"primitives", prims}});
-    nodes.push_back({{"name", name}, {"mesh", meshes.size() - 1}});
+    json node = {{"name", name}, {"mesh", meshes.size() - 1}};
+    // Positions stay relative to Scene::origin (floats keep their precision near the model);
+    // the node puts them back in place.
+    if (scene.origin != glm::dvec3(0.0)) node["translation"] = {scene.origin.x, scene.origin.y, scene.origin.z};
+    nodes.push_back(node);
     sceneNodes.push_back(nodes.size() - 1);
   }
 

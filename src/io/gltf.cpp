@@ -410,6 +410,11 @@ Scene importGltf(const Input& in, bool binary) {
   auto lx = model.extensions.find("KHR_lights_punctual");
   if (lx != model.extensions.end() && lx->second.Has("lights")) lightsExt = &lx->second.Get("lights");
 
+  // Positions less Scene::origin, fixed by the first vertex met; lights and the camera may come
+  // first, so their world positions wait for it.
+  OriginShift shift;
+  std::vector<glm::dvec3> lightWorld;
+  glm::dvec3 camWorld[2];
   std::function<void(int, const glm::dmat4&, int)> visit = [&](int ni, const glm::dmat4& parent, int depth) {
     if (ni < 0 || size_t(ni) >= model.nodes.size()) fail(in, "scene refers to missing node " + std::to_string(ni));
     if (onPath[ni]) fail(in, "node " + std::to_string(ni) + " is its own ancestor (cycle in the node graph)");
@@ -501,7 +506,7 @@ Scene importGltf(const Input& in, bool binary) {
           if (!coordinateInRange(w.x) || !coordinateInRange(w.y) || !coordinateInRange(w.z))
             fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + " vertex " +
                          std::to_string(i) + " (node " + std::to_string(ni) + "): " + coordinateRangeMessage());
-          o.positions.push_back(glm::vec3(w));
+          o.positions.push_back(shift.local(glm::dvec3(w)));
         }
         triStart.push_back(o.triangles.size());
         primHasNormals.push_back(!n.empty());
@@ -581,7 +586,7 @@ Scene importGltf(const Input& in, bool binary) {
         L.innerConeAngle = float(num(def->Get("spot"), "innerConeAngle", 0.0));
         L.outerConeAngle = float(num(def->Get("spot"), "outerConeAngle", 0.7853981633974483));
       }
-      L.position = glm::vec3(world * glm::dvec4(0, 0, 0, 1));
+      lightWorld.push_back(glm::dvec3(world * glm::dvec4(0, 0, 0, 1)));  // less the origin below
       glm::dvec3 d = glm::dmat3(world) * glm::dvec3(0, 0, -1);  // lights point down their local -Z
       if (glm::length(d) > 0.0) L.direction = glm::vec3(glm::normalize(d));
       if (!std::isfinite(L.color.x + L.color.y + L.color.z)) fail(in, "light has a non-finite colour");
@@ -591,8 +596,8 @@ Scene importGltf(const Input& in, bool binary) {
     if (node.camera >= 0 && size_t(node.camera) < model.cameras.size() && !scene.camera &&
         model.cameras[node.camera].type == "perspective") {
       Camera cam;
-      cam.eye = glm::vec3(world * glm::dvec4(0, 0, 0, 1));
-      cam.target = glm::vec3(world * glm::dvec4(0, 0, -1, 1));
+      camWorld[0] = glm::dvec3(world * glm::dvec4(0, 0, 0, 1));  // eye and target, less the origin below
+      camWorld[1] = glm::dvec3(world * glm::dvec4(0, 0, -1, 1));
       glm::dvec3 up = glm::dmat3(world) * glm::dvec3(0, 1, 0);
       cam.up = glm::length(up) > 0.0 ? glm::vec3(glm::normalize(up)) : glm::vec3(0, 1, 0);
       double fov = model.cameras[node.camera].perspective.yfov;
@@ -603,6 +608,12 @@ Scene importGltf(const Input& in, bool binary) {
     onPath[ni] = false;
   };
   for (int r : roots) visit(r, glm::dmat4(1.0), 0);
+  scene.origin = shift.origin();
+  for (size_t i = 0; i < lightWorld.size(); ++i) scene.lights[i].position = glm::vec3(lightWorld[i] - scene.origin);
+  if (scene.camera) {
+    scene.camera->eye = glm::vec3(camWorld[0] - scene.origin);
+    scene.camera->target = glm::vec3(camWorld[1] - scene.origin);
+  }
 
   std::string skipped;
   noteSkipped(in, scene, skipped, skippedPoints, "point primitives");

@@ -178,9 +178,36 @@ inline NumberResult parseFloat(Cursor& c, float& v) {
 /// with its file and line, rather than failing later with a message about charts or UVs.
 constexpr double kMaxCoordinate = 1e30;
 inline bool coordinateInRange(double v) { return std::fabs(v) <= kMaxCoordinate; }
+
+/// A coordinate read as a double (OriginShift subtracts in double), refused as parseFloat
+/// refuses it: past the float range it is not a finite float.
+inline NumberResult parseCoordinate(Cursor& c, double& v) {
+  const NumberResult r = parseReal(c, v);
+  return r == NumberResult::Ok && !(std::fabs(v) <= 3.4e38) ? NumberResult::Bad : r;
+}
 /// Largest emitted radiance accepted at import (MTL Ke), for the same reason.
 constexpr float kMaxEmission = 1e20f;
 inline const char* coordinateRangeMessage() { return "vertex coordinate beyond the supported range (|x| <= 1e30)"; }
+
+/// Scene::origin for one import: set by the first position the file gives (on each axis its
+/// coordinate rounded to an integer when at least kFarCoordinate from 0, else 0), then
+/// subtracted in double from every position before it is rounded to float.
+constexpr double kFarCoordinate = 16384.0;
+class OriginShift {
+ public:
+  glm::vec3 local(const glm::dvec3& p) {
+    if (!set_) {
+      for (int a = 0; a < 3; ++a) origin_[a] = std::fabs(p[a]) >= kFarCoordinate ? std::round(p[a]) : 0.0;
+      set_ = true;
+    }
+    return glm::vec3(p - origin_);
+  }
+  const glm::dvec3& origin() const { return origin_; }
+
+ private:
+  glm::dvec3 origin_{0.0};
+  bool set_ = false;
+};
 
 /// Parses a signed integer (leading '+' allowed) from [p, end); advances p past it.
 inline bool parseInt(const char*& p, const char* end, int64_t& v) {

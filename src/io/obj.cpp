@@ -205,7 +205,8 @@ Scene importObj(const Input& in) {
   std::string_view text = checkText(in);
   Scene scene;
   MtlState mtl;
-  std::vector<glm::vec3> pos;
+  std::vector<glm::vec3> pos;  // less shift.origin()
+  OriginShift shift;
   std::vector<glm::vec2> uv;
   std::vector<glm::vec3> nrm;
   // A generous guess from the size; capped by the file so a bad file cannot make it huge.
@@ -255,10 +256,10 @@ Scene importObj(const Input& in) {
     std::string_view key = c.token();
     const size_t ln = lr.lineNumber();
     if (key == "v") {
-      float x[3];
-      for (float& f : x) {
+      double x[3];
+      for (double& f : x) {
         const char* at = c.p;
-        NumberResult r = parseFloat(c, f);
+        NumberResult r = parseCoordinate(c, f);
         if (r == NumberResult::Missing) failLine(in, ln, "vertex needs 3 coordinates");
         if (r == NumberResult::Bad) {
           Cursor t(std::string_view(at, size_t(c.end - at)));
@@ -266,7 +267,7 @@ Scene importObj(const Input& in) {
         }
         if (!coordinateInRange(f)) failLine(in, ln, coordinateRangeMessage());
       }
-      pos.emplace_back(x[0], x[1], x[2]);
+      pos.push_back(shift.local(glm::dvec3(x[0], x[1], x[2])));
     } else if (key == "vt") {
       float t[2] = {0.0f, 0.0f};
       for (int k = 0; k < 2; ++k) {
@@ -424,6 +425,7 @@ Scene importObj(const Input& in) {
     scene.objects.push_back(std::move(o));
     g = ObjGroup();
   }
+  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

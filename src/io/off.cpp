@@ -64,16 +64,17 @@ Scene importOff(const Input& in) {
   Object o;
   o.name = stemOf(in.name);
   o.positions.resize(size_t(counts[0]));
+  OriginShift shift;
   std::vector<glm::vec3> normals(hasN ? size_t(counts[0]) : 0);
   std::vector<glm::vec2> uvs(hasST ? size_t(counts[0]) : 0);
   for (int64_t i = 0; i < counts[0]; ++i) {
     if (!nextLine(c)) fail(in, "file ends after " + std::to_string(i) + " of " + std::to_string(counts[0]) + " vertices");
-    float v[3];
-    for (float& x : v) {
-      if (parseFloat(c, x) != NumberResult::Ok) failLine(in, lr.lineNumber(), "vertex needs 3 finite coordinates");
+    double v[3];
+    for (double& x : v) {
+      if (parseCoordinate(c, x) != NumberResult::Ok) failLine(in, lr.lineNumber(), "vertex needs 3 finite coordinates");
       if (!coordinateInRange(x)) failLine(in, lr.lineNumber(), coordinateRangeMessage());
     }
-    o.positions[size_t(i)] = glm::vec3(v[0], v[1], v[2]);
+    o.positions[size_t(i)] = shift.local(glm::dvec3(v[0], v[1], v[2]));
     if (hasN) {
       float n[3];
       for (float& x : n)
@@ -134,6 +135,7 @@ Scene importOff(const Input& in) {
   std::string skipped;
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
   scene.objects.push_back(std::move(o));
+  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

@@ -187,7 +187,8 @@ Scene importPly(const Input& in) {
     fail(in, "header declares more data than the file's " + std::to_string(body.size()) + " bytes");
 
   Reader r(in, body, format);
-  std::vector<glm::vec3> positions, normals;
+  std::vector<glm::vec3> positions, normals;  // positions less shift.origin()
+  OriginShift shift;
   std::vector<glm::vec2> uvs;
   std::vector<uint32_t> faceStart, faceIndices;  // CSR list of polygons
   bool haveVertex = false, haveNormals = false, haveUVs = false, haveFaces = false;
@@ -256,12 +257,12 @@ Scene importPly(const Input& in) {
         if (keep) faceStart.push_back(uint32_t(faceIndices.size()));
       }
       if (isVertex) {
-        glm::vec3 p(row[px], row[py], row[pz]);
+        const glm::dvec3 p(row[px], row[py], row[pz]);
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
           fail(in, "vertex " + std::to_string(k) + " has a non-finite coordinate");
         if (!coordinateInRange(p.x) || !coordinateInRange(p.y) || !coordinateInRange(p.z))
           fail(in, "vertex " + std::to_string(k) + ": " + coordinateRangeMessage());
-        positions[k] = p;
+        positions[k] = shift.local(p);
         if (haveNormals) normals[k] = glm::vec3(row[pnx], row[pny], row[pnz]);
         if (haveUVs) uvs[k] = glm::vec2(row[pu], row[pv]);
       }
@@ -305,6 +306,7 @@ Scene importPly(const Input& in) {
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
   if (!haveFaces && !skipped.size()) skipped = std::to_string(o.positions.size()) + " vertices without faces";
   scene.objects.push_back(std::move(o));
+  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

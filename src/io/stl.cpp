@@ -40,6 +40,7 @@ Scene binaryStl(const Input& in) {
   Object o;
   o.name = stemOf(in.name);
   o.positions.resize(size_t(3) * n);
+  OriginShift shift;
   o.triangles.resize(n);
   o.triangleFace.resize(n);
   o.triangleMaterial.assign(n, UINT32_MAX);
@@ -51,11 +52,12 @@ Scene binaryStl(const Input& in) {
       if (!std::isfinite(f[k])) fail(in, "triangle " + std::to_string(t) + " has a non-finite coordinate");
       if (!coordinateInRange(f[k])) fail(in, "triangle " + std::to_string(t) + ": " + coordinateRangeMessage());
     }
-    for (int k = 0; k < 3; ++k) o.positions[3 * size_t(t) + k] = glm::vec3(f[3 * k], f[3 * k + 1], f[3 * k + 2]);
+    for (int k = 0; k < 3; ++k) o.positions[3 * size_t(t) + k] = shift.local(glm::dvec3(f[3 * k], f[3 * k + 1], f[3 * k + 2]));
     o.triangles[t] = glm::uvec3(3 * t, 3 * t + 1, 3 * t + 2);
     o.triangleFace[t] = t;
   }
   scene.objects.push_back(std::move(o));
+  scene.origin = shift.origin();
   finishScene(in, scene);
   return scene;
 }
@@ -66,7 +68,8 @@ Scene asciiStl(const Input& in) {
   LineReader lr(text);
   std::string_view line;
   Object* o = nullptr;
-  std::vector<glm::vec3> loop;
+  std::vector<glm::vec3> loop;  // less shift.origin()
+  OriginShift shift;
   std::vector<uint32_t> tri, idx;
   bool inLoop = false;
   uint32_t face = 0;
@@ -93,12 +96,12 @@ Scene asciiStl(const Input& in) {
       inLoop = true;
     } else if (key == "vertex") {
       if (!inLoop) failLine(in, ln, "vertex outside 'outer loop'");
-      float v[3];
-      for (float& x : v) {
-        if (parseFloat(c, x) != NumberResult::Ok) failLine(in, ln, "vertex needs 3 finite coordinates");
+      double v[3];
+      for (double& x : v) {
+        if (parseCoordinate(c, x) != NumberResult::Ok) failLine(in, ln, "vertex needs 3 finite coordinates");
         if (!coordinateInRange(x)) failLine(in, ln, coordinateRangeMessage());
       }
-      loop.emplace_back(v[0], v[1], v[2]);
+      loop.push_back(shift.local(glm::dvec3(v[0], v[1], v[2])));
       // A loop is a facet: more than a few thousand vertices means garbage, not geometry.
       if (loop.size() > 65536) failLine(in, ln, "facet with more than 65536 vertices");
     } else if (key == "endloop") {
@@ -119,6 +122,7 @@ Scene asciiStl(const Input& in) {
   if (inLoop) fail(in, "file ends inside a facet");
   std::string skipped;
   noteSkipped(in, scene, skipped, shortLoops, "facets with fewer than 3 vertices");
+  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

@@ -25,14 +25,19 @@ constexpr size_t kMaxLights = 65536;
   throw Error(name + ": " + where + (where.empty() ? "" : ": ") + what);
 }
 
-glm::vec3 vec3Of(const std::string& name, const std::string& where, const json& j, const char* key) {
+glm::dvec3 dvec3Of(const std::string& name, const std::string& where, const json& j, const char* key) {
   const json& v = j.at(key);
   if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
     fail(name, where, std::string("'") + key + "' must be an array of 3 numbers");
-  glm::vec3 r(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.z))
+  const glm::dvec3 r(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  // The float range too: a finite double past it would become an infinite float.
+  if (!(std::abs(r.x) <= 3.4e38) || !(std::abs(r.y) <= 3.4e38) || !(std::abs(r.z) <= 3.4e38))
     fail(name, where, std::string("'") + key + "' is not finite");
   return r;
+}
+
+glm::vec3 vec3Of(const std::string& name, const std::string& where, const json& j, const char* key) {
+  return glm::vec3(dvec3Of(name, where, j, key));
 }
 
 double numberOf(const std::string& name, const std::string& where, const json& j, const char* key) {
@@ -49,7 +54,8 @@ std::string stringOf(const std::string& name, const std::string& where, const js
   return v.get<std::string>();
 }
 
-Light parseLight(const std::string& name, const std::string& where, const json& j) {
+// `origin`: Scene::origin (positions in the file are world positions).
+Light parseLight(const std::string& name, const std::string& where, const json& j, const glm::dvec3& origin) {
   if (!j.is_object()) fail(name, where, "a light must be an object");
   static const std::set<std::string> known = {"type", "name", "position", "direction", "color", "intensity",
                                               "power", "innerConeDegrees", "outerConeDegrees", "range", "group"};
@@ -65,7 +71,7 @@ Light parseLight(const std::string& name, const std::string& where, const json& 
   if (j.contains("name")) l.name = stringOf(name, where, j, "name");
   if (l.type != Light::Type::Directional) {
     if (!j.contains("position")) fail(name, where, "missing 'position'");
-    l.position = vec3Of(name, where, j, "position");
+    l.position = glm::vec3(dvec3Of(name, where, j, "position") - origin);
   } else if (j.contains("position")) {
     fail(name, where, "a directional light has no 'position'");
   }
@@ -165,7 +171,7 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
                        " supported (every light is weighed at every evaluated point; docs/LIGHTS.md)");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
-    lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i]));
+    lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i], scene.origin));
   scene.lights.insert(scene.lights.end(), lights.begin(), lights.end());
   scene.sky = sky;
 }
