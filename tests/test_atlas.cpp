@@ -542,6 +542,32 @@ TEST(Atlas, TexelsPerUnitModeSplitsChartsLargerThanAPage) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ReversedFacesAreWarnedAbout) {
+  // A quad whose second triangle is wound against the first: their shared edge is traversed the
+  // same way twice (an inconsistently oriented edge), which cuts charts and bakes the reversed
+  // face from behind. One warning names the count; the consistent quad has none.
+  for (bool reversed : {false, true}) {
+    SCOPED_TRACE(reversed);
+    Scene s;
+    Object o;
+    o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    o.triangles = {{0, 1, 2}, reversed ? glm::uvec3(0, 3, 2) : glm::uvec3(0, 2, 3)};
+    o.triangleMaterial.assign(2, 0);
+    o.triangleFace = {0, 1};
+    s.objects.push_back(o);
+    s.materials.push_back(Material{});
+    const PreparedMesh m = prepareMesh(s);
+    EXPECT_EQ(m.inconsistentEdges, reversed ? 1u : 0u);
+    AtlasOptions ao;
+    ao.width = ao.height = 64;
+    const Atlas a = buildAtlas(test::gpu(), m, ao);
+    ASSERT_EQ(a.report.warnings.size(), reversed ? 1u : 0u);
+    if (reversed) {
+      EXPECT_EQ(a.report.warnings[0].rfind("atlas: 1 mesh edge joins two triangles wound in opposite", 0), 0u);
+    }
+  }
+}
+
 TEST(Atlas, EveryInputTriangleGetsUVs) {
   // Through prepareMesh: a quad, a duplicate of one of its triangles, and a zero-area one.
   Scene s;
