@@ -89,6 +89,10 @@ struct Scene {
   /// (there a float's step is 1/512 unit), else 0. Exports add it back (OBJ: in the printed
   /// coordinates; glTF: as each node's translation).
   glm::dvec3 origin{0.0};
+
+  /// World position of a scene position (origin + p), and back (rounded to float).
+  glm::dvec3 world(const glm::vec3& p) const { return origin + glm::dvec3(p); }
+  glm::vec3 local(const glm::dvec3& w) const { return glm::vec3(w - origin); }
   std::optional<Camera> camera;
   /// Import warnings, one line each, in file order (skipped points/lines, missing material
   /// libraries or textures, ...): things that were tolerated rather than refused.

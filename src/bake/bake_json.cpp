@@ -101,7 +101,7 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
   if (scene.camera) {
     const Camera& c = *scene.camera;
     // World positions: the scene's are less Scene::origin.
-    const glm::dvec3 eye = glm::dvec3(c.eye) + scene.origin, target = glm::dvec3(c.target) + scene.origin;
+    const glm::dvec3 eye = scene.world(c.eye), target = scene.world(c.target);
     j["camera"] = {{"eye", {eye.x, eye.y, eye.z}},
                    {"target", {target.x, target.y, target.z}},
                    {"up", {c.up.x, c.up.y, c.up.z}},

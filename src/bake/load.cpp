@@ -91,8 +91,8 @@ RenderInput loadBakeDirectory(const std::string& directory, const std::string& j
       Camera cam;
       auto d3 = [](const nlohmann::json& a) { return glm::dvec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); };
       // World positions; the scene's (from scene.glb) are less its origin.
-      cam.eye = glm::vec3(d3(c.at("eye")) - in.scene.origin);
-      cam.target = glm::vec3(d3(c.at("target")) - in.scene.origin);
+      cam.eye = in.scene.local(d3(c.at("eye")));
+      cam.target = in.scene.local(d3(c.at("target")));
       cam.up = glm::vec3(d3(c.at("up")));
       cam.verticalFovDegrees = c.at("verticalFovDegrees").get<float>();
       in.scene.camera = cam;

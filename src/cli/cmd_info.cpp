@@ -49,7 +49,7 @@ void registerInfo(CLI::App& app, Globals& g) {
     };
     std::string source = scene.source.empty() ? *file : scene.source;
     // World bounds: the analysis sees positions less Scene::origin.
-    const glm::dvec3 lo = glm::dvec3(info.boundsMin) + scene.origin, hi = glm::dvec3(info.boundsMax) + scene.origin;
+    const glm::dvec3 lo = scene.world(info.boundsMin), hi = scene.world(info.boundsMax);
     if (g.json) {
       nlohmann::json j;
       j["file"] = source;

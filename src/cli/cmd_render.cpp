@@ -119,9 +119,8 @@ void registerRender(CLI::App& app, Globals& g) {
       double f[10];
       for (int i = 0; i < 10; ++i) f[i] = number("--camera", v[i]);
       // Eye and target are world positions; the scene's are less its origin (Scene::origin).
-      const glm::dvec3 origin = in.scene.origin;
-      o.camera.eye = glm::vec3(glm::dvec3(f[0], f[1], f[2]) - origin);
-      o.camera.target = glm::vec3(glm::dvec3(f[3], f[4], f[5]) - origin);
+      o.camera.eye = in.scene.local({f[0], f[1], f[2]});
+      o.camera.target = in.scene.local({f[3], f[4], f[5]});
       o.camera.up = glm::vec3(f[6], f[7], f[8]);
       o.camera.verticalFovDegrees = float(f[9]);
     }
@@ -136,8 +135,7 @@ void registerRender(CLI::App& app, Globals& g) {
       j["width"] = o.width;
       j["height"] = o.height;
       j["mode"] = a->mode;
-      const glm::dvec3 eye = glm::dvec3(o.camera.eye) + in.scene.origin;
-      const glm::dvec3 target = glm::dvec3(o.camera.target) + in.scene.origin;
+      const glm::dvec3 eye = in.scene.world(o.camera.eye), target = in.scene.world(o.camera.target);
       j["camera"] = {{"eye", {eye.x, eye.y, eye.z}},
                      {"target", {target.x, target.y, target.z}},
                      {"up", {o.camera.up.x, o.camera.up.y, o.camera.up.z}},

@@ -609,10 +609,10 @@ Scene importGltf(const Input& in, bool binary) {
   };
   for (int r : roots) visit(r, glm::dmat4(1.0), 0);
   scene.origin = shift.origin();
-  for (size_t i = 0; i < lightWorld.size(); ++i) scene.lights[i].position = glm::vec3(lightWorld[i] - scene.origin);
+  for (size_t i = 0; i < lightWorld.size(); ++i) scene.lights[i].position = scene.local(lightWorld[i]);
   if (scene.camera) {
-    scene.camera->eye = glm::vec3(camWorld[0] - scene.origin);
-    scene.camera->target = glm::vec3(camWorld[1] - scene.origin);
+    scene.camera->eye = scene.local(camWorld[0]);
+    scene.camera->target = scene.local(camWorld[1]);
   }
 
   std::string skipped;

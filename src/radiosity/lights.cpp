@@ -54,8 +54,8 @@ std::string stringOf(const std::string& name, const std::string& where, const js
   return v.get<std::string>();
 }
 
-// `origin`: Scene::origin (positions in the file are world positions).
-Light parseLight(const std::string& name, const std::string& where, const json& j, const glm::dvec3& origin) {
+// Positions in the file are world positions; the scene's are less its origin.
+Light parseLight(const std::string& name, const std::string& where, const json& j, const Scene& scene) {
   if (!j.is_object()) fail(name, where, "a light must be an object");
   static const std::set<std::string> known = {"type", "name", "position", "direction", "color", "intensity",
                                               "power", "innerConeDegrees", "outerConeDegrees", "range", "group"};
@@ -71,7 +71,7 @@ Light parseLight(const std::string& name, const std::string& where, const json& 
   if (j.contains("name")) l.name = stringOf(name, where, j, "name");
   if (l.type != Light::Type::Directional) {
     if (!j.contains("position")) fail(name, where, "missing 'position'");
-    l.position = glm::vec3(dvec3Of(name, where, j, "position") - origin);
+    l.position = scene.local(dvec3Of(name, where, j, "position"));
   } else if (j.contains("position")) {
     fail(name, where, "a directional light has no 'position'");
   }
@@ -171,7 +171,7 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
                        " supported (every light is weighed at every evaluated point; docs/LIGHTS.md)");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
-    lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i], scene.origin));
+    lights.push_back(parseLight(name, "lights[" + std::to_string(i) + "]", (*list)[i], scene));
   scene.lights.insert(scene.lights.end(), lights.begin(), lights.end());
   scene.sky = sky;
 }
