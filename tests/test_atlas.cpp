@@ -544,8 +544,8 @@ TEST(Atlas, TexelsPerUnitModeSplitsChartsLargerThanAPage) {
 
 TEST(Atlas, ReversedFacesAreWarnedAbout) {
   // A quad whose second triangle is wound against the first: their shared edge is traversed the
-  // same way twice (an inconsistently oriented edge), which cuts charts and bakes the reversed
-  // face from behind. One warning names the count; the consistent quad has none.
+  // same way twice (an inconsistently oriented edge), which cuts charts; on an open sheet the
+  // reversed face keeps its winding. One warning names the counts; the consistent quad has none.
   for (bool reversed : {false, true}) {
     SCOPED_TRACE(reversed);
     Scene s;
@@ -564,6 +564,8 @@ TEST(Atlas, ReversedFacesAreWarnedAbout) {
     ASSERT_EQ(a.report.warnings.size(), reversed ? 1u : 0u);
     if (reversed) {
       EXPECT_EQ(a.report.warnings[0].rfind("atlas: 1 mesh edge joins two triangles wound in opposite", 0), 0u);
+      EXPECT_NE(a.report.warnings[0].find("; 0 triangles of closed parts were turned over"), std::string::npos)
+          << a.report.warnings[0];
     }
   }
 }

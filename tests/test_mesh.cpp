@@ -113,7 +113,9 @@ void checkPrepared(const Scene& scene, const PreparedMesh& pm) {
     }
   }
   EXPECT_EQ(seen.size(), scene.triangleCount());
-  // Kept triangles sit on their input positions (up to welding) in input order.
+  // Kept triangles sit on their input positions (up to welding) in input order, or turned over
+  // (corners 1 and 2 swapped: PreparedMesh::reorientedTriangles of them).
+  size_t turned = 0;
   for (size_t i = 0; i < n; ++i) {
     if (i > 0) {
       const auto prev = std::make_pair(pm.triangleObject[i - 1], pm.triangleSource[i - 1]);
@@ -121,11 +123,19 @@ void checkPrepared(const Scene& scene, const PreparedMesh& pm) {
     }
     const Object& o = scene.objects[pm.triangleObject[i]];
     const glm::uvec3 in = o.triangles[pm.triangleSource[i]];
-    for (int c = 0; c < 3; ++c) {
-      const glm::vec3 d = pm.positions[pm.triangles[i][c]] - o.positions[in[c]];
-      EXPECT_LE(glm::length(d), 1e-3f);
-    }
+    auto offBy = [&](const int order[3]) {
+      float worst = 0.0f;
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, glm::length(pm.positions[pm.triangles[i][c]] - o.positions[in[order[c]]]));
+      return worst;
+    };
+    static const int kSame[3] = {0, 1, 2}, kTurned[3] = {0, 2, 1};
+    if (offBy(kSame) <= 1e-3f) continue;
+    EXPECT_LE(offBy(kTurned), 1e-3f) << "triangle " << i;
+    ++turned;
   }
+  // A degenerate kept triangle (repeated points) matches both orders: at least that many.
+  EXPECT_LE(turned, pm.reorientedTriangles);
   // Edges: at most two triangles per vertex pair, opposite directions, and exactly these
   // pairs are neighbours.
   std::map<std::pair<uint32_t, uint32_t>, std::vector<std::pair<uint32_t, int>>> edges;
@@ -491,6 +501,45 @@ TEST(MeshPrepare, InconsistentOrientationIsBorder) {
   EXPECT_EQ(info.inconsistentEdges, 1u);
   EXPECT_EQ(info.components, 2u);
   EXPECT_EQ(info.nonManifoldVertices, 0u);
+}
+
+TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
+  // A unit cube, outward; then the same with its top quad reversed (two triangles, four
+  // inconsistent edges around it): the top is turned back, every normal points out again, the
+  // edges stay borders (charts are not joined across them) and nothing else moves. The same quad
+  // alone on an open box (no bottom) keeps its winding: on an open sheet the lit side is the
+  // modeller's.
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  const std::vector<glm::uvec3> bottom = {{0, 2, 3}, {0, 3, 1}}, top = {{4, 5, 7}, {4, 7, 6}},
+                                sides = {{0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  auto cube = [&](bool withBottom, bool reversedTop) {
+    std::vector<glm::uvec3> t = sides;
+    if (withBottom) t.insert(t.end(), bottom.begin(), bottom.end());
+    for (glm::uvec3 q : top) t.push_back(reversedTop ? glm::uvec3(q.x, q.z, q.y) : q);
+    return oneObject(p, t);
+  };
+  auto outward = [&](const PreparedMesh& pm, size_t i) {
+    const glm::uvec3 t = pm.triangles[i];
+    const glm::vec3 a = pm.positions[t.x], b = pm.positions[t.y], c = pm.positions[t.z];
+    return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f - glm::vec3(0.5f)) > 0.0f;
+  };
+  const Scene good = cube(true, false), bad = cube(true, true);
+  const PreparedMesh g = prepareMesh(good), b = prepareMesh(bad);
+  checkPrepared(bad, b);
+  EXPECT_EQ(g.inconsistentEdges, 0u);
+  EXPECT_EQ(g.reorientedTriangles, 0u);
+  EXPECT_EQ(b.inconsistentEdges, 4u);
+  EXPECT_EQ(b.reorientedTriangles, 2u);
+  ASSERT_EQ(b.triangles.size(), 12u);
+  for (size_t i = 0; i < 12; ++i) EXPECT_TRUE(outward(b, i)) << i;
+  // The turned top's outer edges are still borders; the sides are untouched.
+  for (size_t i = 10; i < 12; ++i) EXPECT_EQ(std::count(&b.neighbours[i].x, &b.neighbours[i].x + 3, -1), 2) << i;
+  for (size_t i = 0; i < 8; ++i) EXPECT_EQ(b.triangles[i], g.triangles[i]) << i;
+  const Scene openBad = cube(false, true);
+  const PreparedMesh o = prepareMesh(openBad);
+  checkPrepared(openBad, o);
+  EXPECT_EQ(o.inconsistentEdges, 4u);
+  EXPECT_EQ(o.reorientedTriangles, 0u);
 }
 
 TEST(MeshPrepare, WeldToleranceOption) {

@@ -74,6 +74,10 @@ struct PreparedMesh {
   size_t nonManifoldEdges = 0;     // welded edges with 3 or more triangles (extra ones cut off)
   size_t inconsistentEdges = 0;    // welded edges with exactly 2 triangles traversing it the same
                                    // way (orientation conflict): left as two borders
+  size_t reorientedTriangles = 0;  // triangles turned over (corners 1 and 2 swapped) to face as
+                                   // their neighbours across such edges, where those patches close
+                                   // a surface (reversed faces of a solid); open sheets keep their
+                                   // windings. The bake lights the side a prepared triangle faces.
   size_t splitVertices = 0;        // vertices added by manifold splitting (positions.size() minus
                                    // the number of distinct welded points used)
   size_t openMeshRefusals = 0;     // faces OpenMesh's add_face refused and that were re-added

@@ -480,13 +480,15 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
                     double(options.texelsPerUnit));
     rep.warnings.push_back(b);
   }
-  if (prepared.inconsistentEdges > 0)
-    rep.warnings.push_back("atlas: " + std::to_string(prepared.inconsistentEdges) +
-                           (prepared.inconsistentEdges == 1 ? " mesh edge joins" : " mesh edges join") +
-                           " two triangles wound in opposite directions (reversed faces): charts are "
-                           "cut at each, and a bake lights every triangle on the side its winding faces, so a reversed "
-                           "one on a closed part bakes dark; make the source model's winding consistent (`radatlas "
-                           "info` counts these edges)");
+  if (prepared.inconsistentEdges > 0) {
+    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles;
+    rep.warnings.push_back("atlas: " + std::to_string(e) + (e == 1 ? " mesh edge joins" : " mesh edges join") +
+                           " two triangles wound in opposite directions (reversed faces): charts are cut at each; " +
+                           std::to_string(t) + (t == 1 ? " triangle" : " triangles") +
+                           " of closed parts were turned over to face as their neighbours for the bake, and the "
+                           "others (on open sheets) are lit on the side their winding faces; make the source "
+                           "model's winding consistent (`radatlas info` counts these edges)");
+  }
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
   return atlas;

@@ -54,7 +54,8 @@ std::vector<std::vector<glm::vec2>> inputLightmap(const Scene& scene, const Prep
   if (pages) pages->assign(scene.objects.size(), {});
   auto pageOfPrepared = [&](uint32_t t) { return t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0u; };
   // Corner k of prepared triangle t that sits at input position p (prepared corners keep the
-  // input order, but welding may move a point, so match by nearest position).
+  // input order unless prepareMesh turned the triangle over, and welding may move a point, so
+  // match by nearest position).
   auto matchCorners = [&](uint32_t t, const Object& obj, const glm::uvec3& in, glm::vec2* uv) {
     const glm::uvec3 f = mesh.triangles[t];
     for (int k = 0; k < 3; ++k) {

@@ -170,6 +170,7 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
     return fromPoint(he) == p ? he : 3 * (he / 3) + (he % 3 + 1) % 3;
   };
   std::vector<uint32_t> mate(size_t(3) * nk, ~0u);
+  std::vector<uint32_t> reversed;  // half-edge pairs of inconsistently oriented edges
   std::vector<std::pair<uint32_t, uint32_t>> borderEdges;
   UnionFind anyFan(stats ? size_t(3) * nk : 0);  // corners joined through any shared welded edge
   for (size_t b = 0; b < edges.size();) {
@@ -186,6 +187,8 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
         mate[h1] = h0;
       } else {
         ++pm.inconsistentEdges;
+        reversed.push_back(h0);
+        reversed.push_back(h1);
       }
     } else {
       ++pm.nonManifoldEdges;
@@ -359,6 +362,7 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
       }
     }
   }
+  pm.reorientedTriangles = orientClosedParts(pm, reversed);
   {
     std::vector<uint8_t> used(w.weldPosition.size(), 0);
     for (uint32_t p : pm.vertexWeld) used[p] = 1;

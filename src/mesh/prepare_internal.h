@@ -65,4 +65,14 @@ class UnionFind {
   std::vector<uint32_t> parent_;
 };
 
+/// Reversed faces: prepare leaves an edge that two triangles traverse the same way unpaired (two
+/// borders). `conflicts` holds such edges as pairs of half-edges 3 t + k (edge from corner k to
+/// k + 1 of prepared triangle t, as PreparedMesh::neighbours). Where the patches of consistently
+/// paired triangles joined by them close a surface and agree on one orientation, the patches of
+/// the smaller area are turned over (corners 1 and 2 swapped, with neighbours and corner
+/// attributes), so that the bake lights the side their neighbours face. Open surfaces keep their
+/// windings. Pairing, vertices and positions are unchanged. Returns the triangles turned.
+/// Cost: O(n log n) in triangles when there are conflicts, O(1) otherwise.
+size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflicts);
+
 }  // namespace radatlas::mesh_detail

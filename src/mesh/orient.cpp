@@ -1,0 +1,92 @@
+// Reversed faces on closed parts: turned over to agree with their neighbours (prepare_internal.h).
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "mesh/prepare_internal.h"
+
+namespace radatlas::mesh_detail {
+
+size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflicts) {
+  if (conflicts.empty()) return 0;
+  const uint32_t n = uint32_t(pm.triangles.size());
+  // Patches: triangles linked through paired (consistently oriented) edges. A patch's root is its
+  // smallest triangle, so everything below runs in triangle order whatever the union order.
+  UnionFind patch(n);
+  for (uint32_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (pm.neighbours[i][k] >= 0) patch.unite(i, uint32_t(pm.neighbours[i][k]));
+  std::vector<uint8_t> conflictEdge(size_t(3) * n, 0);
+  for (uint32_t h : conflicts) conflictEdge[h] = 1;
+  // Patch graph: an edge per conflict (two patches that traverse their shared edge the same way).
+  std::vector<std::pair<uint32_t, uint32_t>> links;
+  for (size_t c = 0; c + 1 < conflicts.size(); c += 2) {
+    const uint32_t a = patch.find(conflicts[c] / 3), b = patch.find(conflicts[c + 1] / 3);
+    if (a != b) links.push_back({a, b}), links.push_back({b, a});
+  }
+  std::sort(links.begin(), links.end());
+  links.erase(std::unique(links.begin(), links.end()), links.end());
+  // Per patch: area and whether every edge is paired or a conflict (no border).
+  std::vector<double> area(n, 0.0);
+  std::vector<uint8_t> open(n, 0);
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t r = patch.find(i);
+    const glm::dvec3 a(pm.positions[pm.triangles[i].x]), b(pm.positions[pm.triangles[i].y]),
+        c(pm.positions[pm.triangles[i].z]);
+    area[r] += 0.5 * glm::length(glm::cross(b - a, c - a));
+    for (int k = 0; k < 3; ++k)
+      if (pm.neighbours[i][k] < 0 && !conflictEdge[3 * size_t(i) + k]) open[r] = 1;
+  }
+  // Groups of patches joined by conflicts, two-coloured (across a conflict exactly one side must
+  // turn). A group that is closed and two-colourable has one coherent orientation: the colour of
+  // the smaller area turns (ties: the one without the group's first triangle). An open group keeps
+  // its windings: on an open sheet the side to light may be the modeller's choice.
+  std::vector<int8_t> colour(n, -1);
+  std::vector<uint8_t> turn(n, 0);
+  std::vector<uint32_t> group, queue;
+  size_t turned = 0;
+  for (uint32_t root = 0; root < n; ++root) {
+    if (patch.find(root) != root || colour[root] >= 0) continue;
+    auto first = std::lower_bound(links.begin(), links.end(), std::make_pair(root, 0u));
+    if (first == links.end() || first->first != root) continue;  // no conflict
+    group.clear();
+    queue.assign(1, root);
+    colour[root] = 0;
+    bool closed = true, twoColourable = true;
+    double colourArea[2] = {0.0, 0.0};
+    while (!queue.empty()) {
+      const uint32_t p = queue.back();
+      queue.pop_back();
+      group.push_back(p);
+      closed = closed && !open[p];
+      colourArea[colour[p]] += area[p];
+      for (auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(p, 0u));
+           it != links.end() && it->first == p; ++it) {
+        const uint32_t q = it->second;
+        if (colour[q] < 0) {
+          colour[q] = int8_t(1 - colour[p]);
+          queue.push_back(q);
+        } else if (colour[q] == colour[p]) {
+          twoColourable = false;  // non-orientable through these conflicts
+        }
+      }
+    }
+    if (!closed || !twoColourable) continue;
+    const int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
+    for (uint32_t p : group)
+      if (colour[p] == turning) turn[p] = 1;
+  }
+  for (uint32_t i = 0; i < n; ++i) {
+    if (!turn[patch.find(i)]) continue;
+    // (a, b, c) -> (a, c, b): edges (a,b), (b,c), (c,a) become (a,c), (c,b), (b,a).
+    std::swap(pm.triangles[i].y, pm.triangles[i].z);
+    std::swap(pm.neighbours[i].x, pm.neighbours[i].z);
+    if (!pm.cornerNormals.empty()) std::swap(pm.cornerNormals[3 * size_t(i) + 1], pm.cornerNormals[3 * size_t(i) + 2]);
+    if (!pm.cornerUVs.empty()) std::swap(pm.cornerUVs[3 * size_t(i) + 1], pm.cornerUVs[3 * size_t(i) + 2]);
+    ++turned;
+  }
+  return turned;
+}
+
+}  // namespace radatlas::mesh_detail
