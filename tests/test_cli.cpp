@@ -7,6 +7,7 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "radatlas/io.h"
 #include "support/test_support.h"
 
 namespace {
@@ -122,6 +123,29 @@ TEST(Cli, InfoOfAFarModelGivesWorldBoundsAndItsOrigin) {
   CliResult text = run("info " + p);
   ASSERT_EQ(text.status, 0) << text.err;
   EXPECT_NE(text.out.find("origin"), std::string::npos) << text.out;
+}
+
+TEST(Cli, FarModelBakesAndRendersInWorldCoordinates) {
+  // A 0.2-unit tetrahedron 4.2e6 units from 0 with a point light beside it, in world coordinates.
+  // The bake's scene.glb and bake.json hold world positions (node translation, camera), render's
+  // --json camera is in world coordinates, and a --camera in world coordinates is taken as such.
+  const std::string dir = radatlas::test::tempDir();
+  std::string obj = write("far.obj", "v 10 -4200000.25 0\nv 10.2 -4200000.25 0\nv 10 -4200000.05 0\nv 10 -4200000.25 0.2\n"
+                                     "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  std::string lights = write("far_lights.json", R"({"lights": [{"type": "point", "position": [10.5, -4199999.5, 0.5], "intensity": 1}]})");
+  CliResult b = run("bake " + obj + " -o " + dir + "/bake --res 64 --lights " + lights + " --quiet");
+  ASSERT_EQ(b.status, 0) << b.err;
+  radatlas::Scene back = radatlas::importScene(dir + "/bake/scene.glb");
+  EXPECT_EQ(back.origin, glm::dvec3(0.0, -4200000.0, 0.0));
+  CliResult r = run("--json render " + dir + "/bake -o " + dir + "/a.png --size 32x32");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["camera"]["target"][1].get<double>(), -4199999.0) << r.out;  // looks at the model, in world coordinates
+  r = run("--json render " + dir + "/bake -o " + dir + "/b.png --size 32x32 --camera 10.05,-4200000.1,2,10.05,-4200000.1,0,0,1,0,40");
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["camera"]["eye"][1].get<double>(), -4200000.1, 1e-6);
+  EXPECT_NEAR(j["camera"]["eye"][2].get<double>(), 2.0, 1e-6);
 }
 
 TEST(Cli, InfoOfBuiltinScene) {
