@@ -104,6 +104,24 @@ TEST(IoOrigin, FarModelsKeepTheirShapeInEveryTextFormat) {
   EXPECT_EQ(n.objects[0].positions[0], glm::vec3(1.5f, -2.25f, 12.0f));
 }
 
+TEST(IoOrigin, AnUnusedFirstVertexDoesNotMoveTheOrigin) {
+  // A stray vertex far away before a model at 0 (unused by any face): the origin comes from the
+  // first vertex a face uses, so the model keeps the precision it has at 0.
+  const Box b({1.5, -2.25, 12.0});
+  std::string obj = "v 4200000.5 0 0\n";
+  for (const glm::dvec3& p : b.v) obj += "v " + num(p.x) + " " + num(p.y) + " " + num(p.z) + "\n";
+  for (const glm::uvec3& t : b.t) obj += "f " + std::to_string(t.x + 2) + " " + std::to_string(t.y + 2) + " " + std::to_string(t.z + 2) + "\n";
+  std::string off = "OFF\n9 12 0\n4200000.5 0 0\n";
+  for (const glm::dvec3& p : b.v) off += num(p.x) + " " + num(p.y) + " " + num(p.z) + "\n";
+  for (const glm::uvec3& t : b.t) off += "3 " + std::to_string(t.x + 1) + " " + std::to_string(t.y + 1) + " " + std::to_string(t.z + 1) + "\n";
+  for (const auto& [name, text] : {std::pair<const char*, std::string>{"stray.obj", obj}, {"stray.off", off}}) {
+    SCOPED_TRACE(name);
+    const Scene s = fromString(name, text);
+    EXPECT_EQ(s.origin, glm::dvec3(0.0));
+    expectBox(s, b, 1e-6);
+  }
+}
+
 TEST(IoOrigin, ExportsPutFarModelsBackInPlace) {
   const Box b({300000.5, -4200000.25, 12.0});
   const Scene s = fromString("box.obj", objText(b));

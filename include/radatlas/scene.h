@@ -84,9 +84,9 @@ struct Scene {
   /// World position of every position's (0, 0, 0): a point is at origin + position, lights and
   /// the camera too. Floats hold 24 bits: a model a few metres across placed 300 km from 0 (a
   /// georeferenced building) would keep 3 cm of its shape in world floats, so the importers
-  /// subtract a whole-unit origin in double before they round to float: on each axis, the first
-  /// position's coordinate rounded to an integer when its magnitude is at least 16384 units
-  /// (there a float's step is 1/512 unit), else 0. Exports add it back (OBJ: in the printed
+  /// subtract a whole-unit origin in double before they round to float: on each axis, the coordinate
+  /// of the first vertex a face uses, rounded to an integer when its magnitude is at least 16384
+  /// units (there a float's step is 1/512 unit), else 0. Exports add it back (OBJ: in the printed
   /// coordinates; glTF: as each node's translation).
   glm::dvec3 origin{0.0};
 

@@ -34,10 +34,9 @@ void appendFloat(std::string& out, float v) {
   out.append(buf, r.ptr);
 }
 
-// origin + v, with the digits v's 9 carry beyond the origin's, up to 15 (Scene::origin: a whole
-// number).
-// v's shortest decimal form is added, not its binary value, so that 0.17 from the origin prints
-// as ...0.17 rather than with the float's binary tail.
+// origin + v (Scene::origin, a whole number), with the digits v's 9 carry beyond the origin's, up
+// to 15. v's shortest decimal form is added, not its binary value, so that 0.17 from the origin
+// prints as ...0.17 rather than with the float's binary tail.
 void appendOffset(std::string& out, double origin, float v) {
   if (origin == 0.0) return appendFloat(out, v);
   char buf[40];

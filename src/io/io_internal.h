@@ -58,6 +58,9 @@ void noteSkipped(const Input& in, Scene& scene, std::string& skipped, size_t n, 
 /// corner numbers 0..n-1 of the polygon, 3 per triangle, n-2 triangles.
 void triangulateIndexed(const std::vector<glm::vec3>& positions, const uint32_t* idx, size_t n,
                         std::vector<uint32_t>& out);
+/// The same on positions in double (importers before Scene::origin is known).
+void triangulateIndexed(const std::vector<glm::dvec3>& positions, const uint32_t* idx, size_t n,
+                        std::vector<uint32_t>& out);
 
 // ------------------------------------------------------------------ text scanning
 
@@ -189,17 +192,29 @@ inline NumberResult parseCoordinate(Cursor& c, double& v) {
 constexpr float kMaxEmission = 1e20f;
 inline const char* coordinateRangeMessage() { return "vertex coordinate beyond the supported range (|x| <= 1e30)"; }
 
-/// Scene::origin for one import: set by the first position the file gives (on each axis its
-/// coordinate rounded to an integer when at least kFarCoordinate from 0, else 0), then
-/// subtracted in double from every position before it is rounded to float.
+/// Scene::origin from the first vertex that a face uses (a file's first vertex may be an unused
+/// stray): on each axis its coordinate rounded to an integer when at least kFarCoordinate from 0,
+/// else 0.
 constexpr double kFarCoordinate = 16384.0;
+inline glm::dvec3 originOf(const glm::dvec3& firstUsed) {
+  glm::dvec3 o(0.0);
+  for (int a = 0; a < 3; ++a) o[a] = std::fabs(firstUsed[a]) >= kFarCoordinate ? std::round(firstUsed[a]) : 0.0;
+  return o;
+}
+
+/// Positions less `origin`, subtracted in double and then rounded to float.
+inline std::vector<glm::vec3> localPositions(const std::vector<glm::dvec3>& p, const glm::dvec3& origin) {
+  std::vector<glm::vec3> out(p.size());
+  for (size_t i = 0; i < p.size(); ++i) out[i] = glm::vec3(p[i] - origin);
+  return out;
+}
+
+/// For formats whose every vertex belongs to a face as it comes (STL, glTF primitives): the
+/// origin from the first position given, then each position less it.
 class OriginShift {
  public:
   glm::vec3 local(const glm::dvec3& p) {
-    if (!set_) {
-      for (int a = 0; a < 3; ++a) origin_[a] = std::fabs(p[a]) >= kFarCoordinate ? std::round(p[a]) : 0.0;
-      set_ = true;
-    }
+    if (!set_) origin_ = originOf(p), set_ = true;
     return glm::vec3(p - origin_);
   }
   const glm::dvec3& origin() const { return origin_; }

@@ -205,8 +205,9 @@ Scene importObj(const Input& in) {
   std::string_view text = checkText(in);
   Scene scene;
   MtlState mtl;
-  std::vector<glm::vec3> pos;  // less shift.origin()
-  OriginShift shift;
+  std::vector<glm::dvec3> pos;  // in double until Scene::origin is known
+  bool haveFace = false;
+  glm::dvec3 firstUsed(0.0);  // the first vertex of the first face (originOf)
   std::vector<glm::vec2> uv;
   std::vector<glm::vec3> nrm;
   // A generous guess from the size; capped by the file so a bad file cannot make it huge.
@@ -267,7 +268,7 @@ Scene importObj(const Input& in) {
         }
         if (!coordinateInRange(f)) failLine(in, ln, coordinateRangeMessage());
       }
-      pos.push_back(shift.local(glm::dvec3(x[0], x[1], x[2])));
+      pos.emplace_back(x[0], x[1], x[2]);
     } else if (key == "vt") {
       float t[2] = {0.0f, 0.0f};
       for (int k = 0; k < 2; ++k) {
@@ -312,6 +313,7 @@ Scene importObj(const Input& in) {
       ObjGroup& g = groups[current];
       polyV.resize(n);
       for (size_t k = 0; k < n; ++k) polyV[k] = uint32_t(corners[3 * k]);
+      if (!haveFace) haveFace = true, firstUsed = pos[polyV[0]];
       tri.clear();
       triangulateIndexed(pos, polyV.data(), n, tri);
       for (uint32_t k : tri) {
@@ -388,6 +390,7 @@ Scene importObj(const Input& in) {
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
   noteSkipped(in, scene, skipped, freeform, "free-form curves/surfaces");
 
+  scene.origin = originOf(firstUsed);
   // Each group becomes an Object with its own compact vertex list.
   std::vector<uint32_t> remap(pos.size(), kNone), stamp(pos.size(), kNone);
   for (size_t gi = 0; gi < groups.size(); ++gi) {
@@ -402,7 +405,7 @@ Scene importObj(const Input& in) {
       if (stamp[v] != gi) {
         stamp[v] = uint32_t(gi);
         remap[v] = uint32_t(o.positions.size());
-        o.positions.push_back(pos[v]);
+        o.positions.push_back(glm::vec3(pos[v] - scene.origin));
       }
       o.triangles[k / 3][k % 3] = remap[v];
     }
@@ -425,7 +428,6 @@ Scene importObj(const Input& in) {
     scene.objects.push_back(std::move(o));
     g = ObjGroup();
   }
-  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

@@ -63,8 +63,7 @@ Scene importOff(const Input& in) {
   Scene scene;
   Object o;
   o.name = stemOf(in.name);
-  o.positions.resize(size_t(counts[0]));
-  OriginShift shift;
+  std::vector<glm::dvec3> positions(static_cast<size_t>(counts[0]));  // in double until Scene::origin is known
   std::vector<glm::vec3> normals(hasN ? size_t(counts[0]) : 0);
   std::vector<glm::vec2> uvs(hasST ? size_t(counts[0]) : 0);
   for (int64_t i = 0; i < counts[0]; ++i) {
@@ -74,7 +73,7 @@ Scene importOff(const Input& in) {
       if (parseCoordinate(c, x) != NumberResult::Ok) failLine(in, lr.lineNumber(), "vertex needs 3 finite coordinates");
       if (!coordinateInRange(x)) failLine(in, lr.lineNumber(), coordinateRangeMessage());
     }
-    o.positions[size_t(i)] = shift.local(glm::dvec3(v[0], v[1], v[2]));
+    positions[size_t(i)] = glm::dvec3(v[0], v[1], v[2]);
     if (hasN) {
       float n[3];
       for (float& x : n)
@@ -119,8 +118,9 @@ Scene importOff(const Input& in) {
       ++shortFaces;
       continue;
     }
+    if (o.triangles.empty()) scene.origin = originOf(positions[idx[0]]);  // the first face's first vertex
     tri.clear();
-    triangulateIndexed(o.positions, idx.data(), idx.size(), tri);
+    triangulateIndexed(positions, idx.data(), idx.size(), tri);
     for (size_t k = 0; k < tri.size(); k += 3) {
       glm::uvec3 T(idx[tri[k]], idx[tri[k + 1]], idx[tri[k + 2]]);
       o.triangles.push_back(T);
@@ -134,8 +134,8 @@ Scene importOff(const Input& in) {
   }
   std::string skipped;
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
+  o.positions = localPositions(positions, scene.origin);
   scene.objects.push_back(std::move(o));
-  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

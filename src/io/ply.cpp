@@ -187,8 +187,8 @@ Scene importPly(const Input& in) {
     fail(in, "header declares more data than the file's " + std::to_string(body.size()) + " bytes");
 
   Reader r(in, body, format);
-  std::vector<glm::vec3> positions, normals;  // positions less shift.origin()
-  OriginShift shift;
+  std::vector<glm::dvec3> positions;  // in double until Scene::origin is known
+  std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;
   std::vector<uint32_t> faceStart, faceIndices;  // CSR list of polygons
   bool haveVertex = false, haveNormals = false, haveUVs = false, haveFaces = false;
@@ -262,7 +262,7 @@ Scene importPly(const Input& in) {
           fail(in, "vertex " + std::to_string(k) + " has a non-finite coordinate");
         if (!coordinateInRange(p.x) || !coordinateInRange(p.y) || !coordinateInRange(p.z))
           fail(in, "vertex " + std::to_string(k) + ": " + coordinateRangeMessage());
-        positions[k] = shift.local(p);
+        positions[k] = p;
         if (haveNormals) normals[k] = glm::vec3(row[pnx], row[pny], row[pnz]);
         if (haveUVs) uvs[k] = glm::vec2(row[pu], row[pv]);
       }
@@ -273,7 +273,7 @@ Scene importPly(const Input& in) {
   Scene scene;
   Object o;
   o.name = stemOf(in.name);
-  o.positions = std::move(positions);
+
   std::vector<uint32_t> tri;
   size_t shortFaces = 0;
   const size_t nf = faceStart.empty() ? 0 : faceStart.size() - 1;
@@ -282,15 +282,16 @@ Scene importPly(const Input& in) {
     const uint32_t* idx = faceIndices.data() + faceStart[f];
     const size_t n = faceStart[f + 1] - faceStart[f];
     for (size_t k = 0; k < n; ++k)
-      if (idx[k] >= o.positions.size())
+      if (idx[k] >= positions.size())
         fail(in, "face " + std::to_string(f) + ": vertex index " + std::to_string(idx[k]) + " out of range (" +
-                     std::to_string(o.positions.size()) + " vertices)");
+                     std::to_string(positions.size()) + " vertices)");
     if (n < 3) {
       ++shortFaces;
       continue;
     }
+    if (o.triangles.empty()) scene.origin = originOf(positions[idx[0]]);  // the first face's first vertex
     tri.clear();
-    triangulateIndexed(o.positions, idx, n, tri);
+    triangulateIndexed(positions, idx, n, tri);
     for (size_t t = 0; t < tri.size(); t += 3) {
       glm::uvec3 T(idx[tri[t]], idx[tri[t + 1]], idx[tri[t + 2]]);
       o.triangles.push_back(T);
@@ -304,9 +305,9 @@ Scene importPly(const Input& in) {
   }
   std::string skipped;
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
-  if (!haveFaces && !skipped.size()) skipped = std::to_string(o.positions.size()) + " vertices without faces";
+  if (!haveFaces && !skipped.size()) skipped = std::to_string(positions.size()) + " vertices without faces";
+  o.positions = localPositions(positions, scene.origin);
   scene.objects.push_back(std::move(o));
-  scene.origin = shift.origin();
   finishScene(in, scene, skipped);
   return scene;
 }

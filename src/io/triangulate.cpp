@@ -97,8 +97,10 @@ void earClip(const std::vector<glm::dvec2>& pts, std::vector<uint32_t>& out) {
 
 namespace io {
 
-void triangulateIndexed(const std::vector<glm::vec3>& positions, const uint32_t* idx, size_t n,
-                        std::vector<uint32_t>& out) {
+namespace {
+
+template <class Vec>
+void triangulate(const std::vector<Vec>& positions, const uint32_t* idx, size_t n, std::vector<uint32_t>& out) {
   if (n < 3) return;
   if (n == 3) {
     out.insert(out.end(), {0u, 1u, 2u});
@@ -131,6 +133,18 @@ void triangulateIndexed(const std::vector<glm::vec3>& positions, const uint32_t*
     pts[i] = glm::dvec2(glm::dot(p, u), glm::dot(p, v));
   }
   earClip(pts, out);
+}
+
+}  // namespace
+
+void triangulateIndexed(const std::vector<glm::vec3>& positions, const uint32_t* idx, size_t n,
+                        std::vector<uint32_t>& out) {
+  triangulate(positions, idx, n, out);
+}
+
+void triangulateIndexed(const std::vector<glm::dvec3>& positions, const uint32_t* idx, size_t n,
+                        std::vector<uint32_t>& out) {
+  triangulate(positions, idx, n, out);
 }
 
 }  // namespace io
