@@ -106,15 +106,8 @@ int Packer::buildShapes(uint32_t i, float scale) {
     cells += popcount64(shapes[0].fp.bits[q]);
   }
   const bool halfTurns = double(differ) > kHalfTurnShare * double(cells);
-  turnShape(shapes[0], 1, shapes[1], turnTmp);
-  dilate(shapes[1], pad, scratch);
-  int n = 2;
-  if (halfTurns) {
-    halfTurnDerived(shapes[0], shapes[2]);
-    turnShape(shapes[1], 2, shapes[3], turnTmp);  // three quarter turns = one, then a half
-    halfTurnDerived(shapes[1], shapes[3]);
-    n = 4;
-  }
+  deriveTurns(0, halfTurns, true);
+  int n = halfTurns ? 4 : 2;
   for (int k = 0; k < 8; ++k) shapeIdx[k] = k;
   if (!halfTurns) shapeIdx[2] = 4, shapeIdx[3] = 5;
   // Eighth turns (PackOptions::eighthTurns): only for charts the minimum footprint left alone, and
@@ -127,18 +120,21 @@ int Packer::buildShapes(uint32_t i, float scale) {
     const bool centres = !opt.minChartTexels || centresCovered(pts, opt.minChartTexels, kCentreMargin) >= opt.minChartTexels;
     if (centres && rasterise(pts, shapes[4], double(maxSide))) {
       dilate(shapes[4], pad, scratch);
-      turnShape(shapes[4], 1, shapes[5], turnTmp);
-      dilate(shapes[5], pad, scratch);
-      if (halfTurns) {
-        turnShape(shapes[4], 2, shapes[6], turnTmp);
-        halfTurnDerived(shapes[4], shapes[6]);
-        turnShape(shapes[5], 2, shapes[7], turnTmp);
-        halfTurnDerived(shapes[5], shapes[7]);
-      }
+      deriveTurns(4, halfTurns, false);
       n *= 2;
     }
   }
   return n;
+}
+
+void Packer::deriveTurns(int b, bool halfTurns, bool halfFootprintDone) {
+  turnShape(shapes[b], 1, shapes[b + 1], turnTmp);
+  dilate(shapes[b + 1], pad, scratch);
+  if (!halfTurns) return;
+  if (!halfFootprintDone) turnShape(shapes[b], 2, shapes[b + 2], turnTmp);
+  halfTurnDerived(shapes[b], shapes[b + 2]);
+  turnShape(shapes[b + 1], 2, shapes[b + 3], turnTmp);  // three quarter turns = one, then a half
+  halfTurnDerived(shapes[b + 1], shapes[b + 3]);
 }
 
 bool Packer::placeOn(Page& page, uint32_t i, int nShapes, Placement& out) {

@@ -53,6 +53,10 @@ struct Packer {
   // Footprints of chart i at `scale` in every allowed orientation; returns how many (shapeIdx).
   int buildShapes(uint32_t i, float scale);
 
+  // shapes[b + 1] (a quarter turn) and, with halfTurns, shapes[b + 2], shapes[b + 3] (half turns)
+  // from shapes[b], rasterised and dilated; halfFootprintDone: shapes[b + 2].fp is already turned.
+  void deriveTurns(int b, bool halfTurns, bool halfFootprintDone);
+
   // PackOptions::minChartTexels: shifts / grows pts (chart p at `scale`) and sets grow, shift.
   void meetMinimumFootprint(const Prepared& p, float scale);
 

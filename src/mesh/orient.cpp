@@ -44,20 +44,20 @@ size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflict
   // its windings: on an open sheet the side to light may be the modeller's choice.
   std::vector<int8_t> colour(n, -1);
   std::vector<uint8_t> turn(n, 0);
-  std::vector<uint32_t> group, queue;
+  std::vector<uint32_t> group, stack;
   size_t turned = 0;
   for (uint32_t root = 0; root < n; ++root) {
     if (patch.find(root) != root || colour[root] >= 0) continue;
     auto first = std::lower_bound(links.begin(), links.end(), std::make_pair(root, 0u));
     if (first == links.end() || first->first != root) continue;  // no conflict
     group.clear();
-    queue.assign(1, root);
+    stack.assign(1, root);
     colour[root] = 0;
     bool closed = true, twoColourable = true;
     double colourArea[2] = {0.0, 0.0};
-    while (!queue.empty()) {
-      const uint32_t p = queue.back();
-      queue.pop_back();
+    while (!stack.empty()) {
+      const uint32_t p = stack.back();
+      stack.pop_back();
       group.push_back(p);
       closed = closed && !open[p];
       colourArea[colour[p]] += area[p];
@@ -66,7 +66,7 @@ size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflict
         const uint32_t q = it->second;
         if (colour[q] < 0) {
           colour[q] = int8_t(1 - colour[p]);
-          queue.push_back(q);
+          stack.push_back(q);
         } else if (colour[q] == colour[p]) {
           twoColourable = false;  // non-orientable through these conflicts
         }
