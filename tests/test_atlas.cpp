@@ -542,6 +542,15 @@ TEST(Atlas, TexelsPerUnitModeSplitsChartsLargerThanAPage) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ReportJsonEscapesItsStrings) {
+  Atlas a;
+  a.report.pageChoice = "a \"page\" \\ choice";
+  a.report.warnings = {"one\ttab", "two"};
+  const std::string j = atlasReportJson(a);
+  EXPECT_NE(j.find("\"page_choice\": \"a \\\"page\\\" \\\\ choice\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"warnings\": [\"one\\u0009tab\", \"two\"]"), std::string::npos) << j;
+}
+
 TEST(Atlas, ReversedFacesAreWarnedAbout) {
   // A quad whose second triangle is wound against the first: their shared edge is traversed the
   // same way twice (an inconsistently oriented edge), which cuts charts; on an open sheet the

@@ -153,6 +153,29 @@ std::vector<std::vector<uint32_t>> inputLightmapPages(const Scene& scene, const 
   return pages;
 }
 
+namespace {
+
+// A JSON string literal: quotes, backslashes and control characters escaped (page choices and
+// warnings hold option names and numbers today, but a file name may one day reach them).
+std::string jsonString(const std::string& v) {
+  std::string s = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      s += '\\';
+      s += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
+      s += b;
+    } else {
+      s += c;
+    }
+  }
+  return s + "\"";
+}
+
+}  // namespace
+
 std::string atlasReportJson(const Atlas& atlas) {
   const AtlasReport& r = atlas.report;
   std::string s = "{";
@@ -196,9 +219,9 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("footprints", double(r.zeroAreaFootprints));
   num("points", double(r.zeroAreaPoints), true);
   s += "}, ";
-  s += "\"page_choice\": \"" + r.pageChoice + "\", ";
+  s += "\"page_choice\": " + jsonString(r.pageChoice) + ", ";
   s += "\"warnings\": [";
-  for (size_t i = 0; i < r.warnings.size(); ++i) s += (i ? ", \"" : "\"") + r.warnings[i] + "\"";
+  for (size_t i = 0; i < r.warnings.size(); ++i) s += (i ? ", " : "") + jsonString(r.warnings[i]);
   s += "], ";
   s += "\"min_chart_texels\": {";
   num("shifted", double(r.shiftedCharts));
