@@ -573,7 +573,7 @@ TEST(Atlas, ReversedFacesAreWarnedAbout) {
     ASSERT_EQ(a.report.warnings.size(), reversed ? 1u : 0u);
     if (reversed) {
       EXPECT_EQ(a.report.warnings[0].rfind("atlas: 1 mesh edge joins two triangles wound in opposite", 0), 0u);
-      EXPECT_NE(a.report.warnings[0].find("; 0 triangles of closed parts were turned over"), std::string::npos)
+      EXPECT_NE(a.report.warnings[0].find("(reversed faces): 1 edge is left on open sheets"), std::string::npos)
           << a.report.warnings[0];
     }
   }

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 
 #include "radatlas/io.h"
+#include "radatlas/mesh.h"
 #include "support/test_support.h"
 
 namespace {
@@ -146,6 +147,40 @@ TEST(Cli, FarModelBakesAndRendersInWorldCoordinates) {
   j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["camera"]["eye"][1].get<double>(), -4200000.1, 1e-6);
   EXPECT_NEAR(j["camera"]["eye"][2].get<double>(), 2.0, 1e-6);
+}
+
+TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
+  // A unit cube with its top quad wound inwards. atlas and bake turn the quad over and write it
+  // so: the written models have no inconsistently oriented edge, every face winds outwards, and
+  // every lightmap UV triangle winds as the others (none flipped against its face).
+  const std::string dir = radatlas::test::tempDir();
+  std::string obj = write("cube_reversed_top.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+                                                   "f 1 3 4\nf 1 4 2\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
+                                                   "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\nf 5 8 6\nf 5 7 8\n");
+  std::string lights = write("cube_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
+  CliResult a = run("atlas " + obj + " -o " + dir + "/atlas.obj --res 64");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.err.find("2 triangles of closed parts were turned over"), std::string::npos) << a.err;
+  CliResult b = run("bake " + obj + " -o " + dir + "/bake --res 64 --lights " + lights + " --quiet");
+  ASSERT_EQ(b.status, 0) << b.err;
+  for (const std::string& f : {dir + "/atlas.obj", dir + "/bake/scene.glb"}) {
+    SCOPED_TRACE(f);
+    const radatlas::Scene s = radatlas::importScene(f);
+    ASSERT_EQ(s.objects.size(), 1u);
+    const radatlas::Object& o = s.objects[0];
+    ASSERT_EQ(o.triangles.size(), 12u);
+    EXPECT_EQ(radatlas::prepareMesh(s).inconsistentEdges, 0u);
+    const std::vector<glm::vec2>& uv = o.cornerLightmapUVs.empty() ? o.cornerUVs : o.cornerLightmapUVs;
+    ASSERT_EQ(uv.size(), 36u);
+    int positive = 0;
+    for (size_t t = 0; t < 12; ++t) {
+      const glm::vec3 p0 = o.positions[o.triangles[t].x], p1 = o.positions[o.triangles[t].y], p2 = o.positions[o.triangles[t].z];
+      EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)), 0.0f) << t;
+      const glm::vec2 e1 = uv[3 * t + 1] - uv[3 * t], e2 = uv[3 * t + 2] - uv[3 * t];
+      positive += e1.x * e2.y - e1.y * e2.x > 0.0f;
+    }
+    EXPECT_TRUE(positive == 0 || positive == 12) << positive << " of 12 UV triangles wind one way";
+  }
 }
 
 TEST(Cli, InfoOfBuiltinScene) {

@@ -506,9 +506,9 @@ TEST(MeshPrepare, InconsistentOrientationIsBorder) {
 TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   // A unit cube, outward; then the same with its top quad reversed (two triangles, four
   // inconsistent edges around it): the top is turned back, every normal points out again, the
-  // edges stay borders (charts are not joined across them) and nothing else moves. The same quad
-  // alone on an open box (no bottom) keeps its winding: on an open sheet the lit side is the
-  // modeller's.
+  // four edges pair like the others (a closed cube, no border) and nothing else moves. The same
+  // quad alone on an open box (no bottom) keeps its winding and its four edges stay borders: on an
+  // open sheet the lit side is the modeller's.
   const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
   const std::vector<glm::uvec3> bottom = {{0, 2, 3}, {0, 3, 1}}, top = {{4, 5, 7}, {4, 7, 6}},
                                 sides = {{0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
@@ -530,16 +530,20 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   EXPECT_EQ(g.reorientedTriangles, 0u);
   EXPECT_EQ(b.inconsistentEdges, 4u);
   EXPECT_EQ(b.reorientedTriangles, 2u);
+  EXPECT_EQ(b.inconsistentBorders, 0u);
   ASSERT_EQ(b.triangles.size(), 12u);
   for (size_t i = 0; i < 12; ++i) EXPECT_TRUE(outward(b, i)) << i;
-  // The turned top's outer edges are still borders; the sides are untouched.
-  for (size_t i = 10; i < 12; ++i) EXPECT_EQ(std::count(&b.neighbours[i].x, &b.neighbours[i].x + 3, -1), 2) << i;
+  // Every edge pairs, as on the good cube, whose vertices the turned cube shares one for one;
+  // the sides are untouched.
+  EXPECT_EQ(b.positions.size(), g.positions.size());
+  for (size_t i = 0; i < 12; ++i) EXPECT_EQ(std::count(&b.neighbours[i].x, &b.neighbours[i].x + 3, -1), 0) << i;
   for (size_t i = 0; i < 8; ++i) EXPECT_EQ(b.triangles[i], g.triangles[i]) << i;
   const Scene openBad = cube(false, true);
   const PreparedMesh o = prepareMesh(openBad);
   checkPrepared(openBad, o);
   EXPECT_EQ(o.inconsistentEdges, 4u);
   EXPECT_EQ(o.reorientedTriangles, 0u);
+  EXPECT_EQ(o.inconsistentBorders, 4u);
 }
 
 TEST(MeshPrepare, WeldToleranceOption) {

@@ -2,6 +2,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -73,11 +74,16 @@ struct PreparedMesh {
   // What the connectivity step met (on the welded, kept triangles, before splitting):
   size_t nonManifoldEdges = 0;     // welded edges with 3 or more triangles (extra ones cut off)
   size_t inconsistentEdges = 0;    // welded edges with exactly 2 triangles traversing it the same
-                                   // way (orientation conflict): left as two borders
+                                   // way (orientation conflict) in the input
   size_t reorientedTriangles = 0;  // triangles turned over (corners 1 and 2 swapped) to face as
                                    // their neighbours across such edges, where those patches close
-                                   // a surface (reversed faces of a solid); open sheets keep their
-                                   // windings. The bake lights the side a prepared triangle faces.
+                                   // a surface (reversed faces of a solid); the edges then pair like
+                                   // any other. Open sheets keep their windings. The bake lights the
+                                   // side a prepared triangle faces.
+  size_t inconsistentBorders = 0;  // inconsistent edges left after turning (on open sheets, or
+                                   // non-orientable through them): each is two borders
+  std::vector<uint8_t> turnedOver; // per triangle: 1 when turned over (reorientedTriangles of
+                                   // them); empty when none is
   size_t splitVertices = 0;        // vertices added by manifold splitting (positions.size() minus
                                    // the number of distinct welded points used)
   size_t openMeshRefusals = 0;     // faces OpenMesh's add_face refused and that were re-added
@@ -106,6 +112,28 @@ struct PreparedMesh {
 /// range, non-finite position, array sizes that disagree, material out of range).
 /// Thread-safe except that OpenMesh's global omerr() stream is silenced while it runs.
 PreparedMesh prepareMesh(const Scene& scene, const PrepareOptions& options = {});
+
+/// The input triangles prepareMesh turned over (PreparedMesh::turnedOver), per object, in
+/// order: what an exporter turns over too, so that the output winds as the prepared mesh does
+/// (and its lightmap UVs, which follow the prepared triangles, wind as their faces). Removed
+/// triangles are not listed: they keep their windings. Empty lists when none was turned.
+/// Cost: O(input triangles).
+std::vector<std::vector<uint32_t>> turnedInputTriangles(const PreparedMesh& mesh);
+
+/// Turns those triangles over in `scene`: corners 1 and 2 swapped in Object::triangles,
+/// cornerNormals, cornerUVs and cornerLightmapUVs. `turned` comes from turnedInputTriangles on a mesh prepared from
+/// this scene. Cost: O(turned triangles).
+void turnInputTriangles(Scene& scene, const std::vector<std::vector<uint32_t>>& turned);
+
+/// The same on one per-corner array per object (3 entries per input triangle, such as
+/// inputLightmapUVs' result), so that each value stays with its corner. Arrays of another size
+/// are left alone.
+template <class T>
+void turnInputCorners(std::vector<std::vector<T>>& perCorner, const std::vector<std::vector<uint32_t>>& turned) {
+  for (size_t o = 0; o < perCorner.size() && o < turned.size(); ++o)
+    for (uint32_t t : turned[o])
+      if (3 * size_t(t) + 2 < perCorner[o].size()) std::swap(perCorner[o][3 * size_t(t) + 1], perCorner[o][3 * size_t(t) + 2]);
+}
 
 /// What `radatlas info` prints. "Kept" triangles are those prepareMesh keeps with the same
 /// options (welded, zero-area and duplicates removed as the options say), before splitting.

@@ -481,13 +481,18 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     rep.warnings.push_back(b);
   }
   if (prepared.inconsistentEdges > 0) {
-    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles;
-    rep.warnings.push_back("atlas: " + std::to_string(e) + (e == 1 ? " mesh edge joins" : " mesh edges join") +
-                           " two triangles wound in opposite directions (reversed faces): charts are cut at each; " +
-                           std::to_string(t) + (t == 1 ? " triangle" : " triangles") +
-                           " of closed parts were turned over to face as their neighbours for the bake, and the "
-                           "others (on open sheets) are lit on the side their winding faces; make the source "
-                           "model's winding consistent (`radatlas info` counts these edges)");
+    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles, b = prepared.inconsistentBorders;
+    std::string w = "atlas: " + std::to_string(e) + (e == 1 ? " mesh edge joins" : " mesh edges join") +
+                    " two triangles wound in opposite directions (reversed faces)";
+    if (t > 0)
+      w += ": " + std::to_string(t) + (t == 1 ? " triangle" : " triangles") +
+           " of closed parts were turned over to face as their neighbours (in the outputs too), so charts join across " +
+           std::to_string(e - b) + " of these edges";
+    if (b > 0)
+      w += std::string(t > 0 ? "; " : ": ") + std::to_string(b) + (b == 1 ? " edge is" : " edges are") +
+           " left on open sheets, where charts are cut and triangles are lit on the side their winding faces; "
+           "make the source model's winding consistent (`radatlas info` counts these edges)";
+    rep.warnings.push_back(w);
   }
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);

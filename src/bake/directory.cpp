@@ -177,10 +177,17 @@ void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeRe
   }
 }
 
-static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& r, const BakeOptions& o,
+static void writeFiles(const fs::path& d, const Scene& input, const BakeResult& r, const BakeOptions& o,
                        Clock::time_point t) {
+  // Reversed faces that prepareMesh turned over are written turned over, with every per-corner
+  // value (lightmap UVs, vertex values) kept at its corner.
+  const std::vector<std::vector<uint32_t>> turned = turnedInputTriangles(r.mesh);
+  Scene scene = input;
+  turnInputTriangles(scene, turned);
+  std::vector<std::vector<glm::vec2>> lightmapUVs = r.lightmapUVs;
+  turnInputCorners(lightmapUVs, turned);
   ExportOptions eo;
-  eo.lightmapUVs = &r.lightmapUVs;
+  eo.lightmapUVs = &lightmapUVs;
   // One page: no page list, so that the GLB is the one a one-page bake always wrote.
   const uint32_t pages = std::max(1u, r.atlas.pages);
   const std::vector<std::vector<uint32_t>>* lightmapPages = pages > 1 ? &r.lightmapPages : nullptr;
@@ -209,9 +216,12 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
     const std::string stem = groupFileStem(groups[g]);
     // vertex_<g>.bin: "RAVX", u32 version 1, u32 vertex count, then float32 rgb per vertex of
     // scene.glb (little-endian), in the GLB's vertex order (which follows the pages' primitives).
-    std::vector<glm::vec3> vv = g < r.vertexValues.size()
-                                    ? vertexValuesInGltfOrder(scene, r.vertexValues[g], lightmapPages)
-                                    : std::vector<glm::vec3>{};
+    std::vector<glm::vec3> vv;
+    if (g < r.vertexValues.size()) {
+      std::vector<std::vector<glm::vec3>> values = r.vertexValues[g];
+      turnInputCorners(values, turned);
+      vv = vertexValuesInGltfOrder(scene, values, lightmapPages);
+    }
     std::vector<uint8_t> bin(12 + vv.size() * 12);
     const uint32_t head[3] = {0x58564152u /* "RAVX" */, 1u, uint32_t(vv.size())};
     std::memcpy(bin.data(), head, 12);
@@ -233,9 +243,9 @@ static void writeFiles(const fs::path& d, const Scene& scene, const BakeResult& 
   Scene exported = scene;
   for (size_t oi = 0; oi < exported.objects.size(); ++oi) {
     Object& obj = exported.objects[oi];
-    if (obj.cornerUVs.empty() && !obj.triangles.empty() && oi < r.lightmapUVs.size() &&
-        r.lightmapUVs[oi].size() == 3 * obj.triangles.size())
-      obj.cornerUVs = r.lightmapUVs[oi];
+    if (obj.cornerUVs.empty() && !obj.triangles.empty() && oi < lightmapUVs.size() &&
+        lightmapUVs[oi].size() == 3 * obj.triangles.size())
+      obj.cornerUVs = lightmapUVs[oi];
   }
   writeGltf((d / "scene.glb").string(), exported, eo);
   if (o.writeObj) writeObj((d / "scene.obj").string(), scene, eo);

@@ -154,7 +154,11 @@ void registerAtlas(CLI::App& app, Globals& g) {
       return *gpu.get();
     }, scene, mesh, o, cb);
     report(cb, "export", 0.0);
-    const std::vector<std::vector<glm::vec2>> uvs = inputLightmapUVs(scene, mesh, atlas);
+    std::vector<std::vector<glm::vec2>> uvs = inputLightmapUVs(scene, mesh, atlas);
+    // Reversed faces that prepareMesh turned over are written turned over (their UVs wind with them).
+    const std::vector<std::vector<uint32_t>> turned = turnedInputTriangles(mesh);
+    turnInputTriangles(scene, turned);
+    turnInputCorners(uvs, turned);
     eo.lightmapUVs = &uvs;
     if (obj) writeObj(a->out, scene, eo);
     else writeGltf(a->out, scene, eo);

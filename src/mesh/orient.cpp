@@ -1,4 +1,4 @@
-// Reversed faces on closed parts: turned over to agree with their neighbours (prepare_internal.h).
+// Reversed faces on closed parts: which triangles to turn over before pairing (prepare_internal.h).
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -8,15 +8,15 @@
 
 namespace radatlas::mesh_detail {
 
-size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflicts) {
-  if (conflicts.empty()) return 0;
-  const uint32_t n = uint32_t(pm.triangles.size());
+std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts) {
+  if (conflicts.empty()) return {};
+  const uint32_t n = uint32_t(tri.size());
   // Patches: triangles linked through paired (consistently oriented) edges. A patch's root is its
   // smallest triangle, so everything below runs in triangle order whatever the union order.
   UnionFind patch(n);
-  for (uint32_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      if (pm.neighbours[i][k] >= 0) patch.unite(i, uint32_t(pm.neighbours[i][k]));
+  for (uint32_t h = 0; h < 3 * n; ++h)
+    if (mate[h] != ~0u) patch.unite(h / 3, mate[h] / 3);
   std::vector<uint8_t> conflictEdge(size_t(3) * n, 0);
   for (uint32_t h : conflicts) conflictEdge[h] = 1;
   // Patch graph: an edge per conflict (two patches that traverse their shared edge the same way).
@@ -25,6 +25,7 @@ size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflict
     const uint32_t a = patch.find(conflicts[c] / 3), b = patch.find(conflicts[c + 1] / 3);
     if (a != b) links.push_back({a, b}), links.push_back({b, a});
   }
+  if (links.empty()) return {};
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
   // Per patch: area and whether every edge is paired or a conflict (no border).
@@ -32,20 +33,19 @@ size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflict
   std::vector<uint8_t> open(n, 0);
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t r = patch.find(i);
-    const glm::dvec3 a(pm.positions[pm.triangles[i].x]), b(pm.positions[pm.triangles[i].y]),
-        c(pm.positions[pm.triangles[i].z]);
+    const glm::dvec3 a(points[tri[i].x]), b(points[tri[i].y]), c(points[tri[i].z]);
     area[r] += 0.5 * glm::length(glm::cross(b - a, c - a));
     for (int k = 0; k < 3; ++k)
-      if (pm.neighbours[i][k] < 0 && !conflictEdge[3 * size_t(i) + k]) open[r] = 1;
+      if (mate[3 * size_t(i) + k] == ~0u && !conflictEdge[3 * size_t(i) + k]) open[r] = 1;
   }
   // Groups of patches joined by conflicts, two-coloured (across a conflict exactly one side must
   // turn). A group that is closed and two-colourable has one coherent orientation: the colour of
   // the smaller area turns (ties: the one without the group's first triangle). An open group keeps
   // its windings: on an open sheet the side to light may be the modeller's choice.
   std::vector<int8_t> colour(n, -1);
-  std::vector<uint8_t> turn(n, 0);
+  std::vector<uint8_t> turnPatch(n, 0);
   std::vector<uint32_t> group, stack;
-  size_t turned = 0;
+  bool any = false;
   for (uint32_t root = 0; root < n; ++root) {
     if (patch.find(root) != root || colour[root] >= 0) continue;
     auto first = std::lower_bound(links.begin(), links.end(), std::make_pair(root, 0u));
@@ -75,18 +75,44 @@ size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflict
     if (!closed || !twoColourable) continue;
     const int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
     for (uint32_t p : group)
-      if (colour[p] == turning) turn[p] = 1;
+      if (colour[p] == turning) turnPatch[p] = 1, any = true;
   }
-  for (uint32_t i = 0; i < n; ++i) {
-    if (!turn[patch.find(i)]) continue;
-    // (a, b, c) -> (a, c, b): edges (a,b), (b,c), (c,a) become (a,c), (c,b), (b,a).
-    std::swap(pm.triangles[i].y, pm.triangles[i].z);
-    std::swap(pm.neighbours[i].x, pm.neighbours[i].z);
-    if (!pm.cornerNormals.empty()) std::swap(pm.cornerNormals[3 * size_t(i) + 1], pm.cornerNormals[3 * size_t(i) + 2]);
-    if (!pm.cornerUVs.empty()) std::swap(pm.cornerUVs[3 * size_t(i) + 1], pm.cornerUVs[3 * size_t(i) + 2]);
-    ++turned;
-  }
-  return turned;
+  if (!any) return {};
+  std::vector<uint8_t> turn(n, 0);
+  for (uint32_t i = 0; i < n; ++i) turn[i] = turnPatch[patch.find(i)];
+  return turn;
 }
 
 }  // namespace radatlas::mesh_detail
+
+namespace radatlas {
+
+std::vector<std::vector<uint32_t>> turnedInputTriangles(const PreparedMesh& mesh) {
+  std::vector<std::vector<uint32_t>> out(mesh.sourceToPrepared.size());
+  if (mesh.turnedOver.empty()) return out;
+  // Removed triangles keep their windings: a duplicate's chart (buildAtlas with the scene) is laid
+  // out in its own corner order.
+  for (size_t o = 0; o < mesh.sourceToPrepared.size(); ++o)
+    for (size_t i = 0; i < mesh.sourceToPrepared[o].size(); ++i) {
+      const int32_t code = mesh.sourceToPrepared[o][i];
+      if (code >= 0 && size_t(code) < mesh.turnedOver.size() && mesh.turnedOver[size_t(code)]) out[o].push_back(uint32_t(i));
+    }
+  return out;
+}
+
+void turnInputTriangles(Scene& scene, const std::vector<std::vector<uint32_t>>& turned) {
+  for (size_t o = 0; o < scene.objects.size() && o < turned.size(); ++o) {
+    Object& obj = scene.objects[o];
+    auto corners = [&](auto& perCorner) {
+      for (uint32_t t : turned[o])
+        if (3 * size_t(t) + 2 < perCorner.size()) std::swap(perCorner[3 * size_t(t) + 1], perCorner[3 * size_t(t) + 2]);
+    };
+    for (uint32_t t : turned[o])
+      if (t < obj.triangles.size()) std::swap(obj.triangles[t].y, obj.triangles[t].z);
+    corners(obj.cornerNormals);
+    corners(obj.cornerUVs);
+    corners(obj.cornerLightmapUVs);
+  }
+}
+
+}  // namespace radatlas

@@ -153,66 +153,88 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
   }
 
   // ---- edge pairing on welded edges. Half-edge 3i+k runs from corner k to corner k+1 of i.
-  std::vector<std::pair<uint64_t, uint32_t>> edges;
-  edges.reserve(size_t(3) * nk);
-  for (uint32_t i = 0; i < nk; ++i) {
-    if (special[i]) continue;
-    for (uint32_t k = 0; k < 3; ++k) {
-      const uint32_t u = W[i][k], v = W[i][(k + 1) % 3];
-      edges.emplace_back((uint64_t(std::min(u, v)) << 32) | std::max(u, v), 3 * i + k);
-    }
-  }
-  std::sort(edges.begin(), edges.end());
+  // pairEdges fills mate, reversed, the counts and the stats below, and returns the inconsistent
+  // edges; it runs again when closed parts are turned over to undo reversed faces.
+  std::vector<uint32_t> mate;
+  std::vector<uint32_t> reversed;  // half-edge pairs of inconsistently oriented edges
+  std::vector<std::pair<uint32_t, uint32_t>> borderEdges;
+  UnionFind anyFan(0);  // corners joined through any shared welded edge (stats only)
   auto fromPoint = [&](uint32_t he) { return W[he / 3][he % 3]; };
   auto toPoint = [&](uint32_t he) { return W[he / 3][(he % 3 + 1) % 3]; };
   // Corner of half-edge he's triangle at welded point p (p is one of its two ends).
   auto cornerAt = [&](uint32_t he, uint32_t p) {
     return fromPoint(he) == p ? he : 3 * (he / 3) + (he % 3 + 1) % 3;
   };
-  std::vector<uint32_t> mate(size_t(3) * nk, ~0u);
-  std::vector<uint32_t> reversed;  // half-edge pairs of inconsistently oriented edges
-  std::vector<std::pair<uint32_t, uint32_t>> borderEdges;
-  UnionFind anyFan(stats ? size_t(3) * nk : 0);  // corners joined through any shared welded edge
-  for (size_t b = 0; b < edges.size();) {
-    size_t e = b;
-    while (e < edges.size() && edges[e].first == edges[b].first) ++e;
-    const size_t n = e - b;
-    const uint32_t lo = uint32_t(edges[b].first >> 32), hi = uint32_t(edges[b].first);
-    if (n == 1) {
-      if (stats) borderEdges.emplace_back(lo, hi);
-    } else if (n == 2) {
-      const uint32_t h0 = edges[b].second, h1 = edges[b + 1].second;
-      if (fromPoint(h0) != fromPoint(h1)) {
-        mate[h0] = h1;
-        mate[h1] = h0;
-      } else {
-        ++pm.inconsistentEdges;
-        reversed.push_back(h0);
-        reversed.push_back(h1);
+  auto pairEdges = [&]() {
+    std::vector<std::pair<uint64_t, uint32_t>> edges;
+    edges.reserve(size_t(3) * nk);
+    for (uint32_t i = 0; i < nk; ++i) {
+      if (special[i]) continue;
+      for (uint32_t k = 0; k < 3; ++k) {
+        const uint32_t u = W[i][k], v = W[i][(k + 1) % 3];
+        edges.emplace_back((uint64_t(std::min(u, v)) << 32) | std::max(u, v), 3 * i + k);
       }
-    } else {
-      ++pm.nonManifoldEdges;
-      for (size_t x = b; x < e; ++x) {
-        const uint32_t hx = edges[x].second;
-        if (mate[hx] != ~0u) continue;
-        for (size_t y = x + 1; y < e; ++y) {
-          const uint32_t hy = edges[y].second;
-          if (mate[hy] == ~0u && fromPoint(hy) != fromPoint(hx)) {
-            mate[hx] = hy;
-            mate[hy] = hx;
-            break;
+    }
+    std::sort(edges.begin(), edges.end());
+    mate.assign(size_t(3) * nk, ~0u);
+    reversed.clear();
+    borderEdges.clear();
+    anyFan = UnionFind(stats ? size_t(3) * nk : 0);
+    pm.nonManifoldEdges = 0;
+    size_t inconsistent = 0;
+    for (size_t b = 0; b < edges.size();) {
+      size_t e = b;
+      while (e < edges.size() && edges[e].first == edges[b].first) ++e;
+      const size_t n = e - b;
+      const uint32_t lo = uint32_t(edges[b].first >> 32), hi = uint32_t(edges[b].first);
+      if (n == 1) {
+        if (stats) borderEdges.emplace_back(lo, hi);
+      } else if (n == 2) {
+        const uint32_t h0 = edges[b].second, h1 = edges[b + 1].second;
+        if (fromPoint(h0) != fromPoint(h1)) {
+          mate[h0] = h1;
+          mate[h1] = h0;
+        } else {
+          ++inconsistent;
+          reversed.push_back(h0);
+          reversed.push_back(h1);
+        }
+      } else {
+        ++pm.nonManifoldEdges;
+        for (size_t x = b; x < e; ++x) {
+          const uint32_t hx = edges[x].second;
+          if (mate[hx] != ~0u) continue;
+          for (size_t y = x + 1; y < e; ++y) {
+            const uint32_t hy = edges[y].second;
+            if (mate[hy] == ~0u && fromPoint(hy) != fromPoint(hx)) {
+              mate[hx] = hy;
+              mate[hy] = hx;
+              break;
+            }
           }
         }
       }
+      if (stats)
+        for (size_t x = b + 1; x < e; ++x) {
+          anyFan.unite(cornerAt(edges[b].second, lo), cornerAt(edges[x].second, lo));
+          anyFan.unite(cornerAt(edges[b].second, hi), cornerAt(edges[x].second, hi));
+        }
+      b = e;
     }
-    if (stats)
-      for (size_t x = b + 1; x < e; ++x) {
-        anyFan.unite(cornerAt(edges[b].second, lo), cornerAt(edges[x].second, lo));
-        anyFan.unite(cornerAt(edges[b].second, hi), cornerAt(edges[x].second, hi));
-      }
-    b = e;
+    return inconsistent;
+  };
+  pm.inconsistentEdges = pairEdges();
+  // Reversed faces of closed parts: turn the smaller orientation over and pair again, so that
+  // their edges join like any other (charts span them, the bake lights the outside).
+  const std::vector<uint8_t> turned = closedPartTurns(W, w.weldPosition, mate, reversed);
+  if (!turned.empty()) {
+    for (uint32_t i = 0; i < nk; ++i)
+      if (turned[i]) std::swap(W[i].y, W[i].z), ++pm.reorientedTriangles;
+    pm.turnedOver = turned;
+    pm.inconsistentBorders = pairEdges();
+  } else {
+    pm.inconsistentBorders = pm.inconsistentEdges;
   }
-  edges = {};
 
   // ---- fans: corners linked through paired edges share a vertex.
   UnionFind fan(size_t(3) * nk);
@@ -351,18 +373,19 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
       const glm::vec3 fn = faceNormal(pm.positions[tr.x], pm.positions[tr.y], pm.positions[tr.z]);
       for (int k = 0; k < 3; ++k) {
         glm::vec3 n = fn;
+        // A turned triangle's corners 1 and 2 are its input corners 2 and 1.
+        const int sk = !turned.empty() && turned[i] ? (3 - k) % 3 : k;
         if (!ob.cornerNormals.empty()) {
-          const glm::vec3 in = ob.cornerNormals[3 * size_t(t) + k];
+          const glm::vec3 in = ob.cornerNormals[3 * size_t(t) + sk];
           const float l = glm::length(in);
           if (std::isfinite(l) && l > 1e-20f) n = in / l;
         }
         pm.cornerNormals[3 * size_t(i) + k] = n;
         pm.cornerUVs[3 * size_t(i) + k] =
-            ob.cornerUVs.empty() ? glm::vec2(0.0f) : ob.cornerUVs[3 * size_t(t) + k];
+            ob.cornerUVs.empty() ? glm::vec2(0.0f) : ob.cornerUVs[3 * size_t(t) + sk];
       }
     }
   }
-  pm.reorientedTriangles = orientClosedParts(pm, reversed);
   {
     std::vector<uint8_t> used(w.weldPosition.size(), 0);
     for (uint32_t p : pm.vertexWeld) used[p] = 1;

@@ -65,14 +65,16 @@ class UnionFind {
   std::vector<uint32_t> parent_;
 };
 
-/// Reversed faces: prepare leaves an edge that two triangles traverse the same way unpaired (two
-/// borders). `conflicts` holds such edges as pairs of half-edges 3 t + k (edge from corner k to
-/// k + 1 of prepared triangle t, as PreparedMesh::neighbours). Where the patches of consistently
-/// paired triangles joined by them close a surface and agree on one orientation, the patches of
-/// the smaller area are turned over (corners 1 and 2 swapped, with neighbours and corner
-/// attributes), so that the bake lights the side their neighbours face. Open surfaces keep their
-/// windings. Pairing, vertices and positions are unchanged. Returns the triangles turned.
+/// Reversed faces: an edge that exactly two triangles traverse the same way cannot pair them.
+/// `tri` are the kept triangles on welded points (`points`), `mate` the pairing of their
+/// half-edges 3 t + k (edge from corner k to k + 1; ~0u: unpaired), `conflicts` the unpaired
+/// same-way edges as pairs of half-edges. Where the patches of paired triangles joined by
+/// conflicts close a surface and agree on one orientation, the patches of the smaller area are to
+/// be turned over, so that every such edge pairs and the bake lights the side their neighbours
+/// face; open surfaces keep their windings. Returns one flag per triangle (1: turn it over), or
+/// nothing when no triangle turns.
 /// Cost: O(n log n) in triangles when there are conflicts, O(1) otherwise.
-size_t orientClosedParts(PreparedMesh& pm, const std::vector<uint32_t>& conflicts);
+std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts);
 
 }  // namespace radatlas::mesh_detail
