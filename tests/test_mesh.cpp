@@ -508,7 +508,8 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   // inconsistent edges around it): the top is turned back, every normal points out again, the
   // four edges pair like the others (a closed cube, no border) and nothing else moves. The same
   // quad alone on an open box (no bottom) keeps its winding and its four edges stay borders: on an
-  // open sheet the lit side is the modeller's.
+  // open sheet the lit side is the modeller's. A cube reversed on most of its surface is turned the
+  // right way too.
   const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
   const std::vector<glm::uvec3> bottom = {{0, 2, 3}, {0, 3, 1}}, top = {{4, 5, 7}, {4, 7, 6}},
                                 sides = {{0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
@@ -538,6 +539,20 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   EXPECT_EQ(b.positions.size(), g.positions.size());
   for (size_t i = 0; i < 12; ++i) EXPECT_EQ(std::count(&b.neighbours[i].x, &b.neighbours[i].x + 3, -1), 0) << i;
   for (size_t i = 0; i < 8; ++i) EXPECT_EQ(b.triangles[i], g.triangles[i]) << i;
+  // Reversed on most of its surface (the four sides, 8 of 12 triangles): the sides are the ones
+  // turned (the enclosed volume decides, not the smaller area), and the cube faces outwards.
+  {
+    std::vector<glm::uvec3> t;
+    for (glm::uvec3 q : sides) t.push_back(glm::uvec3(q.x, q.z, q.y));
+    t.insert(t.end(), bottom.begin(), bottom.end());
+    t.insert(t.end(), top.begin(), top.end());
+    const Scene mostly = oneObject(p, t);
+    const PreparedMesh m = prepareMesh(mostly);
+    checkPrepared(mostly, m);
+    EXPECT_EQ(m.reorientedTriangles, 8u);
+    EXPECT_EQ(m.inconsistentBorders, 0u);
+    for (size_t i = 0; i < 12; ++i) EXPECT_TRUE(outward(m, i)) << i;
+  }
   const Scene openBad = cube(false, true);
   const PreparedMesh o = prepareMesh(openBad);
   checkPrepared(openBad, o);

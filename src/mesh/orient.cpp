@@ -1,6 +1,7 @@
 // Reversed faces on closed parts: which triangles to turn over before pairing (prepare_internal.h).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -28,20 +29,33 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
   if (links.empty()) return {};
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
-  // Per patch: area and whether every edge is paired or a conflict (no border).
-  std::vector<double> area(n, 0.0);
+  // Per patch: area, signed volume term (6 x the signed volumes of the tetrahedra from the
+  // middle of the points' box: what a closed surface encloses does not depend on that point, and
+  // a central one keeps the terms small), the sum of their sizes, and whether every edge is
+  // paired or a conflict (no border).
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const glm::uvec3& t : tri)
+    for (int k = 0; k < 3; ++k) lo = glm::min(lo, glm::dvec3(points[t[k]])), hi = glm::max(hi, glm::dvec3(points[t[k]]));
+  const glm::dvec3 mid = 0.5 * (lo + hi);
+  std::vector<double> area(n, 0.0), volume6(n, 0.0), volumeScale(n, 0.0);
   std::vector<uint8_t> open(n, 0);
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t r = patch.find(i);
     const glm::dvec3 a(points[tri[i].x]), b(points[tri[i].y]), c(points[tri[i].z]);
     area[r] += 0.5 * glm::length(glm::cross(b - a, c - a));
+    const double t = glm::dot(a - mid, glm::cross(b - mid, c - mid));
+    volume6[r] += t;
+    volumeScale[r] += std::abs(t);
     for (int k = 0; k < 3; ++k)
       if (mate[3 * size_t(i) + k] == ~0u && !conflictEdge[3 * size_t(i) + k]) open[r] = 1;
   }
   // Groups of patches joined by conflicts, two-coloured (across a conflict exactly one side must
-  // turn). A group that is closed and two-colourable has one coherent orientation: the colour of
-  // the smaller area turns (ties: the one without the group's first triangle). An open group keeps
-  // its windings: on an open sheet the side to light may be the modeller's choice.
+  // turn). A group that is closed and two-colourable has one coherent orientation, and the colour
+  // to turn is the one that makes the enclosed volume positive (faces outwards), so that a part
+  // reversed on most of its surface is turned the right way too; where the volume is too small to
+  // tell (a flat closed sheet), the colour of the smaller area turns (ties: the one without the
+  // group's first triangle). An open group keeps its windings: on an open sheet the side to light
+  // may be the modeller's choice.
   std::vector<int8_t> colour(n, -1);
   std::vector<uint8_t> turnPatch(n, 0);
   std::vector<uint32_t> group, stack;
@@ -54,13 +68,15 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
     stack.assign(1, root);
     colour[root] = 0;
     bool closed = true, twoColourable = true;
-    double colourArea[2] = {0.0, 0.0};
+    double colourArea[2] = {0.0, 0.0}, colourVolume6[2] = {0.0, 0.0}, scale = 0.0;
     while (!stack.empty()) {
       const uint32_t p = stack.back();
       stack.pop_back();
       group.push_back(p);
       closed = closed && !open[p];
       colourArea[colour[p]] += area[p];
+      colourVolume6[colour[p]] += volume6[p];
+      scale += volumeScale[p];
       for (auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(p, 0u));
            it != links.end() && it->first == p; ++it) {
         const uint32_t q = it->second;
@@ -73,7 +89,11 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
       }
     }
     if (!closed || !twoColourable) continue;
-    const int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
+    int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
+    // The enclosed volume with colour 1 turned over (its terms negated): positive means colour 1
+    // is the one to turn.
+    const double v6 = colourVolume6[0] - colourVolume6[1];
+    if (std::abs(v6) > 1e-6 * scale) turning = v6 > 0 ? 1 : 0;
     for (uint32_t p : group)
       if (colour[p] == turning) turnPatch[p] = 1, any = true;
   }
