@@ -559,6 +559,27 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   EXPECT_EQ(o.inconsistentEdges, 4u);
   EXPECT_EQ(o.reorientedTriangles, 0u);
   EXPECT_EQ(o.inconsistentBorders, 4u);
+  // The open box with input normals: where they point outwards everywhere (the modeller's front,
+  // against the reversed top's winding), the top turns and its edges pair; where they follow each
+  // triangle's winding they tell nothing, and the top keeps its winding.
+  for (bool outwardNormals : {true, false}) {
+    SCOPED_TRACE(outwardNormals);
+    Scene withNormals = openBad;
+    Object& ob = withNormals.objects[0];
+    for (const glm::uvec3& t : ob.triangles) {
+      const glm::vec3 a = ob.positions[t.x], b = ob.positions[t.y], c = ob.positions[t.z];
+      glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+      if (outwardNormals && glm::dot(n, (a + b + c) / 3.0f - glm::vec3(0.5f)) < 0.0f) n = -n;
+      for (int k = 0; k < 3; ++k) ob.cornerNormals.push_back(n);
+    }
+    const PreparedMesh m = prepareMesh(withNormals);
+    checkPrepared(withNormals, m);
+    EXPECT_EQ(m.inconsistentEdges, 4u);
+    EXPECT_EQ(m.reorientedTriangles, outwardNormals ? 2u : 0u);
+    EXPECT_EQ(m.inconsistentBorders, outwardNormals ? 0u : 4u);
+    if (outwardNormals)
+      for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_TRUE(outward(m, i)) << i;
+  }
 }
 
 TEST(MeshPrepare, WeldToleranceOption) {

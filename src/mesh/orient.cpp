@@ -9,8 +9,15 @@
 
 namespace radatlas::mesh_detail {
 
+namespace {
+// An open sheet's side with most of its normal-weighted area (this share) facing against its
+// windings, beside one facing with them, is turned over.
+constexpr double kFacingShare = 0.5;
+}  // namespace
+
 std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
-                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts) {
+                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
+                                     const std::vector<float>& facing) {
   if (conflicts.empty()) return {};
   const uint32_t n = uint32_t(tri.size());
   // Patches: triangles linked through paired (consistently oriented) edges. A patch's root is its
@@ -37,12 +44,14 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
   for (const glm::uvec3& t : tri)
     for (int k = 0; k < 3; ++k) lo = glm::min(lo, glm::dvec3(points[t[k]])), hi = glm::max(hi, glm::dvec3(points[t[k]]));
   const glm::dvec3 mid = 0.5 * (lo + hi);
-  std::vector<double> area(n, 0.0), volume6(n, 0.0), volumeScale(n, 0.0);
+  std::vector<double> area(n, 0.0), volume6(n, 0.0), volumeScale(n, 0.0), agree(n, 0.0), withNormals(n, 0.0);
   std::vector<uint8_t> open(n, 0);
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t r = patch.find(i);
     const glm::dvec3 a(points[tri[i].x]), b(points[tri[i].y]), c(points[tri[i].z]);
-    area[r] += 0.5 * glm::length(glm::cross(b - a, c - a));
+    const double ar = 0.5 * glm::length(glm::cross(b - a, c - a));
+    area[r] += ar;
+    if (i < facing.size() && facing[i] != 0.0f) agree[r] += ar * double(facing[i]), withNormals[r] += ar;
     const double t = glm::dot(a - mid, glm::cross(b - mid, c - mid));
     volume6[r] += t;
     volumeScale[r] += std::abs(t);
@@ -69,6 +78,7 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
     colour[root] = 0;
     bool closed = true, twoColourable = true;
     double colourArea[2] = {0.0, 0.0}, colourVolume6[2] = {0.0, 0.0}, scale = 0.0;
+    double colourAgree[2] = {0.0, 0.0}, colourNormals[2] = {0.0, 0.0};
     while (!stack.empty()) {
       const uint32_t p = stack.back();
       stack.pop_back();
@@ -76,6 +86,8 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
       closed = closed && !open[p];
       colourArea[colour[p]] += area[p];
       colourVolume6[colour[p]] += volume6[p];
+      colourAgree[colour[p]] += agree[p];
+      colourNormals[colour[p]] += withNormals[p];
       scale += volumeScale[p];
       for (auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(p, 0u));
            it != links.end() && it->first == p; ++it) {
@@ -88,8 +100,22 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
         }
       }
     }
-    if (!closed || !twoColourable) continue;
+    if (!twoColourable) continue;
     int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
+    if (!closed) {
+      // An open sheet turns only where the input normals say which side is its front: one
+      // colour's normals mostly point against its windings while the other's agree with theirs
+      // (smooth normals across the reversed edges). Normals that follow each winding tell nothing.
+      int8_t against = -1;
+      for (int8_t c = 0; c < 2; ++c)
+        if (colourNormals[c] > 0 && colourAgree[c] < -kFacingShare * colourNormals[c] &&
+            colourNormals[1 - c] > 0 && colourAgree[1 - c] > kFacingShare * colourNormals[1 - c])
+          against = c;
+      if (against < 0) continue;
+      for (uint32_t p : group)
+        if (colour[p] == against) turnPatch[p] = 1, any = true;
+      continue;
+    }
     // The enclosed volume with colour 1 turned over (its terms negated): positive means colour 1
     // is the one to turn.
     const double v6 = colourVolume6[0] - colourVolume6[1];
