@@ -2,6 +2,8 @@
 // GPU counts against the exact CPU count, determinism, options, input-triangle UVs.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -198,6 +200,40 @@ TEST(Atlas, PackSplitsFillAPageThatFewChartsLeaveEmpty) {
   // Deterministic: the same input gives the same UVs.
   const Atlas again = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(again.cornerUV, on.cornerUV);
+  test::expectNoValidationMessages();
+}
+
+TEST(Atlas, PackSplitsRunBesideManyChartsOfDuplicates) {
+  // The same strip with hundreds of its triangles duplicated (each duplicate, removed by
+  // prepareMesh, gets a one-triangle chart of its own): those charts are not the kind the
+  // pack-driven splits are for and do not count towards their chart limit, so the strip is still
+  // split to fill the page.
+  const PreparedMesh strip = strip40x1();
+  Scene s = test::makeScene(strip);
+  Object& ob = s.objects[0];
+  std::set<std::pair<uint32_t, uint32_t>> used;
+  const size_t n = ob.triangles.size();
+  for (size_t t = 0; t < n; ++t) {
+    const glm::uvec3 f = ob.triangles[t];
+    auto edge = [&](int k) { return std::minmax(f[k], f[(k + 1) % 3]); };
+    if (used.count(edge(0)) || used.count(edge(1)) || used.count(edge(2))) continue;
+    for (int k = 0; k < 3; ++k) used.insert(edge(k));
+    ob.triangles.push_back(f);
+    ob.triangleMaterial.push_back(0);
+    ob.triangleFace.push_back(uint32_t(ob.triangleFace.size()));
+  }
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_GT(m.duplicatesRemoved(), 200u);
+  AtlasOptions o;
+  o.width = 256, o.height = 256;
+  o.longChartShare = 0;
+  o.packSplits = false;
+  const Atlas off = buildAtlas(test::gpu(), s, m, o);
+  EXPECT_EQ(off.report.charts, 1u);
+  o.packSplits = true;
+  const Atlas on = buildAtlas(test::gpu(), s, m, o);
+  EXPECT_GE(on.report.splitsPack, 1u);
+  EXPECT_GT(on.report.utilization, off.report.utilization + 0.2);
   test::expectNoValidationMessages();
 }
 

@@ -397,7 +397,9 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // stop after kPackSplitPatience rounds without a better one. Each round starts from the last
   // one, better or not (packing success is not monotone; double-torus at 1024^2, with probes up to
   // 128 charts: 0.581 -> 0.605 -> 0.620 -> 0.627 -> 0.637 -> 0.650 -> 0.658 -> 0.662).
-  if (settings.fixed && options.packSplits && accepted.size() <= kPackSplitCharts &&
+  // The charts of removed triangles (duplicates, zero-area footprints) do not count towards
+  // kPackSplitCharts: they are single triangles that pack in the gaps, and they are never split.
+  if (settings.fixed && options.packSplits && countCharts(accepted, ntPrepared) <= kPackSplitCharts &&
       atlas.report.utilization < kPackSplitBelow) {
     std::vector<atlas::Accepted> cur = accepted;
     Atlas curAtlas = atlas;
