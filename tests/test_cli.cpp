@@ -154,9 +154,12 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
   // so: the written models have no inconsistently oriented edge, every face winds outwards, and
   // every lightmap UV triangle winds as the others (none flipped against its face).
   const std::string dir = radatlas::test::tempDir();
+  // Normals per face as an exporter writes them for each winding (the top's point inwards).
   std::string obj = write("cube_reversed_top.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
-                                                   "f 1 3 4\nf 1 4 2\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
-                                                   "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\nf 5 8 6\nf 5 7 8\n");
+                                                   "vn 0 0 -1\nvn 0 -1 0\nvn 0 1 0\nvn -1 0 0\nvn 1 0 0\n"
+                                                   "f 1//1 3//1 4//1\nf 1//1 4//1 2//1\nf 1//2 2//2 6//2\nf 1//2 6//2 5//2\n"
+                                                   "f 3//3 7//3 8//3\nf 3//3 8//3 4//3\nf 1//4 5//4 7//4\nf 1//4 7//4 3//4\n"
+                                                   "f 2//5 4//5 8//5\nf 2//5 8//5 6//5\nf 5//1 8//1 6//1\nf 5//1 7//1 8//1\n");
   std::string lights = write("cube_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
   CliResult a = run("atlas " + obj + " -o " + dir + "/atlas.obj --res 64");
   ASSERT_EQ(a.status, 0) << a.err;
@@ -180,7 +183,17 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
       positive += e1.x * e2.y - e1.y * e2.x > 0.0f;
     }
     EXPECT_TRUE(positive == 0 || positive == 12) << positive << " of 12 UV triangles wind one way";
+    // scene.glb carries the normals: the top's turned with its winding, so all point outwards.
+    if (!o.cornerNormals.empty()) {
+      ASSERT_EQ(o.cornerNormals.size(), 36u);
+      for (size_t c = 0; c < 36; ++c) {
+        const glm::vec3 p0 = o.positions[o.triangles[c / 3].x], p1 = o.positions[o.triangles[c / 3].y],
+                        p2 = o.positions[o.triangles[c / 3].z];
+        EXPECT_GT(glm::dot(o.cornerNormals[c], (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)), 0.0f) << c;
+      }
+    }
   }
+  EXPECT_FALSE(radatlas::importScene(dir + "/bake/scene.glb").objects[0].cornerNormals.empty());
 }
 
 TEST(Cli, InfoOfBuiltinScene) {

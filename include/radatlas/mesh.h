@@ -123,7 +123,9 @@ PreparedMesh prepareMesh(const Scene& scene, const PrepareOptions& options = {})
 std::vector<std::vector<uint32_t>> turnedInputTriangles(const PreparedMesh& mesh);
 
 /// Turns those triangles over in `scene`: corners 1 and 2 swapped in Object::triangles,
-/// cornerNormals, cornerUVs and cornerLightmapUVs. `turned` comes from turnedInputTriangles on a mesh prepared from
+/// cornerNormals, cornerUVs and cornerLightmapUVs, and a corner normal that points against the
+/// turned face (written for the old winding) negated, as prepareMesh does in
+/// PreparedMesh::cornerNormals. `turned` comes from turnedInputTriangles on a mesh prepared from
 /// this scene. Cost: O(turned triangles).
 void turnInputTriangles(Scene& scene, const std::vector<std::vector<uint32_t>>& turned);
 

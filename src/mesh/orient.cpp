@@ -158,6 +158,20 @@ void turnInputTriangles(Scene& scene, const std::vector<std::vector<uint32_t>>& 
     corners(obj.cornerNormals);
     corners(obj.cornerUVs);
     corners(obj.cornerLightmapUVs);
+    // Normals written for the old winding (pointing against the turned face) turn with it; smooth
+    // normals that already pointed to the front stay.
+    if (obj.cornerNormals.size() == 3 * obj.triangles.size())
+      for (uint32_t t : turned[o]) {
+        if (t >= obj.triangles.size()) continue;
+        const glm::uvec3 f = obj.triangles[t];
+        if (f.x >= obj.positions.size() || f.y >= obj.positions.size() || f.z >= obj.positions.size()) continue;
+        const glm::dvec3 a(obj.positions[f.x]), b(obj.positions[f.y]), c(obj.positions[f.z]);
+        const glm::dvec3 fn = glm::cross(b - a, c - a);
+        for (int k = 0; k < 3; ++k) {
+          glm::vec3& n = obj.cornerNormals[3 * size_t(t) + k];
+          if (glm::dot(glm::dvec3(n), fn) < 0.0) n = -n;
+        }
+      }
   }
 }
 

@@ -393,14 +393,17 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
       if (!options.cornerAttributes) continue;
       const glm::uvec3& tr = pm.triangles[i];
       const glm::vec3 fn = faceNormal(pm.positions[tr.x], pm.positions[tr.y], pm.positions[tr.z]);
+      const bool turnedOver = !turned.empty() && turned[i];
       for (int k = 0; k < 3; ++k) {
         glm::vec3 n = fn;
         // A turned triangle's corners 1 and 2 are its input corners 2 and 1.
-        const int sk = !turned.empty() && turned[i] ? (3 - k) % 3 : k;
+        const int sk = turnedOver ? (3 - k) % 3 : k;
         if (!ob.cornerNormals.empty()) {
           const glm::vec3 in = ob.cornerNormals[3 * size_t(t) + sk];
           const float l = glm::length(in);
           if (std::isfinite(l) && l > 1e-20f) n = in / l;
+          // A turned triangle's normals written for its old winding turn with it.
+          if (turnedOver && glm::dot(n, fn) < 0.0f) n = -n;
         }
         pm.cornerNormals[3 * size_t(i) + k] = n;
         pm.cornerUVs[3 * size_t(i) + k] =
