@@ -163,7 +163,7 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
   std::string lights = write("cube_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
   CliResult a = run("atlas " + obj + " -o " + dir + "/atlas.obj --res 64");
   ASSERT_EQ(a.status, 0) << a.err;
-  EXPECT_NE(a.err.find("2 triangles of closed parts were turned over"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("2 triangles were turned over"), std::string::npos) << a.err;
   CliResult b = run("bake " + obj + " -o " + dir + "/bake --res 64 --lights " + lights + " --quiet");
   ASSERT_EQ(b.status, 0) << b.err;
   for (const std::string& f : {dir + "/atlas.obj", dir + "/bake/scene.glb"}) {

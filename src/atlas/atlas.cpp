@@ -488,7 +488,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
                     " two triangles wound in opposite directions (reversed faces)";
     if (t > 0)
       w += ": " + std::to_string(t) + (t == 1 ? " triangle" : " triangles") +
-           " of closed parts were turned over to face as their neighbours (in the outputs too), so charts join across " +
+           " were turned over to face as their neighbours (in the outputs too), so charts join across " +
            std::to_string(e - b) + " of these edges";
     if (b > 0)
       w += std::string(t > 0 ? "; " : ": ") + std::to_string(b) + (b == 1 ? " edge is" : " edges are") +

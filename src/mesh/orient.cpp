@@ -1,4 +1,5 @@
-// Reversed faces on closed parts: which triangles to turn over before pairing (prepare_internal.h).
+// Reversed faces: which triangles to turn over before pairing, and the same turn in a scene
+// written out (prepare_internal.h, mesh.h).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,7 +16,31 @@ namespace {
 constexpr double kFacingShare = 0.5;
 }  // namespace
 
-std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::vector<glm::uvec3>& tri,
+                               const std::vector<uint32_t>& keptGlobal) {
+  std::vector<float> facing(tri.size(), 0.0f);
+  size_t o = 0;
+  for (uint32_t i = 0; i < tri.size(); ++i) {
+    const uint32_t g = keptGlobal[i];
+    while (g >= w.objectTriangleOffset[o + 1]) ++o;
+    const Object& ob = scene.objects[o];
+    const size_t t = g - w.objectTriangleOffset[o];
+    if (ob.cornerNormals.size() != 3 * ob.triangles.size()) continue;
+    const glm::dvec3 a(w.weldPosition[tri[i].x]), b(w.weldPosition[tri[i].y]), c(w.weldPosition[tri[i].z]);
+    const glm::dvec3 fn = glm::cross(b - a, c - a);
+    glm::dvec3 nm(0.0);
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3 v(ob.cornerNormals[3 * t + k]);
+      const double l = glm::length(v);
+      if (std::isfinite(l) && l > 1e-20) nm += v / l;
+    }
+    const double lf = glm::length(fn), lm = glm::length(nm);
+    if (lf > 0 && lm > 1e-6 && std::isfinite(lf) && std::isfinite(lm)) facing[i] = float(glm::dot(fn, nm) / (lf * lm));
+  }
+  return facing;
+}
+
+std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
                                      const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
                                      const std::vector<float>& facing) {
   if (conflicts.empty()) return {};
@@ -63,8 +88,9 @@ std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const s
   // to turn is the one that makes the enclosed volume positive (faces outwards), so that a part
   // reversed on most of its surface is turned the right way too; where the volume is too small to
   // tell (a flat closed sheet), the colour of the smaller area turns (ties: the one without the
-  // group's first triangle). An open group keeps its windings: on an open sheet the side to light
-  // may be the modeller's choice.
+  // group's first triangle). An open group keeps its windings (on an open sheet the side to light
+  // may be the modeller's choice; turning the smaller side turned fordFocus's headlight lens dark)
+  // unless the input normals tell its front.
   std::vector<int8_t> colour(n, -1);
   std::vector<uint8_t> turnPatch(n, 0);
   std::vector<uint32_t> group, stack;

@@ -226,29 +226,8 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
   pm.inconsistentEdges = pairEdges();
   // Reversed faces of closed parts: turn the smaller orientation over and pair again, so that
   // their edges join like any other (charts span them, the bake lights the outside).
-  std::vector<float> facing;  // per kept triangle: cos(winding normal, input normals' mean), 0: none
-  if (!reversed.empty()) {
-    facing.assign(nk, 0.0f);
-    size_t o = 0;
-    for (uint32_t i = 0; i < nk; ++i) {
-      const uint32_t g = keptGlobal[i];
-      while (g >= w.objectTriangleOffset[o + 1]) ++o;
-      const Object& ob = scene.objects[o];
-      const size_t t = g - w.objectTriangleOffset[o];
-      if (ob.cornerNormals.size() != 3 * ob.triangles.size() || special[i]) continue;
-      const glm::dvec3 a(w.weldPosition[W[i].x]), b(w.weldPosition[W[i].y]), c(w.weldPosition[W[i].z]);
-      const glm::dvec3 fn = glm::cross(b - a, c - a);
-      glm::dvec3 nm(0.0);
-      for (int k = 0; k < 3; ++k) {
-        const glm::dvec3 v(ob.cornerNormals[3 * t + k]);
-        const double l = glm::length(v);
-        if (std::isfinite(l) && l > 1e-20) nm += v / l;
-      }
-      const double lf = glm::length(fn), lm = glm::length(nm);
-      if (lf > 0 && lm > 1e-6 && std::isfinite(lf) && std::isfinite(lm)) facing[i] = float(glm::dot(fn, nm) / (lf * lm));
-    }
-  }
-  const std::vector<uint8_t> turned = closedPartTurns(W, w.weldPosition, mate, reversed, facing);
+  const std::vector<float> facing = reversed.empty() ? std::vector<float>{} : inputFacing(scene, w, W, keptGlobal);
+  const std::vector<uint8_t> turned = reversedFaceTurns(W, w.weldPosition, mate, reversed, facing);
   if (!turned.empty()) {
     for (uint32_t i = 0; i < nk; ++i)
       if (turned[i]) std::swap(W[i].y, W[i].z), ++pm.reorientedTriangles;

@@ -65,6 +65,12 @@ class UnionFind {
   std::vector<uint32_t> parent_;
 };
 
+/// Per kept triangle `tri[i]` (on welded points, scene triangle keptGlobal[i]): the cosine between
+/// its winding normal and the mean of its input corner normals, 0 where its object has none or
+/// they cancel (reversedFaceTurns' `facing`). Cost: O(triangles).
+std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::vector<glm::uvec3>& tri,
+                               const std::vector<uint32_t>& keptGlobal);
+
 /// Reversed faces: an edge that exactly two triangles traverse the same way cannot pair them.
 /// `tri` are the kept triangles on welded points (`points`), `mate` the pairing of their
 /// half-edges 3 t + k (edge from corner k to k + 1; ~0u: unpaired), `conflicts` the unpaired
@@ -78,7 +84,7 @@ class UnionFind {
 /// against its windings, beside one whose normals face with them, turns. Returns one flag per
 /// triangle (1: turn it over), or nothing when no triangle turns.
 /// Cost: O(n log n) in triangles when there are conflicts, O(1) otherwise.
-std::vector<uint8_t> closedPartTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
                                      const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
                                      const std::vector<float>& facing);
 
