@@ -532,6 +532,10 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   EXPECT_EQ(b.inconsistentEdges, 4u);
   EXPECT_EQ(b.reorientedTriangles, 2u);
   EXPECT_EQ(b.inconsistentBorders, 0u);
+  const MeshInfo bi = analyzeScene(bad);
+  EXPECT_EQ(bi.inconsistentEdges, 4u);
+  EXPECT_EQ(bi.reorientedTriangles, 2u);
+  EXPECT_EQ(bi.boundaryLoops, 0u);  // the turned top's edges pair: a closed cube
   ASSERT_EQ(b.triangles.size(), 12u);
   for (size_t i = 0; i < 12; ++i) EXPECT_TRUE(outward(b, i)) << i;
   // Every edge pairs, as on the good cube, whose vertices the turned cube shares one for one;

@@ -156,6 +156,8 @@ struct MeshInfo {
                                          // (fan: triangles connected through welded edges at that
                                          // point, any orientation): bowties
   size_t inconsistentEdges = 0;          // welded edges with 2 kept triangles oriented the same way
+  size_t reorientedTriangles = 0;        // of those triangles, the ones prepareMesh turns over
+                                         // (PreparedMesh::reorientedTriangles)
   size_t degenerateTriangles = 0;        // zero area, as PrepareOptions::removeDegenerate defines
                                          // (counted whatever that option says)
   size_t duplicateTriangles = 0;         // same welded point set as an earlier non-zero-area

@@ -43,6 +43,7 @@ void registerInfo(CLI::App& app, Globals& g) {
         {"nonmanifold_edges", "non-manifold edges", info.nonManifoldEdges},
         {"nonmanifold_vertices", "non-manifold vertices", info.nonManifoldVertices},
         {"inconsistent_edges", "inconsistently oriented edges", info.inconsistentEdges},
+        {"reoriented_triangles", "reversed triangles turned over", info.reorientedTriangles},
         {"degenerate_triangles", "degenerate triangles", info.degenerateTriangles},
         {"duplicate_triangles", "duplicate triangles", info.duplicateTriangles},
         {"t_junctions", "T-junctions", info.tJunctions},
