@@ -99,6 +99,8 @@ TEST(IoExport, ObjRoundTripWithLightmapUVs) {
     const Object& b = objectNamed(back, a.name);
     EXPECT_EQ(corners(b), corners(a));  // 9 significant digits: exact for floats
     EXPECT_EQ(b.cornerUVs, f.lightmap[o]);
+    ASSERT_FALSE(a.cornerNormals.empty());
+    EXPECT_EQ(b.cornerNormals, a.cornerNormals);  // the file's vn, written back
     // Materials survive through the MTL.
     for (size_t t = 0; t < a.triangles.size(); ++t) {
       const Material& ma = f.scene.materials[a.triangleMaterial[t]];
@@ -116,6 +118,12 @@ TEST(IoExport, ObjRoundTripWithLightmapUVs) {
   writeObj(dir + "/plain.obj", f.scene, ExportOptions{});
   Scene plain = importScene(dir + "/plain.obj");
   EXPECT_EQ(objectNamed(plain, "box").cornerUVs, objectNamed(f.scene, "box").cornerUVs);
+  EXPECT_EQ(objectNamed(plain, "box").cornerNormals, objectNamed(f.scene, "box").cornerNormals);
+  // Shared normals are written once: the cube's 6 face normals, not one per corner.
+  const std::string text = slurp(dir + "/plain.obj");
+  size_t vn = 0;
+  for (size_t at = text.find("\nvn "); at != std::string::npos; at = text.find("\nvn ", at + 1)) ++vn;
+  EXPECT_LE(vn, 12u) << text.substr(0, 400);
 }
 
 namespace {

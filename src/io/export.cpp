@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <tuple>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -183,7 +185,7 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
     out += version();
     out += lm ? " export: vt = lightmap UVs\n" : " export\n";
     if (options.objWriteMtl && !scene.materials.empty()) out += "mtllib " + mtlName + "\n";
-    uint64_t vBase = 1, tBase = 1;
+    uint64_t vBase = 1, tBase = 1, nBase = 1;
     for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
       const Object& o = scene.objects[oi];
       out += "o " + objName(o.name, "object" + std::to_string(oi)) + "\n";
@@ -207,6 +209,46 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
           out += '\n';
           piece();
         }
+      // Normals (the file's vn, kept through import): one vn per distinct value, in order of first
+      // use; a zero or non-finite one takes the unit face normal.
+      std::vector<uint32_t> nIndex;
+      if (o.cornerNormals.size() == 3 * o.triangles.size() && !o.triangles.empty()) {
+        nIndex.resize(o.cornerNormals.size());
+        std::unordered_map<uint64_t, std::vector<std::pair<glm::vec3, uint32_t>>> seen;
+        uint32_t next = 0;
+        for (size_t t = 0; t < o.triangles.size(); ++t) {
+          const glm::uvec3 T = o.triangles[t];
+          for (int k = 0; k < 3; ++k) {
+            glm::vec3 n = o.cornerNormals[3 * t + k];
+            const float l = glm::length(n);
+            if (!(l > 1e-20f) || !std::isfinite(l)) {
+              const glm::vec3 fn = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
+              const float lf = glm::length(fn);
+              n = lf > 1e-30f && std::isfinite(lf) ? fn / lf : glm::vec3(0, 0, 1);
+            }
+            uint32_t bits[3];
+            std::memcpy(bits, &n, sizeof bits);
+            const uint64_t key = (uint64_t(bits[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(bits[1]) << 21) ^ bits[2];
+            auto& bucket = seen[key];
+            uint32_t id = UINT32_MAX;
+            for (const auto& [v, i] : bucket)
+              if (std::memcmp(&v, &n, sizeof n) == 0) id = i;
+            if (id == UINT32_MAX) {
+              id = next++;
+              bucket.push_back({n, id});
+              out += "vn ";
+              appendFloat(out, n.x);
+              out += ' ';
+              appendFloat(out, n.y);
+              out += ' ';
+              appendFloat(out, n.z);
+              out += '\n';
+              piece();
+            }
+            nIndex[3 * t + k] = id;
+          }
+        }
+      }
       uint32_t current = UINT32_MAX;
       for (size_t t = 0; t < o.triangles.size(); ++t) {
         if (options.objWriteMtl && o.triangleMaterial[t] != current) {
@@ -221,12 +263,17 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
             out += '/';
             appendUint(out, tBase + 3 * t + k);
           }
+          if (!nIndex.empty()) {
+            out += uv ? "/" : "//";
+            appendUint(out, nBase + nIndex[3 * t + k]);
+          }
         }
         out += '\n';
         piece();
       }
       vBase += o.positions.size();
       if (uv) tBase += uv->size();
+      if (!nIndex.empty()) nBase += *std::max_element(nIndex.begin(), nIndex.end()) + 1;
     }
     write(out.data(), out.size());
   });
