@@ -506,10 +506,8 @@ TEST(MeshPrepare, InconsistentOrientationIsBorder) {
 TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   // A unit cube, outward; then the same with its top quad reversed (two triangles, four
   // inconsistent edges around it): the top is turned back, every normal points out again, the
-  // four edges pair like the others (a closed cube, no border) and nothing else moves. The same
-  // quad alone on an open box (no bottom) keeps its winding and its four edges stay borders: on an
-  // open sheet the lit side is the modeller's. A cube reversed on most of its surface is turned the
-  // right way too.
+  // four edges pair like the others (a closed cube, no border) and nothing else moves. A cube
+  // reversed on most of its surface is turned the right way too. Open sheets: below.
   const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
   const std::vector<glm::uvec3> bottom = {{0, 2, 3}, {0, 3, 1}}, top = {{4, 5, 7}, {4, 7, 6}},
                                 sides = {{0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
@@ -557,15 +555,31 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
     EXPECT_EQ(m.inconsistentBorders, 0u);
     for (size_t i = 0; i < 12; ++i) EXPECT_TRUE(outward(m, i)) << i;
   }
+  // An open box (no bottom) whose reversed top is enclosed by the reversed edges: a piece of the
+  // box's sheet wound the other way, turned as on the closed cube.
   const Scene openBad = cube(false, true);
   const PreparedMesh o = prepareMesh(openBad);
   checkPrepared(openBad, o);
   EXPECT_EQ(o.inconsistentEdges, 4u);
-  EXPECT_EQ(o.reorientedTriangles, 0u);
-  EXPECT_EQ(o.inconsistentBorders, 4u);
+  EXPECT_EQ(o.reorientedTriangles, 2u);
+  EXPECT_EQ(o.inconsistentBorders, 0u);
+  for (size_t i = 0; i < o.triangles.size(); ++i) EXPECT_TRUE(outward(o, i)) << i;
+  // Two open quads meeting on one edge, the second wound against the first: a separate part
+  // along a seam (one reversed edge, two free ones per triangle side), which keeps its windings.
+  {
+    const Scene seam = oneObject({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0.5f}, {2, 1, 0.5f}},
+                                 {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}});
+    Scene flipped = seam;
+    for (size_t t = 2; t < 4; ++t) std::swap(flipped.objects[0].triangles[t].y, flipped.objects[0].triangles[t].z);
+    const PreparedMesh m = prepareMesh(flipped);
+    checkPrepared(flipped, m);
+    EXPECT_EQ(m.inconsistentEdges, 1u);
+    EXPECT_EQ(m.reorientedTriangles, 0u);
+    EXPECT_EQ(m.inconsistentBorders, 1u);
+  }
   // The open box with input normals: where they point outwards everywhere (the modeller's front,
   // against the reversed top's winding), the top turns and its edges pair; where they follow each
-  // triangle's winding they tell nothing, and the top keeps its winding.
+  // triangle's winding they say each triangle's front, and the top keeps its winding.
   for (bool outwardNormals : {true, false}) {
     SCOPED_TRACE(outwardNormals);
     Scene withNormals = openBad;

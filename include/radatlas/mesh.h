@@ -78,10 +78,11 @@ struct PreparedMesh {
   size_t reorientedTriangles = 0;  // triangles turned over (corners 1 and 2 swapped) to face as
                                    // their neighbours across such edges, where those patches close
                                    // a surface (reversed faces of a solid: the side that makes the
-                                   // enclosed volume positive), or where an open sheet's input
-                                   // normals face against its windings; the edges then pair like
-                                   // any other. Other open sheets keep their windings. The bake
-                                   // lights the side a prepared triangle faces.
+                                   // enclosed volume positive), or on an open sheet where its input
+                                   // normals face against its windings or, without normals, where
+                                   // the reversed edges enclose the smaller side; the edges then
+                                   // pair like any other. Other open sheets keep their windings.
+                                   // The bake lights the side a prepared triangle faces.
   size_t inconsistentBorders = 0;  // inconsistent edges left after turning (on open sheets, or
                                    // non-orientable through them): each is two borders
   std::vector<uint8_t> turnedOver; // per triangle: 1 when turned over (reorientedTriangles of

@@ -14,6 +14,10 @@ namespace {
 // An open sheet's side with most of its normal-weighted area (this share) facing against its
 // windings, beside one facing with them, is turned over.
 constexpr double kFacingShare = 0.5;
+// An open sheet's smaller side without normals turns when reversed edges are this share of its
+// border edges (the others free): elephant-with-holes with every 7th triangle reversed 0.89;
+// fordFocus's reversed seams 0.14-0.46 and poolTable's 0.67, between separate parts.
+constexpr double kEnclosedShare = 0.75;
 }  // namespace
 
 std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::vector<glm::uvec3>& tri,
@@ -71,6 +75,7 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
   const glm::dvec3 mid = 0.5 * (lo + hi);
   std::vector<double> area(n, 0.0), volume6(n, 0.0), volumeScale(n, 0.0), agree(n, 0.0), withNormals(n, 0.0);
   std::vector<uint8_t> open(n, 0);
+  std::vector<uint32_t> borderEdges(n, 0), conflictEdges(n, 0);
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t r = patch.find(i);
     const glm::dvec3 a(points[tri[i].x]), b(points[tri[i].y]), c(points[tri[i].z]);
@@ -80,8 +85,10 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
     const double t = glm::dot(a - mid, glm::cross(b - mid, c - mid));
     volume6[r] += t;
     volumeScale[r] += std::abs(t);
-    for (int k = 0; k < 3; ++k)
-      if (mate[3 * size_t(i) + k] == ~0u && !conflictEdge[3 * size_t(i) + k]) open[r] = 1;
+    for (int k = 0; k < 3; ++k) {
+      if (conflictEdge[3 * size_t(i) + k]) ++conflictEdges[r];
+      else if (mate[3 * size_t(i) + k] == ~0u) open[r] = 1, ++borderEdges[r];
+    }
   }
   // Groups of patches joined by conflicts, two-coloured (across a conflict exactly one side must
   // turn). A group that is closed and two-colourable has one coherent orientation, and the colour
@@ -105,6 +112,7 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
     bool closed = true, twoColourable = true;
     double colourArea[2] = {0.0, 0.0}, colourVolume6[2] = {0.0, 0.0}, scale = 0.0;
     double colourAgree[2] = {0.0, 0.0}, colourNormals[2] = {0.0, 0.0};
+    size_t colourBorder[2] = {0, 0}, colourConflict[2] = {0, 0};
     while (!stack.empty()) {
       const uint32_t p = stack.back();
       stack.pop_back();
@@ -114,6 +122,8 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
       colourVolume6[colour[p]] += volume6[p];
       colourAgree[colour[p]] += agree[p];
       colourNormals[colour[p]] += withNormals[p];
+      colourBorder[colour[p]] += borderEdges[p];
+      colourConflict[colour[p]] += conflictEdges[p];
       scale += volumeScale[p];
       for (auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(p, 0u));
            it != links.end() && it->first == p; ++it) {
@@ -129,14 +139,23 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
     if (!twoColourable) continue;
     int8_t turning = colourArea[0] < colourArea[1] ? 0 : 1;
     if (!closed) {
-      // An open sheet turns only where the input normals say which side is its front: one
-      // colour's normals mostly point against its windings while the other's agree with theirs
-      // (smooth normals across the reversed edges). Normals that follow each winding tell nothing.
+      // An open sheet has no inside to tell its front. Where the input normals tell it (one
+      // colour's normals mostly point against its windings while the other's agree with theirs:
+      // smooth normals across the reversed edges), the colour against them turns; normals that
+      // follow each winding say each triangle's front themselves, and nothing turns. Without
+      // normals, the smaller colour turns only where the reversed edges make up most of its
+      // border (kEnclosedShare): pieces of one sheet wound the other way, not a separate part
+      // that touches it along a seam (fordFocus's headlight lens meets the body on 12 reversed
+      // edges and 14 free ones, and turning it baked it dark).
       int8_t against = -1;
       for (int8_t c = 0; c < 2; ++c)
         if (colourNormals[c] > 0 && colourAgree[c] < -kFacingShare * colourNormals[c] &&
             colourNormals[1 - c] > 0 && colourAgree[1 - c] > kFacingShare * colourNormals[1 - c])
           against = c;
+      const bool anyNormals = colourNormals[0] > 0 || colourNormals[1] > 0;
+      if (against < 0 && !anyNormals &&
+          double(colourConflict[turning]) >= kEnclosedShare * double(colourConflict[turning] + colourBorder[turning]))
+        against = turning;
       if (against < 0) continue;
       for (uint32_t p : group)
         if (colour[p] == against) turnPatch[p] = 1, any = true;

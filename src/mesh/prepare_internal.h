@@ -78,10 +78,11 @@ std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::v
 /// conflicts close a surface and agree on one orientation, the patches of the smaller area are to
 /// be turned over, so that every such edge pairs and the bake lights the side their neighbours
 /// face: the side that makes the enclosed volume positive (where it is too small to tell, the
-/// smaller area). Open surfaces keep their windings unless the input normals tell their front:
-/// `facing` (per triangle, or empty) is the cosine between the triangle's winding normal and its
-/// input corner normals' mean (0: no normals), and a side of a sheet whose normals mostly face
-/// against its windings, beside one whose normals face with them, turns. Returns one flag per
+/// smaller area). Open surfaces keep their windings unless the input normals tell their front
+/// (`facing`, per triangle or empty: the cosine between the triangle's winding normal and its
+/// input corner normals' mean, 0: no normals; a side whose normals mostly face against its
+/// windings, beside one whose normals face with them, turns) or, without normals, the reversed
+/// edges make up most of the smaller side's border (pieces of one sheet wound the other way). Returns one flag per
 /// triangle (1: turn it over), or nothing when no triangle turns.
 /// Cost: O(n log n) in triangles when there are conflicts, O(1) otherwise.
 std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
