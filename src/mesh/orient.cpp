@@ -65,7 +65,7 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
   if (links.empty()) return {};
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
-  // Per patch: area, signed volume term (6 x the signed volumes of the tetrahedra from the
+  // Per patch: area, normal agreement, border and reversed edge counts, signed volume term (6 x the signed volumes of the tetrahedra from the
   // middle of the points' box: what a closed surface encloses does not depend on that point, and
   // a central one keeps the terms small), the sum of their sizes, and whether every edge is
   // paired or a conflict (no border).
@@ -95,9 +95,8 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
   // to turn is the one that makes the enclosed volume positive (faces outwards), so that a part
   // reversed on most of its surface is turned the right way too; where the volume is too small to
   // tell (a flat closed sheet), the colour of the smaller area turns (ties: the one without the
-  // group's first triangle). An open group keeps its windings (on an open sheet the side to light
-  // may be the modeller's choice; turning the smaller side turned fordFocus's headlight lens dark)
-  // unless the input normals tell its front.
+  // group's first triangle). An open group turns only where its normals tell its front, or where
+  // the smaller side is enclosed by the reversed edges (see below).
   std::vector<int8_t> colour(n, -1);
   std::vector<uint8_t> turnPatch(n, 0);
   std::vector<uint32_t> group, stack;
