@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 #include <tuple>
 #include <unordered_map>
@@ -35,6 +37,36 @@ void appendFloat(std::string& out, float v) {
   auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
   out.append(buf, r.ptr);
 }
+
+// One OBJ line: the tag, then the values in appendFloat's digits.
+void appendLine(std::string& out, const char* tag, std::initializer_list<float> values) {
+  out += tag;
+  for (float v : values) out += ' ', appendFloat(out, v);
+  out += '\n';
+}
+
+// Corner k of triangle t's normal as written: the object's, or where that is zero or not finite
+// the unit face normal ((0, 0, 1) for a triangle of no area); made unit when `unit` (glTF
+// requires it).
+glm::vec3 writtenNormal(const Object& o, size_t t, int k, bool unit) {
+  glm::vec3 v = o.cornerNormals[3 * t + size_t(k)];
+  float l = glm::length(v);
+  if (!(l > 1e-20f) || !std::isfinite(l)) {
+    const glm::uvec3 T = o.triangles[t];
+    v = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
+    l = glm::length(v);
+    unit = true;
+  }
+  if (!unit) return v;
+  return l > 1e-30f && std::isfinite(l) ? v / l : glm::vec3(0, 0, 1);
+}
+
+// Normals by their bits: equal floats, one vn.
+struct NormalBitsHash {
+  size_t operator()(const std::array<uint32_t, 3>& b) const {
+    return size_t((uint64_t(b[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(b[1]) << 21) ^ b[2]);
+  }
+};
 
 // origin + v (Scene::origin, a whole number), with the digits v's 9 carry beyond the origin's, up
 // to 15. v's shortest decimal form is added, not its binary value, so that 0.17 from the origin
@@ -202,52 +234,29 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
       const std::vector<glm::vec2>* uv = lm ? &(*lm)[oi] : (o.cornerUVs.empty() ? nullptr : &o.cornerUVs);
       if (uv)
         for (const glm::vec2& t : *uv) {
-          out += "vt ";
-          appendFloat(out, t.x);
-          out += ' ';
-          appendFloat(out, t.y);
-          out += '\n';
+          appendLine(out, "vt", {t.x, t.y});
           piece();
         }
       // Normals (the file's vn, kept through import): one vn per distinct value, in order of first
-      // use; a zero or non-finite one takes the unit face normal.
+      // use (writtenNormal).
+      size_t nCount = 0;
       std::vector<uint32_t> nIndex;
       if (o.cornerNormals.size() == 3 * o.triangles.size() && !o.triangles.empty()) {
         nIndex.resize(o.cornerNormals.size());
-        std::unordered_map<uint64_t, std::vector<std::pair<glm::vec3, uint32_t>>> seen;
-        uint32_t next = 0;
-        for (size_t t = 0; t < o.triangles.size(); ++t) {
-          const glm::uvec3 T = o.triangles[t];
+        std::unordered_map<std::array<uint32_t, 3>, uint32_t, NormalBitsHash> seen;
+        for (size_t t = 0; t < o.triangles.size(); ++t)
           for (int k = 0; k < 3; ++k) {
-            glm::vec3 n = o.cornerNormals[3 * t + k];
-            const float l = glm::length(n);
-            if (!(l > 1e-20f) || !std::isfinite(l)) {
-              const glm::vec3 fn = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
-              const float lf = glm::length(fn);
-              n = lf > 1e-30f && std::isfinite(lf) ? fn / lf : glm::vec3(0, 0, 1);
-            }
-            uint32_t bits[3];
-            std::memcpy(bits, &n, sizeof bits);
-            const uint64_t key = (uint64_t(bits[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(bits[1]) << 21) ^ bits[2];
-            auto& bucket = seen[key];
-            uint32_t id = UINT32_MAX;
-            for (const auto& [v, i] : bucket)
-              if (std::memcmp(&v, &n, sizeof n) == 0) id = i;
-            if (id == UINT32_MAX) {
-              id = next++;
-              bucket.push_back({n, id});
-              out += "vn ";
-              appendFloat(out, n.x);
-              out += ' ';
-              appendFloat(out, n.y);
-              out += ' ';
-              appendFloat(out, n.z);
-              out += '\n';
+            const glm::vec3 n = writtenNormal(o, t, k, false);
+            std::array<uint32_t, 3> bits;
+            std::memcpy(bits.data(), &n, sizeof n);
+            const auto [it, fresh] = seen.try_emplace(bits, uint32_t(seen.size()));
+            if (fresh) {
+              appendLine(out, "vn", {n.x, n.y, n.z});
               piece();
             }
-            nIndex[3 * t + k] = id;
+            nIndex[3 * t + k] = it->second;
           }
-        }
+        nCount = seen.size();
       }
       uint32_t current = UINT32_MAX;
       for (size_t t = 0; t < o.triangles.size(); ++t) {
@@ -273,7 +282,7 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
       }
       vBase += o.positions.size();
       if (uv) tBase += uv->size();
-      if (!nIndex.empty()) nBase += *std::max_element(nIndex.begin(), nIndex.end()) + 1;
+      nBase += nCount;
     }
     write(out.data(), out.size());
   });
@@ -515,21 +524,13 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
       for (size_t i = 0; i < tris.size(); ++i) {
         const uint32_t t = tris[i];
         const glm::uvec3 T = o.triangles[t];
-        const glm::vec3 fn = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
         for (int k = 0; k < 3; ++k) {
           const size_t c = 3 * i + k, src = 3 * size_t(t) + k;
           idx[c] = uint32_t(c);
           const glm::vec3 p = o.positions[T[k]];
           pos[3 * c] = p.x, pos[3 * c + 1] = p.y, pos[3 * c + 2] = p.z;
           if (hasN) {
-            // glTF requires unit normals: zero or non-finite ones take the face normal.
-            glm::vec3 v = o.cornerNormals[src];
-            float l = glm::length(v);
-            if (!(l > 1e-20f) || !std::isfinite(l)) {
-              v = fn;
-              l = glm::length(v);
-            }
-            v = l > 1e-30f && std::isfinite(l) ? v / l : glm::vec3(0, 0, 1);
+            const glm::vec3 v = writtenNormal(o, t, k, true);
             nrm[3 * c] = v.x, nrm[3 * c + 1] = v.y, nrm[3 * c + 2] = v.z;
           }
           if (hasUV0) uv0[2 * c] = o.cornerUVs[src].x, uv0[2 * c + 1] = o.cornerUVs[src].y;
