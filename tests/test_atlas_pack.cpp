@@ -326,6 +326,56 @@ TEST(AtlasPack, FixedScaleIsMaximalForSimpleCases) {
   EXPECT_EQ(check({tall}, rt, 2).outside, 0);
 }
 
+TEST(AtlasPack, ScaleFloorStopsSearchesThatCannotReachIt) {
+  // Four unit squares in 64x64 pack at a scale of about 30 (FixedScaleIsMaximalForSimpleCases).
+  PackChart sq;
+  sq.uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  const std::vector<PackChart> four(4, sq);
+  PackOptions o;
+  o.width = o.height = 64;
+  o.padding = 2;
+  const PackResult free = radatlas::atlas::packFixed(four, o);
+  ASSERT_GT(free.scale, 29.0f);
+  // A floor under the reachable scale: a packing at or above the floor, as exact as any.
+  o.scaleFloor = 0.97 * free.scale;
+  const PackResult under = radatlas::atlas::packFixed(four, o);
+  EXPECT_FALSE(under.belowFloor);
+  EXPECT_GE(under.scale, float(o.scaleFloor));
+  EXPECT_GE(under.scale, 0.995f * free.scale);
+  CheckResult cu = check(four, under, 2);
+  EXPECT_EQ(cu.conflicts, 0);
+  EXPECT_EQ(cu.outside, 0);
+  // A floor between the reachable scale and the area's bound: the floor fails with both chart
+  // orders (few charts), and the search stops there.
+  o.scaleFloor = 1.03 * free.scale;
+  const PackResult over = radatlas::atlas::packFixed(four, o);
+  EXPECT_TRUE(over.belowFloor);
+  EXPECT_EQ(over.scale, 0.0f);
+  EXPECT_LE(over.trials, 2u);
+  EXPECT_LT(over.trials, free.trials);
+  // A floor over what the charts' area allows (4 s^2 <= 64^2, s <= 32): no trial at all.
+  o.scaleFloor = 33.0;
+  const PackResult none = radatlas::atlas::packFixed(four, o);
+  EXPECT_TRUE(none.belowFloor);
+  EXPECT_EQ(none.trials, 0u);
+  // More charts than kProbeCharts (no second opinions): one failure at the floor ends it.
+  Gen g(11);
+  const auto many = g.charts(300, 0.2);
+  PackOptions om;
+  om.width = om.height = 512;
+  const PackResult mFree = radatlas::atlas::packFixed(many, om);
+  om.scaleFloor = 1.05 * mFree.scale;
+  const PackResult mOver = radatlas::atlas::packFixed(many, om);
+  EXPECT_TRUE(mOver.belowFloor);
+  EXPECT_LT(mOver.trials, mFree.trials);
+  EXPECT_LE(mOver.trials, 4u);  // the estimates' round, then the floor's (raised from under it)
+  om.scaleFloor = 0.95 * mFree.scale;
+  const PackResult mUnder = radatlas::atlas::packFixed(many, om);
+  EXPECT_FALSE(mUnder.belowFloor);
+  EXPECT_GE(mUnder.scale, 0.98f * mFree.scale);
+  EXPECT_EQ(check(many, mUnder, 2).conflicts, 0);
+}
+
 TEST(AtlasPack, RotatedChartIsAlignedToItsMinimalRectangle) {
   PackChart c;
   const double a = 0.3;
@@ -445,7 +495,9 @@ TEST(AtlasPack, EighthTurnsStayExactAndKeepTexelCentres) {
     EXPECT_EQ(cr.conflicts, 0);
     EXPECT_EQ(cr.chartsWithoutTexel, 0);
     for (size_t c = 0; c < charts.size(); ++c) {
-      if (totalArea({charts[c]}) > 0) EXPECT_GE(centresOf(charts[c], r, r.placements[c]), 1) << c;
+      if (totalArea({charts[c]}) > 0) {
+        EXPECT_GE(centresOf(charts[c], r, r.placements[c]), 1) << c;
+      }
       // The angle a placement records is its chart's minimal-rectangle angle, or that plus 45 degrees.
       const float base = radatlas::atlas::minimalRectangleAngle(charts[c]);
       const float extra = r.placements[c].angle - base;

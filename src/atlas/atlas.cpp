@@ -79,6 +79,22 @@ constexpr size_t kEighthTurnCharts = 1000;
 // that interlock as they are.
 constexpr double kEighthTurnAreaShare = 0.9;
 
+/// A chart's UV area (chart units). Cost: O(triangles).
+double uvArea(const atlas::Accepted& a) {
+  double area = 0;
+  for (const glm::uvec3& f : a.tri) {
+    const glm::dvec2 p = a.uv[f.x], q = a.uv[f.y], r = a.uv[f.z];
+    area += std::abs((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x)) * 0.5;
+  }
+  return area;
+}
+
+double uvArea(const std::vector<atlas::Accepted>& charts) {
+  double all = 0;
+  for (const atlas::Accepted& a : charts) all += uvArea(a);
+  return all;
+}
+
 /// Share of the charts' UV area in charts whose area is under kEighthTurnBoxFill of their box
 /// (Accepted charts are aligned to their minimal rectangle). Cost: O(triangles).
 double irregularShare(const std::vector<atlas::Accepted>& charts) {
@@ -86,11 +102,7 @@ double irregularShare(const std::vector<atlas::Accepted>& charts) {
   for (const atlas::Accepted& a : charts) {
     glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-lo);
     for (const glm::dvec2& q : a.uv) lo = glm::min(lo, q), hi = glm::max(hi, q);
-    double area = 0;
-    for (const glm::uvec3& f : a.tri) {
-      const glm::dvec2 p = a.uv[f.x], q = a.uv[f.y], r = a.uv[f.z];
-      area += std::abs((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x)) * 0.5;
-    }
+    const double area = uvArea(a);
     all += area;
     if (area < atlas::packing::kEighthTurnBoxFill * (hi.x - lo.x) * (hi.y - lo.y)) irregular += area;
   }
@@ -108,6 +120,18 @@ std::vector<atlas::Accepted> chartsOutside(const std::vector<atlas::Accepted>& a
   for (const atlas::Accepted& a : accepted)
     if (!(a.triangles.front() < nt && inLong[a.triangles.front()])) rest.push_back(a);
   return rest;
+}
+
+/// A trial packing that could beat a kept atlas needs a utilization above the kept one's. The
+/// measured utilization (texel centres covered) follows scale^2 x UV area to within about 1%
+/// (0.989-1.013 on the bench: the minimum footprint's growth adds a little): the scale at which a
+/// trial's charts would cover as many centres is the kept scale times sqrt(kept area / trial
+/// area), and the trial's search starts this share of utilization under it (PackOptions::scaleFloor).
+constexpr double kFloorMargin = 0.02;
+
+double scaleFloorToBeat(const AtlasReport& kept, double keptArea, double trialArea) {
+  if (!(kept.utilization > 0) || !(kept.texelsPerUnit > 0) || !(keptArea > 0) || !(trialArea > 0)) return 0.0;
+  return double(kept.texelsPerUnit) * std::sqrt(keptArea / trialArea * (1.0 - kFloorMargin));
 }
 
 /// A trial atlas may replace the kept one only with no more fold texels and no more charts without
@@ -242,13 +266,22 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // eighth-turn packing takes one: a hinted search ends finer near the top, and in the pack-split
   // and row-cut rounds that alone would make more charts look better (a quad split in two on a
   // 1000 x 1537 page: 0.6480 -> 0.6493, the same layout at a 0.1% larger scale).
+  // A trial packing (beat = true) is of use only when it may beat the kept atlas: its search
+  // starts at scaleFloorToBeat, and returns false, leaving `at` as it was but for its
+  // utilization (0) and times, when nothing packs there.
   auto packAll = [&](std::vector<atlas::Accepted>& acc, Atlas& at, std::vector<glm::vec2>& uvs, bool eighthTurns = false,
-                     double scaleHint = 0) {
+                     double scaleHint = 0, bool beat = false) {
     AtlasReport& r = at.report;
+    const double floor = beat ? scaleFloorToBeat(atlas.report, uvArea(accepted), uvArea(acc)) : 0.0;
     for (int pass = 0;; ++pass) {
       const auto tPack = Clock::now();
       report(progress, "atlas: pack", 0.0);
-      atlas::Packed packed = atlas::pack(acc, options, in.density, eighthTurns, scaleHint);
+      atlas::Packed packed = atlas::pack(acc, options, in.density, eighthTurns, scaleHint, pass == 0 ? floor : 0.0);
+      if (packed.result.belowFloor) {
+        r.secondsPack += since(tPack);
+        r.utilization = 0;
+        return false;
+      }
       clearPlacement(at);
       const atlas::Placed placed = atlas::place(acc, packed, ntPrepared, removedOf, at, uvs);
       r.pageChoice = atlas::pageChoice(packed.result, options);
@@ -270,6 +303,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
       r.charts = countCharts(acc, ntPrepared);
       ++r.foldRepacks;
     }
+    return true;
   };
   packAll(accepted, atlas, allUV);
   // A second opinion (its charts, atlas and UVs) replaces the kept atlas when its utilization is
@@ -321,7 +355,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
         if (sig == signature) return reached;
       cr.charts = countCharts(cur, ntPrepared);
       std::vector<glm::vec2> curUV = allUV;
-      packAll(cur, curAtlas, curUV);
+      packAll(cur, curAtlas, curUV, false, 0.0, true);
       if (std::getenv("RADATLAS_ATLAS_TRACE"))
         std::fprintf(stderr, "row cuts at %.2f texels/unit (%.4f of the page): %zu charts, utilization %.4f, %.2f texels/unit (best %.4f)\n",
                      d, d * d * in.totalArea / pageTexels, cur.size(), cr.utilization, cr.texelsPerUnit, best);
@@ -426,7 +460,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
         cur.push_back(std::move(a));
       sortCharts(cur);
       cr.charts = countCharts(cur, ntPrepared);
-      packAll(cur, curAtlas, curUV);
+      packAll(cur, curAtlas, curUV, false, 0.0, true);
       if (std::getenv("RADATLAS_ATLAS_TRACE"))
         std::fprintf(stderr, "pack split round %d: %zu charts, utilization %.4f (best %.4f)\n", round, cur.size(),
                      cr.utilization, best);
@@ -456,7 +490,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     std::vector<atlas::Accepted> cur = accepted;
     Atlas curAtlas = atlas;
     std::vector<glm::vec2> curUV = allUV;
-    packAll(cur, curAtlas, curUV, true, atlas.report.texelsPerUnit);
+    packAll(cur, curAtlas, curUV, true, atlas.report.texelsPerUnit, true);
     const AtlasReport& cr = curAtlas.report;
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
       std::fprintf(stderr, "eighth turns: utilization %.4f (best %.4f)\n", cr.utilization, atlas.report.utilization);

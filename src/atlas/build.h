@@ -174,9 +174,10 @@ struct Packed {
   std::vector<PackChart> charts;   // per accepted chart: 3 UVs per triangle, chart units
   PackResult result;
 };
-/// `eighthTurns`, `scaleHint`: PackOptions' (fixed-size mode's later packings, see buildAtlasCore).
+/// `eighthTurns`, `scaleHint`, `scaleFloor`: PackOptions' (fixed-size mode's later packings, see
+/// buildAtlasCore); with a floor, result.belowFloor may say that nothing was packed.
 Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density,
-            bool eighthTurns = false, double scaleHint = 0);
+            bool eighthTurns = false, double scaleHint = 0, double scaleFloor = 0);
 
 /// One sentence for AtlasReport::pageChoice: the page size and density chosen, and why.
 std::string pageChoice(const PackResult& packed, const AtlasOptions& options);

@@ -70,6 +70,13 @@ struct PackOptions {
   /// the search a round or two. 0: none. The result may differ (success is not monotone in the
   /// scale) but is deterministic for a given hint.
   double scaleHint = 0;
+  /// packFixed: the caller has no use for a packing below this scale (e.g. it already holds one
+  /// at least as good). Trials under it are raised to it; when the floor itself fails (with both
+  /// chart orders for at most 192 charts), or no scale at or above it can fit (a chart's box, or
+  /// the charts' area, exceeds the page), the search stops and returns PackResult::belowFloor.
+  /// The result above the floor may differ from an unfloored search's (success is not monotone
+  /// in the scale) but is deterministic. 0: none.
+  double scaleFloor = 0;
 };
 
 /// Where a chart went: texel position
@@ -101,6 +108,9 @@ struct PackResult {
   uint32_t width = 0, height = 0, pages = 0;
   std::vector<Placement> placements;     // one per input chart, same order
   uint32_t trials = 0;                   // packing attempts made (scale search / page sizes)
+  /// packFixed with PackOptions::scaleFloor: nothing packed at or above the floor; scale is 0 and
+  /// the placements are not set.
+  bool belowFloor = false;
 };
 
 /// Fixed-size mode: the largest uniform scale at which every chart fits in ONE width x height page,

@@ -66,6 +66,12 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     // Every chart is a point: the scale changes nothing.
     sMax = 1.0;
   }
+  // A floor above every scale that can pack: nothing of use to the caller exists.
+  const double floor = options.scaleFloor;
+  if (floor > 0 && floor > sMax) {
+    res.belowFloor = true;
+    return res;
+  }
 
   // Trials run in rounds of up to two, on two threads when the machine has them. The scales of a
   // round depend only on earlier rounds, so the result does not depend on the thread count.
@@ -167,11 +173,26 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
         if (b > a) c0 = a, c1 = b;
       }
     }
+    bool alt1 = false;
+    int n = alt0 || c1 > c0 * (1.0 + 1e-7) ? 2 : 1;
+    if (floor > 0 && lo == 0) {
+      // Nothing below the floor is of use: candidates under it are raised to it. The floor gets the
+      // regular order and, for few charts, the other order (beside it, or after it failed).
+      bool floorFailed = false;
+      for (const Failure& f : failures) floorFailed |= f.s == floor;
+      if (floorFailed) {
+        c0 = c1 = floor, alt0 = true, n = 1;
+      } else {
+        c0 = std::max(c0, floor), c1 = std::max(c1, floor);
+        if (c1 > c0 * (1.0 + 1e-7)) n = 2;
+        else if (secondOpinions) alt1 = true, n = 2;
+        else n = 1;
+      }
+    }
     jobs[0].s = c0;
     jobs[1].s = c1;
     jobs[0].alt = alt0;
-    jobs[1].alt = false;
-    const int n = alt0 || c1 > c0 * (1.0 + 1e-7) ? 2 : 1;
+    jobs[1].alt = alt1;
     runRound(n);
     for (int k = 0; k < n; ++k) {
       const Job& j = jobs[k];
@@ -186,6 +207,15 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
       } else {
         failures.push_back({j.s, false});
       }
+    }
+    if (lo == 0 && floor > 0) {
+      // The floor failed with every order it gets: the caller keeps what it has.
+      for (const Failure& f : failures)
+        if (f.s == floor && (f.altTried || !secondOpinions)) {
+          res.belowFloor = true;
+          res.scale = 0.0f;
+          return res;
+        }
     }
     if (lo == 0) {
       // The lowest failure's placed share guides the next shrink.

@@ -10,7 +10,7 @@
 namespace radatlas::atlas {
 
 Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, double density, bool eighthTurns,
-            double scaleHint) {
+            double scaleHint, double scaleFloor) {
   const bool fixed = options.width != 0;
   Packed out;
   out.charts.resize(accepted.size());
@@ -28,6 +28,7 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
   po.minChartTexels = options.minChartTexels;
   po.eighthTurns = eighthTurns;
   po.scaleHint = scaleHint;
+  po.scaleFloor = scaleFloor;
   PackResult& pr = out.result;
   if (accepted.empty()) {
     pr.width = fixed ? options.width : 1, pr.height = fixed ? options.height : 1, pr.pages = 1;
