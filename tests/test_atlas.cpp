@@ -297,6 +297,36 @@ TEST(Atlas, FixedDensityTubesAreSplitAlongTheirLength) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, LowDensitiesKeepChartsWhole) {
+  // --texels-per-unit far under the triangles' size: a sphere of radius 1 at 0.002 texels per unit
+  // is 0.004 texels across, its triangles 1e-4 texel. The fold test's tolerance of 1/1000 texel
+  // (0.5 units here) spanned several triangles, so every boundary "met itself" and the sphere
+  // fell apart into one chart per triangle (fandisk at 0.05: 12,636 charts grown to a texel each,
+  // a 337 x 334 page, against 15 charts in 10 x 10 at 0.1). Now the charts are those of a normal
+  // density, each grown to a texel centre of its own by the minimum footprint.
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  test::sphere(40, 80, 1.0f, pos, tris);
+  const PreparedMesh m = test::makePrepared(pos, tris);
+  AtlasOptions o;
+  o.width = o.height = 0;
+  o.texelsPerUnit = 64.0f;
+  const Atlas normal = buildAtlas(test::gpu(), m, o);
+  for (float d : {0.002f, 1e-7f}) {
+    SCOPED_TRACE(d);
+    o.texelsPerUnit = d;
+    const Atlas low = buildAtlas(test::gpu(), m, o);
+    EXPECT_LE(low.report.charts, normal.report.charts + 4);
+    EXPECT_EQ(low.report.splitsOverlap, 0u);
+    EXPECT_EQ(low.report.chartsWithoutCentre, 0u);
+    EXPECT_EQ(low.report.overlapTexels, 0u);
+    EXPECT_TRUE(low.report.warnings.empty()) << low.report.warnings.front();
+    EXPECT_LE(std::max(low.width, low.height), 32u);
+    expectValidAtlas(m, low);
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, ChartsThatCannotGetTheirTexelCentresAreWarnedAbout) {
   // 600 separate triangles on small pages with a padding of 2: a chart touches at least one texel
   // and keeps two empty ones from the next, so up to 64 x 64 they do not fit at all (an error), and

@@ -143,6 +143,14 @@ void triangleSingularValues(const glm::dvec3& p0, const glm::dvec3& p1, const gl
 /// Also true when fanOverlaps(chart, uv).
 bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps);
 
+/// The eps of boundaryMeetsItself for a chart validated at `density` (texels per chart unit):
+/// 1/1000 texel (float UVs in the page move about that much), but at most 1/100 of the chart's
+/// median boundary edge. At low densities (triangles of a thousandth of a texel) 1/1000 texel
+/// spans several triangles and every boundary would "meet itself"; such charts are grown by the
+/// minimum footprint anyway, and the exact test of the placed charts still guards the page.
+/// Cost: O(boundary edges).
+double boundaryMeetTolerance(const ChartMesh& chart, std::span<const glm::dvec2> uv, double density);
+
 /// Does the fan of some vertex turn by more than a full turn in UV: a boundary vertex whose
 /// corner angles sum to 2 pi or more (its two boundary edges fold over each other, which the
 /// segment test cannot see: they share that vertex), or an interior vertex that winds round

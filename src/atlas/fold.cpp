@@ -53,6 +53,19 @@ bool fanOverlaps(const ChartMesh& chart, std::span<const glm::dvec2> uv) {
   return false;
 }
 
+double boundaryMeetTolerance(const ChartMesh& chart, std::span<const glm::dvec2> uv, double density) {
+  const double texel = 1e-3 / density;
+  std::vector<double> len;
+  len.reserve(chart.boundaryEdges);
+  for (size_t t = 0; t < chart.tri.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (chart.adj[t][k] < 0) len.push_back(glm::length(uv[chart.tri[t][(k + 1) % 3]] - uv[chart.tri[t][k]]));
+  if (len.empty()) return texel;
+  std::nth_element(len.begin(), len.begin() + ptrdiff_t(len.size() / 2), len.end());
+  const double median = len[len.size() / 2];
+  return median > 0 ? std::min(texel, 1e-2 * median) : texel;
+}
+
 bool boundaryMeetsItself(const ChartMesh& chart, std::span<const glm::dvec2> uv, double eps) {
   if (fanOverlaps(chart, uv)) return true;
   struct Edge { uint32_t a, b; glm::dvec2 lo, hi; };

@@ -29,6 +29,17 @@
 
 namespace radatlas::atlas {
 
+namespace {
+
+/// A density for a message: as many digits as it needs (1e+09, 40.8789), not to_string's six decimals.
+std::string densityText(float scale) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", double(scale));
+  return b;
+}
+
+}  // namespace
+
 namespace packing {
 
 Packer::Packer(const std::vector<PackChart>& c, const PackOptions& o) : charts(c), opt(o) {
@@ -209,7 +220,9 @@ void Packer::meetMinimumFootprint(const Prepared& p, float scale) {
     // By the area the count needs, but at most doubling per step: slivers need width, not area,
     // and an area estimate would blow them up.
     const double g = std::clamp(std::sqrt(1.5 * double(need) / std::max(texelArea * grow * grow, 1e-12)), 1.125, 2.0);
-    const float next = float(std::min(double(grow) * g, 1e6));
+    // 40 steps of at most 2 reach 1e12: a chart of 1e-9 texels per unit still gets its centre
+    // (the half-page bound below is what limits real growth).
+    const float next = float(std::min(double(grow) * g, 1e12));
     if (!(next > grow) || std::max(p.box.x, p.box.y) * double(scale) * next > 0.5 * maxSide) break;
     grow = next;
     transform(grow, glm::vec2(0.0f));
@@ -301,7 +314,7 @@ std::vector<glm::vec2> placeChart(const PackChart& chart, float scale, const Pla
 
 PackResult packScaled(const std::vector<PackChart>& charts, float scale, const PackOptions& options) {
   if (!std::isfinite(scale) || !(scale > 0.0f))
-    throw Error("atlas packing: scale " + std::to_string(scale) + " must be positive and finite");
+    throw Error("atlas packing: scale " + densityText(scale) + " must be positive and finite");
   Packer pk(charts, options);
   const int W = int(options.width), H = int(options.height);
   PackResult res;
@@ -336,12 +349,12 @@ PackResult packScaled(const std::vector<PackChart>& charts, float scale, const P
     ++res.trials;
     if (pk.tooBig)
       throw Error("atlas packing: chart " + std::to_string(i) + " is larger than a " + std::to_string(W) + "x" +
-                  std::to_string(H) + " page at " + std::to_string(scale) +
+                  std::to_string(H) + " page at " + densityText(scale) +
                   " texels per unit, or its UVs lie over 16M texels from the origin");
     if (!pk.placeOn(pages.back(), i, n, res.placements[i]))
       throw Error("atlas packing: chart " + std::to_string(i) + " (" + std::to_string(pk.shapes[0].w) + "x" +
                   std::to_string(pk.shapes[0].h) + " texels) does not fit a " + std::to_string(W) + "x" +
-                  std::to_string(H) + " page at " + std::to_string(scale) + " texels per unit");
+                  std::to_string(H) + " page at " + densityText(scale) + " texels per unit");
     res.placements[i].page = uint32_t(pages.size() - 1);
     if (pages.size() - firstOpen > kOpenPages) {
       Page closed;

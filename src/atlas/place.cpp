@@ -33,12 +33,21 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
   if (accepted.empty()) {
     pr.width = fixed ? options.width : 1, pr.height = fixed ? options.height : 1, pr.pages = 1;
     pr.scale = float(density);
-  } else if (fixed) {
-    po.width = options.width, po.height = options.height;
-    pr = packFixed(out.charts, po);
   } else {
-    po.width = po.height = options.maxResolution;
-    pr = packScaled(out.charts, options.texelsPerUnit, po);
+    // The packer's refusals name its own terms; the user changes the atlas options.
+    try {
+      if (fixed) {
+        po.width = options.width, po.height = options.height;
+        pr = packFixed(out.charts, po);
+      } else {
+        po.width = po.height = options.maxResolution;
+        pr = packScaled(out.charts, options.texelsPerUnit, po);
+      }
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + (fixed ? " (raise AtlasOptions::width/height or lower AtlasOptions::padding)"
+                                                 : " (lower AtlasOptions::texelsPerUnit or raise AtlasOptions::maxResolution)"),
+                  e.kind());
+    }
   }
   return out;
 }
