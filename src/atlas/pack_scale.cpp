@@ -66,12 +66,14 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     // Every chart is a point: the scale changes nothing.
     sMax = 1.0;
   }
-  // A floor above every scale that can pack: nothing of use to the caller exists.
+  // PackOptions::scaleFloor: once nothing at or above it can pack, the caller keeps what it has.
   const double floor = options.scaleFloor;
-  if (floor > 0 && floor > sMax) {
+  auto belowFloor = [&res] {
     res.belowFloor = true;
+    res.scale = 0.0f;
     return res;
-  }
+  };
+  if (floor > 0 && floor > sMax) return belowFloor();  // over every scale that can pack
 
   // Trials run in rounds of up to two, on two threads when the machine has them. The scales of a
   // round depend only on earlier rounds, so the result does not depend on the thread count.
@@ -147,10 +149,12 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
       c1 = std::min(sMax, sFull * std::sqrt(0.78));
     } else if (lo == 0) {
       // Below this every chart is a sub-texel speck: smaller scales pack the same footprints.
-      if (hi * maxBox < 0.05 || !(float(hi) > 0.0f))
+      if (hi * maxBox < 0.05 || !(float(hi) > 0.0f)) {
+        if (floor > 0) return belowFloor();
         throw Error("atlas packing: " + std::to_string(pk.order.size()) + " charts do not fit in one " +
                     std::to_string(W) + "x" + std::to_string(H) + " page with padding " + std::to_string(pk.pad) +
                     " at any scale");
+      }
       c1 = hi * std::clamp(std::sqrt(loPlacedFail) * 0.99, 0.85, 0.97);
       c0 = c1 * 0.92;
     } else if (!std::isfinite(hi)) {
@@ -211,11 +215,7 @@ PackResult packFixed(const std::vector<PackChart>& charts, const PackOptions& op
     if (lo == 0 && floor > 0) {
       // The floor failed with every order it gets: the caller keeps what it has.
       for (const Failure& f : failures)
-        if (f.s == floor && (f.altTried || !secondOpinions)) {
-          res.belowFloor = true;
-          res.scale = 0.0f;
-          return res;
-        }
+        if (f.s == floor && (f.altTried || !secondOpinions)) return belowFloor();
     }
     if (lo == 0) {
       // The lowest failure's placed share guides the next shrink.
