@@ -4,6 +4,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include <glm/glm.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -119,4 +123,69 @@ TEST(CliPages, DensityBakeFillsPagesAndRenderDrawsThem) {
   EXPECT_EQ(j1["atlas"]["pages"], 1);
   EXPECT_LT(j1["atlas"]["texelsPerUnit"].get<double>(), 20.0);
   EXPECT_EQ(j1["warnings"].size(), 1u);
+}
+
+TEST(CliPages, MultiPageAtlasSaysWhichPageEachTriangleUses) {
+  // `atlas --texels-per-unit` over several pages: every page's UVs lie in [0,1] of that page, so
+  // the outputs must say which page a triangle uses (OBJ: `g lightmap_page_P` runs; glTF: a
+  // primitive per page with extras.radatlas.lightmapPage). Without it the pages' UVs overlap.
+  const std::string dir = radatlas::test::tempDir();
+  const std::string obj = dir + "/boxes.obj";
+  std::ofstream(obj) << boxesObj();
+  CliResult r = run("--json atlas " + obj + " -o " + dir + "/a.obj --texels-per-unit 20 --max-res 64");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const size_t pages = nlohmann::json::parse(r.out)["pages"].get<size_t>();
+  ASSERT_GE(pages, 2u);
+  std::ifstream f(dir + "/a.obj");
+  std::vector<glm::vec2> vt;
+  std::vector<double> areaOnPage(pages, 0.0);
+  long page = -1;
+  size_t faces = 0;
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("vt ", 0) == 0) {
+      float u, v;
+      ASSERT_EQ(std::sscanf(line.c_str(), "vt %f %f", &u, &v), 2);
+      vt.push_back({u, v});
+    } else if (line.rfind("g lightmap_page_", 0) == 0) {
+      page = std::stol(line.substr(16));
+    } else if (line.rfind("f ", 0) == 0) {
+      ASSERT_GE(page, 0) << "a face before any page group";
+      ASSERT_LT(size_t(page), pages);
+      unsigned v[3], t[3];
+      ASSERT_EQ(std::sscanf(line.c_str(), "f %u/%u %u/%u %u/%u", &v[0], &t[0], &v[1], &t[1], &v[2], &t[2]), 6) << line;
+      const glm::vec2 a = vt.at(t[0] - 1), b = vt.at(t[1] - 1), c = vt.at(t[2] - 1);
+      areaOnPage[size_t(page)] += 0.5 * std::abs(double((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)));
+      ++faces;
+    }
+  }
+  EXPECT_EQ(faces, 48u);
+  double all = 0;
+  for (size_t p = 0; p < pages; ++p) {
+    EXPECT_GT(areaOnPage[p], 0.0) << "page " << p << " has no face";
+    EXPECT_LE(areaOnPage[p], 1.0) << "page " << p;
+    all += areaOnPage[p];
+  }
+  EXPECT_GT(all, 1.0);  // the pages together hold more than one page of UV area: the groups matter
+
+  r = run("--quiet atlas " + obj + " -o " + dir + "/a.glb --texels-per-unit 20 --max-res 64");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream g(dir + "/a.glb", std::ios::binary);
+  const std::string glb((std::istreambuf_iterator<char>(g)), {});
+  ASSERT_GT(glb.size(), 20u);
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  const nlohmann::json gj = nlohmann::json::parse(glb.substr(20, jsonLength));
+  std::vector<size_t> trianglesOnPage(pages, 0);
+  for (const auto& mesh : gj["meshes"])
+    for (const auto& prim : mesh["primitives"]) {
+      const size_t p = prim["extras"]["radatlas"]["lightmapPage"].get<size_t>();
+      ASSERT_LT(p, pages);
+      trianglesOnPage[p] += gj["accessors"][prim["indices"].get<size_t>()]["count"].get<size_t>() / 3;
+    }
+  size_t total = 0;
+  for (size_t p = 0; p < pages; ++p) {
+    EXPECT_GT(trianglesOnPage[p], 0u) << "page " << p;
+    total += trianglesOnPage[p];
+  }
+  EXPECT_EQ(total, 48u);
 }

@@ -32,8 +32,9 @@ struct ExportOptions {
   /// page. nullptr: no TEXCOORD_1 (OBJ: vt = material UVs) and no lightmaps.
   const std::vector<std::vector<glm::vec2>>* lightmapUVs = nullptr;
   /// Atlas page of every input triangle's lightmap UVs: (*lightmapPages)[object][t]. nullptr: every
-  /// triangle is on page 0. glTF: a primitive per (material, page); each page's materials point at
-  /// that page's images. OBJ ignores it (OBJ has one UV set and no lightmap).
+  /// triangle is on page 0. glTF: a primitive per (material, page), each with
+  /// extras.radatlas.lightmapPage; each page's materials point at that page's images. OBJ (with
+  /// lightmapUVs): `g lightmap_page_P` before each run of faces on page P (face order kept).
   const std::vector<std::vector<uint32_t>>* lightmapPages = nullptr;
   /// glTF: the lightmap images (any order; per page, MOZ_lightmap takes the mix, else the first image
   /// of the page). Empty: no lightmap textures, no MOZ_lightmap. Needs lightmapUVs.
@@ -46,7 +47,7 @@ struct ExportOptions {
 
 /// Writes OBJ: one `o` per object, positions, faces as triangles, vt = the lightmap UVs (the
 /// only UV set OBJ holds here; without lightmap UVs the material UVs when an object has them),
-/// `usemtl` per material run. Numbers are written with 9 significant digits (floats round-trip
+/// `usemtl` per material run, and with lightmapPages `g lightmap_page_P` per page run. Numbers are written with 9 significant digits (floats round-trip
 /// exactly). Writes to a temporary file and renames, so a failure leaves no partial file.
 /// Preconditions: lightmapUVs, when given, has one array per object of 3 entries per triangle.
 /// Throws Error (Input for bad arguments, System for I/O). Cost: linear in the scene size.

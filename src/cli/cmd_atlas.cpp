@@ -160,6 +160,12 @@ void registerAtlas(CLI::App& app, Globals& g) {
     turnInputTriangles(scene, turned);
     turnInputCorners(uvs, turned);
     eo.lightmapUVs = &uvs;
+    // Several pages: each triangle's page goes with it (OBJ groups, glTF primitives).
+    std::vector<std::vector<uint32_t>> pages;
+    if (atlas.pages > 1) {
+      pages = inputLightmapPages(scene, mesh, atlas);
+      eo.lightmapPages = &pages;
+    }
     if (obj) writeObj(a->out, scene, eo);
     else writeGltf(a->out, scene, eo);
     report(cb, "export", 1.0);

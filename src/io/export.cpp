@@ -189,6 +189,7 @@ std::vector<uint32_t> gltfTriangleOrder(const Object& object, const std::vector<
 void writeObj(const std::string& path, const Scene& scene, const ExportOptions& options) {
   checkScene(path, scene);
   const auto* lm = checkedLightmapUVs(path, scene, options);
+  const auto* pages = lm ? checkedLightmapPages(path, scene, options) : nullptr;
   const std::string mtlName = std::filesystem::path(path).stem().string() + ".mtl";
   if (options.objWriteMtl && !scene.materials.empty()) {
     std::string mtl = "# radatlas materials\n";
@@ -216,6 +217,7 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
     out += "# radatlas ";
     out += version();
     out += lm ? " export: vt = lightmap UVs\n" : " export\n";
+    if (pages) out += "# vt lie in [0,1] of their atlas page: the faces after `g lightmap_page_P` use page P\n";
     if (options.objWriteMtl && !scene.materials.empty()) out += "mtllib " + mtlName + "\n";
     uint64_t vBase = 1, tBase = 1, nBase = 1;
     for (size_t oi = 0; oi < scene.objects.size(); ++oi) {
@@ -258,8 +260,13 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
           }
         nCount = seen.size();
       }
-      uint32_t current = UINT32_MAX;
+      uint32_t current = UINT32_MAX, currentPage = UINT32_MAX;
       for (size_t t = 0; t < o.triangles.size(); ++t) {
+        // Pages in runs, as materials: the faces keep their order.
+        if (pages && (*pages)[oi][t] != currentPage) {
+          currentPage = (*pages)[oi][t];
+          out += "g lightmap_page_" + std::to_string(currentPage) + "\n";
+        }
         if (options.objWriteMtl && o.triangleMaterial[t] != current) {
           current = o.triangleMaterial[t];
           out += "usemtl " + objName(scene.materials[current].name, "material" + std::to_string(current)) + "\n";
@@ -546,6 +553,8 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
                    {"indices", b.accessor(idx.data(), n, "SCALAR", 1, 5125, 34963)},
                    {"material", material(mi, hasUV0, page)},
                    {"mode", 4}};
+      // The page is the primitive's own fact: without lightmap images no material names it.
+      if (lmPages) prim["extras"]["radatlas"] = {{"lightmapPage", page}};
       prims.push_back(prim);
     }
     const std::string name = o.name.empty() ? "object" + std::to_string(oi) : o.name;
