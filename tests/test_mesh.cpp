@@ -595,8 +595,9 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
     EXPECT_EQ(m.inconsistentEdges, 4u);
     EXPECT_EQ(m.reorientedTriangles, outwardNormals ? 2u : 0u);
     EXPECT_EQ(m.inconsistentBorders, outwardNormals ? 0u : 4u);
-    if (outwardNormals)
+    if (outwardNormals) {
       for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_TRUE(outward(m, i)) << i;
+    }
   }
 }
 
