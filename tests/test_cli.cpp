@@ -196,6 +196,44 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
   EXPECT_FALSE(radatlas::importScene(dir + "/bake/scene.glb").objects[0].cornerNormals.empty());
 }
 
+TEST(Cli, InsideOutPartIsWrittenTurnedOver) {
+  // A unit cube wound inwards on every face, with outward normals (a mirrored part whose
+  // exporter flipped the windings only): no edge is reversed, yet the bake would light its
+  // inside. info counts it, atlas warns, and both outputs have every face wound outwards.
+  const std::string dir = radatlas::test::tempDir();
+  std::string obj = write("cube_inside_out.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+                                                 "vn 0 0 -1\nvn 0 -1 0\nvn 0 1 0\nvn -1 0 0\nvn 1 0 0\nvn 0 0 1\n"
+                                                 "f 1//1 4//1 3//1\nf 1//1 2//1 4//1\nf 1//2 6//2 2//2\nf 1//2 5//2 6//2\n"
+                                                 "f 3//3 8//3 7//3\nf 3//3 4//3 8//3\nf 1//4 7//4 5//4\nf 1//4 3//4 7//4\n"
+                                                 "f 2//5 8//5 4//5\nf 2//5 6//5 8//5\nf 5//6 8//6 6//6\nf 5//6 7//6 8//6\n");
+  CliResult i = run("--json info " + obj);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto j = nlohmann::json::parse(i.out);
+  EXPECT_EQ(j["inside_out_parts_turned"], 1);
+  EXPECT_EQ(j["inside_out_parts"], 0);
+  EXPECT_EQ(j["reoriented_triangles"], 12);
+  EXPECT_EQ(j["inconsistent_edges"], 0);
+  CliResult a = run("atlas " + obj + " -o " + dir + "/atlas.obj --res 64");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.err.find("12 triangles of 1 closed part wound inwards"), std::string::npos) << a.err;
+  EXPECT_EQ(a.err.find("reversed faces"), std::string::npos) << a.err;
+  std::string lights = write("inside_out_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
+  CliResult b = run("bake " + obj + " -o " + dir + "/bake --res 64 --lights " + lights + " --quiet");
+  ASSERT_EQ(b.status, 0) << b.err;
+  for (const std::string& f : {dir + "/atlas.obj", dir + "/bake/scene.glb"}) {
+    SCOPED_TRACE(f);
+    const radatlas::Scene s = radatlas::importScene(f);
+    ASSERT_EQ(s.objects.size(), 1u);
+    const radatlas::Object& o = s.objects[0];
+    ASSERT_EQ(o.triangles.size(), 12u);
+    for (size_t t = 0; t < 12; ++t) {
+      const glm::vec3 p0 = o.positions[o.triangles[t].x], p1 = o.positions[o.triangles[t].y], p2 = o.positions[o.triangles[t].z];
+      EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)), 0.0f) << t;
+    }
+    EXPECT_EQ(radatlas::prepareMesh(s).insideOutParts, 0u);
+  }
+}
+
 TEST(Cli, InfoOfBuiltinScene) {
   CliResult r = run("info --json cornell");
   ASSERT_EQ(r.status, 0) << r.err;

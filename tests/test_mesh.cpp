@@ -601,6 +601,76 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
   }
 }
 
+TEST(MeshPrepare, InsideOutPartsTurnWhereTheirNormalsFaceOutwards) {
+  // A closed cube wound inwards all over (no reversed edge: every edge pairs), as an exporter
+  // writes a mirrored part when it flips the windings and not the normals. With outward normals
+  // it is turned over; with normals that follow its windings (a room seen from within, or a
+  // cavity) or none, it stays and is counted. An outward cube is left alone.
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  const std::vector<glm::uvec3> cubeOut = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                                           {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  std::vector<glm::uvec3> cubeIn;
+  for (glm::uvec3 q : cubeOut) cubeIn.push_back(glm::uvec3(q.x, q.z, q.y));
+  auto outward = [&](const PreparedMesh& pm, size_t i) {
+    const glm::uvec3 t = pm.triangles[i];
+    const glm::vec3 a = pm.positions[t.x], b = pm.positions[t.y], c = pm.positions[t.z];
+    return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f - glm::vec3(0.5f)) > 0.0f;
+  };
+  // normals: 0 none, 1 outward (from the centre), -1 inward.
+  auto cube = [&](const std::vector<glm::uvec3>& tris, int normals) {
+    Scene s = oneObject(p, tris);
+    if (normals != 0)
+      for (const glm::uvec3& t : tris) {
+        const glm::vec3 c = (p[t.x] + p[t.y] + p[t.z]) / 3.0f - glm::vec3(0.5f);
+        glm::vec3 n(0.0f);
+        const int axis = std::abs(c.x) > std::abs(c.y) ? (std::abs(c.x) > std::abs(c.z) ? 0 : 2) : (std::abs(c.y) > std::abs(c.z) ? 1 : 2);
+        n[axis] = c[axis] > 0 ? 1.0f : -1.0f;
+        for (int k = 0; k < 3; ++k) s.objects[0].cornerNormals.push_back(float(normals) * n);
+      }
+    return s;
+  };
+  {
+    const Scene s = cube(cubeIn, 1);
+    const PreparedMesh m = prepareMesh(s);
+    checkPrepared(s, m);
+    EXPECT_EQ(m.inconsistentEdges, 0u);
+    EXPECT_EQ(m.reorientedTriangles, 12u);
+    EXPECT_EQ(m.insideOutTurned, 12u);
+    EXPECT_EQ(m.insideOutTurnedParts, 1u);
+    EXPECT_EQ(m.insideOutParts, 0u);
+    for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_TRUE(outward(m, i)) << i;
+    // The outputs write them turned over, with their normals, which already faced outwards.
+    Scene written = s;
+    const auto turned = turnedInputTriangles(m);
+    EXPECT_EQ(turned[0].size(), 12u);
+    turnInputTriangles(written, turned);
+    const MeshInfo wi = analyzeScene(written);
+    EXPECT_EQ(wi.reorientedTriangles, 0u);
+    EXPECT_EQ(wi.insideOutParts, 0u);
+    EXPECT_EQ(written.objects[0].cornerNormals, s.objects[0].cornerNormals);
+    const MeshInfo si = analyzeScene(s);
+    EXPECT_EQ(si.insideOutTurnedParts, 1u);
+  }
+  for (int normals : {0, -1}) {
+    SCOPED_TRACE(normals);
+    const Scene s = cube(cubeIn, normals);
+    const PreparedMesh m = prepareMesh(s);
+    checkPrepared(s, m);
+    EXPECT_EQ(m.reorientedTriangles, 0u);
+    EXPECT_EQ(m.insideOutTurned, 0u);
+    EXPECT_EQ(m.insideOutParts, 1u);
+    for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_FALSE(outward(m, i)) << i;
+    EXPECT_EQ(analyzeScene(s).insideOutParts, 1u);
+  }
+  for (int normals : {0, 1, -1}) {
+    SCOPED_TRACE(normals);
+    const PreparedMesh m = prepareMesh(cube(cubeOut, normals));
+    EXPECT_EQ(m.reorientedTriangles, 0u);
+    EXPECT_EQ(m.insideOutParts, 0u);
+    EXPECT_EQ(m.insideOutTurnedParts, 0u);
+  }
+}
+
 TEST(MeshPrepare, WeldToleranceOption) {
   // Two unit triangles sharing an edge, the second's copy of it moved by 1e-5 (relative to a
   // diagonal of sqrt(2)).

@@ -87,6 +87,14 @@ struct PreparedMesh {
                                    // non-orientable through them): each is two borders
   std::vector<uint8_t> turnedOver; // per triangle: 1 when turned over (reorientedTriangles of
                                    // them); empty when none is
+  size_t insideOutTurned = 0;      // of reorientedTriangles, those of inside-out parts: closed,
+                                   // consistently wound so as to enclose a negative volume, with
+                                   // input normals mostly facing against the windings (an
+                                   // exporter that flipped a mirrored part's windings only)
+  size_t insideOutTurnedParts = 0; // those parts
+  size_t insideOutParts = 0;       // inside-out parts left wound inwards (no normals against the
+                                   // windings): a room seen from within, or a solid wound the
+                                   // wrong way, which the bake lights on its inside
   size_t splitVertices = 0;        // vertices added by manifold splitting (positions.size() minus
                                    // the number of distinct welded points used)
   size_t openMeshRefusals = 0;     // faces OpenMesh's add_face refused and that were re-added
@@ -158,7 +166,11 @@ struct MeshInfo {
                                          // point, any orientation): bowties
   size_t inconsistentEdges = 0;          // welded edges with 2 kept triangles oriented the same way
   size_t reorientedTriangles = 0;        // of those triangles, the ones prepareMesh turns over
-                                         // (PreparedMesh::reorientedTriangles)
+                                         // (PreparedMesh::reorientedTriangles, inside-out parts'
+                                         // included)
+  size_t insideOutTurnedParts = 0;       // inside-out closed parts turned over by their normals
+                                         // (PreparedMesh::insideOutTurnedParts)
+  size_t insideOutParts = 0;             // closed parts left wound inwards (PreparedMesh::insideOutParts)
   size_t degenerateTriangles = 0;        // zero area, as PrepareOptions::removeDegenerate defines
                                          // (counted whatever that option says)
   size_t duplicateTriangles = 0;         // same welded point set as an earlier non-zero-area

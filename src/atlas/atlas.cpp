@@ -516,8 +516,16 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
                     double(options.texelsPerUnit));
     rep.warnings.push_back(b);
   }
+  if (prepared.insideOutTurned > 0) {
+    const size_t t = prepared.insideOutTurned, k = prepared.insideOutTurnedParts;
+    rep.warnings.push_back("atlas: " + std::to_string(t) + (t == 1 ? " triangle" : " triangles") + " of " + std::to_string(k) +
+                           (k == 1 ? " closed part" : " closed parts") +
+                           " wound inwards (enclosing a negative volume) with normals facing outwards were turned over to "
+                           "face outwards (in the outputs too); make the source model's winding match its normals");
+  }
   if (prepared.inconsistentEdges > 0) {
-    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles, b = prepared.inconsistentBorders;
+    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles - prepared.insideOutTurned,
+                 b = prepared.inconsistentBorders;
     std::string w = "atlas: " + std::to_string(e) + (e == 1 ? " mesh edge joins" : " mesh edges join") +
                     " two triangles wound in opposite directions (reversed faces)";
     if (t > 0)

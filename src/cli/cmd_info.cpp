@@ -44,6 +44,8 @@ void registerInfo(CLI::App& app, Globals& g) {
         {"nonmanifold_vertices", "non-manifold vertices", info.nonManifoldVertices},
         {"inconsistent_edges", "inconsistently oriented edges", info.inconsistentEdges},
         {"reoriented_triangles", "reversed triangles turned over", info.reorientedTriangles},
+        {"inside_out_parts_turned", "inside-out parts turned over", info.insideOutTurnedParts},
+        {"inside_out_parts", "closed parts wound inwards", info.insideOutParts},
         {"degenerate_triangles", "degenerate triangles", info.degenerateTriangles},
         {"duplicate_triangles", "duplicate triangles", info.duplicateTriangles},
         {"t_junctions", "T-junctions", info.tJunctions},

@@ -44,10 +44,10 @@ std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::v
   return facing;
 }
 
-std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
-                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
-                                     const std::vector<float>& facing) {
-  if (conflicts.empty()) return {};
+PartTurns reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+                            const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
+                            const std::vector<float>& facing) {
+  PartTurns out;
   const uint32_t n = uint32_t(tri.size());
   // Patches: triangles linked through paired (consistently oriented) edges. A patch's root is its
   // smallest triangle, so everything below runs in triangle order whatever the union order.
@@ -62,7 +62,6 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
     const uint32_t a = patch.find(conflicts[c] / 3), b = patch.find(conflicts[c + 1] / 3);
     if (a != b) links.push_back({a, b}), links.push_back({b, a});
   }
-  if (links.empty()) return {};
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
   // Per patch: area, normal agreement, border and reversed edge counts, signed volume term (6 x the signed volumes of the tetrahedra from the
@@ -75,9 +74,10 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
   const glm::dvec3 mid = 0.5 * (lo + hi);
   std::vector<double> area(n, 0.0), volume6(n, 0.0), volumeScale(n, 0.0), agree(n, 0.0), withNormals(n, 0.0);
   std::vector<uint8_t> open(n, 0);
-  std::vector<uint32_t> borderEdges(n, 0), conflictEdges(n, 0);
+  std::vector<uint32_t> borderEdges(n, 0), conflictEdges(n, 0), triangles(n, 0);
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t r = patch.find(i);
+    ++triangles[r];
     const glm::dvec3 a(points[tri[i].x]), b(points[tri[i].y]), c(points[tri[i].z]);
     const double ar = 0.5 * glm::length(glm::cross(b - a, c - a));
     area[r] += ar;
@@ -167,10 +167,25 @@ std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const
     for (uint32_t p : group)
       if (colour[p] == turning) turnPatch[p] = 1, any = true;
   }
-  if (!any) return {};
-  std::vector<uint8_t> turn(n, 0);
-  for (uint32_t i = 0; i < n; ++i) turn[i] = turnPatch[patch.find(i)];
-  return turn;
+  // Inside-out parts: a closed patch without conflicts whose windings enclose a negative volume
+  // faces inwards. Where its input normals mostly face against those windings (an exporter
+  // that reversed a mirrored part's windings but not its normals), it turns over; otherwise it
+  // stays, as a room seen from within would, and is counted.
+  for (uint32_t r = 0; r < n; ++r) {
+    if (patch.find(r) != r || open[r] || conflictEdges[r] > 0) continue;
+    if (!(volume6[r] < -1e-6 * volumeScale[r])) continue;
+    if (withNormals[r] >= 0.5 * area[r] && agree[r] < -kFacingShare * withNormals[r]) {
+      turnPatch[r] = 1, any = true;
+      out.insideOutTurned += triangles[r];
+      ++out.insideOutTurnedParts;
+    } else {
+      ++out.insideOutParts;
+    }
+  }
+  if (!any) return out;
+  out.turn.assign(n, 0);
+  for (uint32_t i = 0; i < n; ++i) out.turn[i] = turnPatch[patch.find(i)];
+  return out;
 }
 
 }  // namespace radatlas::mesh_detail

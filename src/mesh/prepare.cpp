@@ -226,8 +226,16 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
   pm.inconsistentEdges = pairEdges();
   // Reversed faces of closed parts: turn the smaller orientation over and pair again, so that
   // their edges join like any other (charts span them, the bake lights the outside).
-  const std::vector<float> facing = reversed.empty() ? std::vector<float>{} : inputFacing(scene, w, W, keptGlobal);
-  const std::vector<uint8_t> turned = reversedFaceTurns(W, w.weldPosition, mate, reversed, facing);
+  // Inside-out closed parts are judged by their normals too, so the facing is needed wherever
+  // the input has normals.
+  const bool anyNormals = std::any_of(scene.objects.begin(), scene.objects.end(),
+                                      [](const Object& o) { return !o.cornerNormals.empty(); });
+  const std::vector<float> facing = reversed.empty() && !anyNormals ? std::vector<float>{} : inputFacing(scene, w, W, keptGlobal);
+  const PartTurns parts = reversedFaceTurns(W, w.weldPosition, mate, reversed, facing);
+  const std::vector<uint8_t>& turned = parts.turn;
+  pm.insideOutTurned = parts.insideOutTurned;
+  pm.insideOutTurnedParts = parts.insideOutTurnedParts;
+  pm.insideOutParts = parts.insideOutParts;
   if (!turned.empty()) {
     for (uint32_t i = 0; i < nk; ++i)
       if (turned[i]) std::swap(W[i].y, W[i].z), ++pm.reorientedTriangles;

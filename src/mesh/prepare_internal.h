@@ -82,11 +82,19 @@ std::vector<float> inputFacing(const Scene& scene, const Welded& w, const std::v
 /// (`facing`, per triangle or empty: the cosine between the triangle's winding normal and its
 /// input corner normals' mean, 0: no normals; a side whose normals mostly face against its
 /// windings, beside one whose normals face with them, turns) or, without normals, the reversed
-/// edges make up most of the smaller side's border (pieces of one sheet wound the other way). Returns one flag per
-/// triangle (1: turn it over), or nothing when no triangle turns.
-/// Cost: O(n log n) in triangles when there are conflicts, O(1) otherwise.
-std::vector<uint8_t> reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
-                                     const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
-                                     const std::vector<float>& facing);
+/// edges make up most of the smaller side's border (pieces of one sheet wound the other way).
+/// A closed patch without conflicts whose windings enclose a negative volume (an inside-out part)
+/// turns over where its normals mostly face against its windings, else is counted and left (a room
+/// seen from within is wound so too).
+struct PartTurns {
+  std::vector<uint8_t> turn;        // per triangle, 1: turn it over; empty when none turns
+  size_t insideOutTurned = 0;       // triangles of inside-out parts turned over by their normals
+  size_t insideOutTurnedParts = 0;  // those parts
+  size_t insideOutParts = 0;        // inside-out parts left as they are (no normals against them)
+};
+/// Cost: O(n log n) in triangles (union-find, the conflicts sorted).
+PartTurns reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
+                            const std::vector<uint32_t>& mate, const std::vector<uint32_t>& conflicts,
+                            const std::vector<float>& facing);
 
 }  // namespace radatlas::mesh_detail
