@@ -47,8 +47,8 @@ struct ExportOptions {
 
 /// Writes OBJ: one `o` per object, positions, faces as triangles, vt = the lightmap UVs (the
 /// only UV set OBJ holds here; without lightmap UVs the material UVs when an object has them),
-/// `usemtl` per material run, and with lightmapPages `g lightmap_page_P` per page run. Numbers are written with 9 significant digits (floats round-trip
-/// exactly). Writes to a temporary file and renames, so a failure leaves no partial file.
+/// `usemtl` per material run, and with lightmapPages `g lightmap_page_P` per page run. Numbers
+/// are written with 9 significant digits (floats round-trip exactly). Writes to a temporary file and renames, so a failure leaves no partial file.
 /// Preconditions: lightmapUVs, when given, has one array per object of 3 entries per triangle.
 /// Throws Error (Input for bad arguments, System for I/O). Cost: linear in the scene size.
 void writeObj(const std::string& path, const Scene& scene, const ExportOptions& options);

@@ -224,10 +224,10 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
     return inconsistent;
   };
   pm.inconsistentEdges = pairEdges();
-  // Reversed faces of closed parts: turn the smaller orientation over and pair again, so that
-  // their edges join like any other (charts span them, the bake lights the outside).
-  // Inside-out closed parts are judged by their normals too, so the facing is needed wherever
-  // the input has normals.
+  // Reversed faces of closed parts (and inside-out parts whose normals face outwards): turn them
+  // over and pair again, so that their edges join like any other (charts span them, the bake
+  // lights the outside). Inside-out parts are judged by their normals, so the facing is needed
+  // wherever the input has normals.
   const bool anyNormals = std::any_of(scene.objects.begin(), scene.objects.end(),
                                       [](const Object& o) { return !o.cornerNormals.empty(); });
   const std::vector<float> facing = reversed.empty() && !anyNormals ? std::vector<float>{} : inputFacing(scene, w, W, keptGlobal);
