@@ -170,10 +170,16 @@ TEST(CliRobust, WriteErrorsExit3NameThePathAndLeaveTheOldFile) {
   EXPECT_TRUE(has(r.err, d + "/out.obj") && has(r.err, "write failed")) << r.err;
   EXPECT_EQ(slurp(d + "/out.obj"), "old");
   EXPECT_EQ(temporaries(d), 0u);
-  // A folder that does not exist.
+  // A folder that does not exist: the path to fix, said before the work (exit 2, one line naming
+  // the flag), and no output written.
   r = run("atlas " + d + "/m.obj -o " + d + "/out2.obj --report " + d + "/missing/r.json");
-  EXPECT_EQ(r.status, 3) << r.err;
-  EXPECT_TRUE(has(r.err, "missing/r.json")) << r.err;
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "--report") && has(r.err, "missing/r.json") && has(r.err, "does not exist")) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(d + "/out2.obj"));
+  r = run("render " + d + "/m.obj -o " + d + "/missing/r.png --size 16x16");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "missing/r.png") && has(r.err, "does not exist")) << r.err;
 }
 
 // ------------------------------------------------------------------ inputs

@@ -147,10 +147,12 @@ TEST(CoreFile, WriteErrorsAreSystemErrorsWithoutLeftovers) {
   EXPECT_NE(std::string(ew.what()).find(p), std::string::npos) << ew.what();
   EXPECT_EQ(slurp(p), "old");
   EXPECT_EQ(entries(d), 1u);
-  // A folder that does not exist.
+  // A folder that does not exist: the caller's path to fix (Input), named with the folder.
   Error m = thrown([&] { radatlas::writeFileAtomic(d + "/no/such/file", "x", 1); });
-  EXPECT_EQ(m.kind(), Error::System);
-  EXPECT_NE(std::string(m.what()).find(d + "/no/such/file"), std::string::npos);
+  EXPECT_EQ(m.kind(), Error::Input);
+  EXPECT_NE(std::string(m.what()).find(d + "/no/such/file: the folder " + d + "/no/such does not exist"), std::string::npos)
+      << m.what();
+  EXPECT_EQ(entries(d), 1u);
 }
 
 TEST(CoreFile, ReadsOnlyRegularFilesAndNeverBlocksOnAFifo) {

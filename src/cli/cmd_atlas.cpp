@@ -138,7 +138,14 @@ void registerAtlas(CLI::App& app, Globals& g) {
       if (!a->reportPath.empty()) outs.push_back({"--report", a->reportPath});
       if (!a->debugPng.empty()) outs.push_back({"--debug-png", a->debugPng});
       refuseOutputsOverInputs(sceneInputs(scene), outs);
-      for (const Output& o : outs) outputTarget(o.path);  // a device, FIFO or directory: refused before the work
+      // A device, FIFO or directory, or a folder that does not exist: refused before the work.
+      for (const Output& o : outs) {
+        try {
+          outputTarget(o.path);
+        } catch (const Error& e) {
+          throw Error(o.flag + ": " + e.what(), e.kind());
+        }
+      }
     }
     report(cb, "prepare", 0.0);
     PrepareOptions po;

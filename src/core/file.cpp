@@ -111,7 +111,15 @@ std::string outputTarget(const std::string& path) {
   // 40 links, as the kernel's own limit: a loop of links is refused rather than followed forever.
   for (int hops = 0; hops <= 40; ++hops) {
     struct stat st;
-    if (::lstat(p.c_str(), &st) != 0) return p;  // nothing there yet (or unreachable: create reports it)
+    if (::lstat(p.c_str(), &st) != 0) {
+      // Nothing there yet. A folder that does not exist is the caller's path to fix (said before
+      // any work, not as a failure to create the file after it); other reasons create reports.
+      const fs::path parent = fs::path(p).parent_path();
+      std::error_code ec;
+      if (!parent.empty() && !fs::exists(parent, ec) && !ec)
+        throw Error(path + ": the folder " + parent.string() + " does not exist");
+      return p;
+    }
     if (S_ISREG(st.st_mode)) return p;
     if (!S_ISLNK(st.st_mode))
       throw Error(path + (p == path ? "" : " (a link to " + p + ")") + ": exists and is " + kindOf(st.st_mode) +
