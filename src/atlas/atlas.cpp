@@ -29,27 +29,27 @@ std::string fmt(const char* f, double v) {
 void checkOptions(const AtlasOptions& o) {
   auto bad = [](const std::string& what) { throw Error("atlas: " + what); };
   if (o.width != 0 || o.height != 0) {
-    if (o.width == 0 || o.height == 0) bad("atlas size must have a non-zero width and height");
-    if (o.width > 32768 || o.height > 32768) bad("atlas size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+    if (o.width == 0 || o.height == 0) bad("AtlasOptions::width/height must both be non-zero");
+    if (o.width > 32768 || o.height > 32768) bad("AtlasOptions::width/height " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                                                  " is over 32768 a side");
-    if (o.width < 8 || o.height < 8) bad("atlas size under 8 texels a side");
+    if (o.width < 8 || o.height < 8) bad("AtlasOptions::width/height under 8 texels a side");
   } else {
-    if (!(o.texelsPerUnit > 0) || !std::isfinite(o.texelsPerUnit)) bad("texels per unit must be positive and finite");
-    if (o.maxResolution < 8 || o.maxResolution > 32768) bad("max resolution must be in [8, 32768]");
+    if (!(o.texelsPerUnit > 0) || !std::isfinite(o.texelsPerUnit)) bad("AtlasOptions::texelsPerUnit must be positive and finite");
+    if (o.maxResolution < 8 || o.maxResolution > 32768) bad("AtlasOptions::maxResolution must be in [8, 32768]");
   }
-  if (!(o.padding >= 0) || !std::isfinite(o.padding) || o.padding > 64) bad("padding must be in [0, 64] texels");
+  if (!(o.padding >= 0) || !std::isfinite(o.padding) || o.padding > 64) bad("AtlasOptions::padding must be in [0, 64] texels");
   const uint32_t side = o.width ? std::min(o.width, o.height) : o.maxResolution;
-  if (2.0 * o.padding + 1 >= side) bad("padding " + fmt("%g", o.padding) + " leaves no room in a " + std::to_string(side) + "-texel atlas");
-  if (o.creaseAngleDegrees >= 0 && !(o.creaseAngleDegrees <= 180)) bad("crease angle must be in [0, 180] degrees");
-  if (!std::isfinite(o.creaseAngleDegrees)) bad("crease angle must be finite");
-  if (o.maxDistortion >= 0 && !(o.maxDistortion >= 1)) bad("max distortion must be >= 1 (1 = no area distortion)");
-  if (!std::isfinite(o.maxDistortion)) bad("max distortion must be finite");
-  if (o.minFill >= 0 && !(o.minFill < 1)) bad("min fill must be in [0, 1)");
-  if (o.maxStretch >= 0 && !(o.maxStretch >= 1)) bad("max stretch must be >= 1 (1 = conformal)");
-  if (!std::isfinite(o.maxStretch)) bad("max stretch must be finite");
-  if (!std::isfinite(o.minFill)) bad("min fill must be finite");
-  if (o.minChartTexels > 65536) bad("min chart texels must be at most 65536");
-  if (!(o.longChartShare >= 0 && o.longChartShare <= 1)) bad("long chart share must be in [0, 1]");
+  if (2.0 * o.padding + 1 >= side) bad("AtlasOptions::padding " + fmt("%g", o.padding) + " leaves no room in a " + std::to_string(side) + "-texel atlas");
+  if (o.creaseAngleDegrees >= 0 && !(o.creaseAngleDegrees <= 180)) bad("AtlasOptions::creaseAngleDegrees must be in [0, 180] degrees");
+  if (!std::isfinite(o.creaseAngleDegrees)) bad("AtlasOptions::creaseAngleDegrees must be finite");
+  if (o.maxDistortion >= 0 && !(o.maxDistortion >= 1)) bad("AtlasOptions::maxDistortion must be >= 1 (1 = no area distortion)");
+  if (!std::isfinite(o.maxDistortion)) bad("AtlasOptions::maxDistortion must be finite");
+  if (o.minFill >= 0 && !(o.minFill < 1)) bad("AtlasOptions::minFill must be in [0, 1)");
+  if (o.maxStretch >= 0 && !(o.maxStretch >= 1)) bad("AtlasOptions::maxStretch must be >= 1 (1 = conformal)");
+  if (!std::isfinite(o.maxStretch)) bad("AtlasOptions::maxStretch must be finite");
+  if (!std::isfinite(o.minFill)) bad("AtlasOptions::minFill must be finite");
+  if (o.minChartTexels > 65536) bad("AtlasOptions::minChartTexels must be at most 65536");
+  if (!(o.longChartShare >= 0 && o.longChartShare <= 1)) bad("AtlasOptions::longChartShare must be in [0, 1]");
 }
 
 /// How often the per-texel fold test may split charts and pack again.

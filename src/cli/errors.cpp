@@ -47,6 +47,7 @@ constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
     {"AtlasOptions::maxStretch", "--max-stretch"},
     {"AtlasOptions::minFill", "--min-fill"},
     {"AtlasOptions::minChartTexels", "--min-chart-texels"},
+    {"AtlasOptions::longChartShare", "--long-chart-share"},
 };
 
 }  // namespace
