@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <sys/wait.h>
@@ -73,6 +74,27 @@ TEST(Cli, LibraryErrorsNameTheFlagNotTheApiField) {
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("--weights names light group 'nosuch'"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("RenderOptions"), std::string::npos) << r.err;
+}
+
+TEST(Cli, OptionBoundsAreSaidAsWritten) {
+  // Atlas option errors come from the library by their API names and are shown as flags; number
+  // ranges say their bounds as written ("[1e-09, 1]", not CLI::Range's "0.000000 to 1.000000").
+  const std::string dir = radatlas::test::tempDir();
+  const std::pair<std::string, std::string> cases[] = {
+      {"atlas cornell -o " + dir + "/a.obj --crease-angle 400", "--crease-angle must be in [0, 180]"},
+      {"atlas cornell -o " + dir + "/a.obj --long-chart-share 2", "--long-chart-share must be in [0, 1]"},
+      {"bake cornell -o " + dir + "/b --tolerance 0", "--tolerance: 0 is not a number in [1e-09, 1]"},
+      {"bake cornell -o " + dir + "/b --exposure -1", "--exposure: -1 is not a number in [0, 1e+06]"},
+      {"info cornell --weld 5", "--weld: 5 is not a number in [0, 0.1]"},
+  };
+  for (const auto& [args, said] : cases) {
+    CliResult r = run(args);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(said), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find("AtlasOptions"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b"));
 }
 
 TEST(Cli, MalformedFilesAreOneLineExit2) {

@@ -75,6 +75,10 @@ std::string flagMessage(std::string message);
 /// Exit status for a library error: 2 for Error::Input (bad input or options), 3 for Error::System.
 int exitStatus(const Error& e);
 
+/// A CLI11 check that a number lies in [lo, hi], saying so with both bounds as they are written
+/// (%g: "[1e-09, 1]", where CLI::Range prints six decimals and shows 1e-9 as 0.000000).
+CLI::Validator numberIn(double lo, double hi);
+
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);
 

@@ -102,11 +102,11 @@ void registerBake(CLI::App& app, Globals& g) {
       cmd->add_option("--max-pages", a->maxPages,
                       "With --texels-per-unit: most pages; more lower the density (with a warning)")
           ->capture_default_str();
-  cmd->add_option("--padding", a->padding, "Gutter between charts, texels")->check(CLI::Range(0.0, 64.0))->capture_default_str();
+  cmd->add_option("--padding", a->padding, "Gutter between charts, texels")->check(numberIn(0.0, 64.0))->capture_default_str();
   cmd->add_option("--lights", a->lights, "Lights file (JSON, docs/LIGHTS.md)");
   cmd->add_option("--seed", a->seed, "Atlas segmentation seed")->capture_default_str();
   cmd->add_option("--exposure", a->exposure, "Exposure of the PNG previews (and the GLB's lightmap images)")
-      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+      ->check(numberIn(0.0, 1e6))->capture_default_str();
   cmd->add_flag("--obj", a->obj, "Also write scene.obj (+ scene.mtl)");
   cmd->add_option("--dilation", a->dilation, "Texels to grow charts into the gutter; 0 = ceil(padding)");
   cmd->add_flag("--no-mips", a->noMips, "Write only level 0 to the EXR");
@@ -116,11 +116,11 @@ void registerBake(CLI::App& app, Globals& g) {
                   "Hemicube resolution for elements made by refinement (even; 0 = half of --hemicube)")
       ->capture_default_str();
   cmd->add_option("--tolerance", a->tolerance, "Stop when unshot power < tolerance * initial power")
-      ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+      ->check(numberIn(1e-9, 1.0))->capture_default_str();
   cmd->add_option("--bounces", a->bounces, "Exactly this many bounces instead of converging (0 = converge)");
   cmd->add_option("--element-texels", a->elementTexels,
                   "Largest radiosity element, in lightmap texels (0 = from --element-budget alone)")
-      ->check(CLI::Range(0.0, 1024.0))->capture_default_str();
+      ->check(numberIn(0.0, 1024.0))->capture_default_str();
   cmd->add_option("--element-budget", a->elementBudget, "Most radiosity solve units (clusters of elements)")
       ->capture_default_str();
   cmd->add_flag("--no-gather", a->noGather,

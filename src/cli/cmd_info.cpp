@@ -15,7 +15,7 @@ void registerInfo(CLI::App& app, Globals& g) {
   auto* weld = new double(PrepareOptions{}.weldTolerance);
   cmd->add_option("FILE", *file, "OBJ, PLY, OFF, STL, glTF or GLB file; omitted or 'cornell' = built-in scene");
   cmd->add_option("--weld", *weld, "Weld tolerance, relative to the bounding-box diagonal")
-      ->check(CLI::Range(0.0, 0.1));
+      ->check(numberIn(0.0, 0.1));
   addInputFlags(cmd, g);
   cmd->callback([&g, file, weld] {
     ProgressPrinter progress(g);

@@ -58,7 +58,7 @@ void registerRender(CLI::App& app, Globals& g) {
       ->capture_default_str();
   cmd->add_option("--res", a->res, "When given a scene: lightmap size of the quick bake")->capture_default_str();
   cmd->add_option("--element-texels", a->elementTexels, "When given a scene: radiosity element size in texels")
-      ->check(CLI::Range(0.25, 1024.0))->capture_default_str();
+      ->check(numberIn(0.25, 1024.0))->capture_default_str();
   addInputFlags(cmd, g);
   cmd->callback([&g, a] {
     RenderOptions o;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "cli/cli.h"
@@ -137,6 +138,21 @@ void print(const Globals& g, const std::string& text) {
 
 void warn(const Globals&, const std::string& text) {
   std::fprintf(stderr, "warning: %s\n", flagMessage(text).c_str());
+}
+
+CLI::Validator numberIn(double lo, double hi) {
+  char range[64];
+  std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+  const std::string r = range;
+  return CLI::Validator(
+      [lo, hi, r](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !(v >= lo && v <= hi))
+          return text + " is not a number in " + r;
+        return {};
+      },
+      "NUMBER in " + r);
 }
 
 }  // namespace radatlas::cli
