@@ -42,6 +42,15 @@ std::string write(const std::string& name, const std::string& text) {
 
 size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 
+// Does triangle t of a written unit cube (corners at 0 and 1) wind outwards?
+bool windsOutOfUnitCube(const radatlas::Object& o, size_t t) {
+  const glm::vec3 p0 = o.positions[o.triangles[t].x], p1 = o.positions[o.triangles[t].y], p2 = o.positions[o.triangles[t].z];
+  return glm::dot(glm::cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)) > 0.0f;
+}
+
+// A point light above a unit cube, as a lights file.
+const char* kLightAboveCube = R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})";
+
 TEST(Cli, VersionAndHelp) {
   CliResult v = run("--version");
   EXPECT_EQ(v.status, 0);
@@ -182,7 +191,7 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
                                                    "f 1//1 3//1 4//1\nf 1//1 4//1 2//1\nf 1//2 2//2 6//2\nf 1//2 6//2 5//2\n"
                                                    "f 3//3 7//3 8//3\nf 3//3 8//3 4//3\nf 1//4 5//4 7//4\nf 1//4 7//4 3//4\n"
                                                    "f 2//5 4//5 8//5\nf 2//5 8//5 6//5\nf 5//1 8//1 6//1\nf 5//1 7//1 8//1\n");
-  std::string lights = write("cube_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
+  std::string lights = write("cube_lights.json", kLightAboveCube);
   CliResult a = run("atlas " + obj + " -o " + dir + "/atlas.obj --res 64");
   ASSERT_EQ(a.status, 0) << a.err;
   EXPECT_NE(a.err.find("2 triangles were turned over"), std::string::npos) << a.err;
@@ -199,8 +208,7 @@ TEST(Cli, ReversedFacesOfASolidAreWrittenTurnedOver) {
     ASSERT_EQ(uv.size(), 36u);
     int positive = 0;
     for (size_t t = 0; t < 12; ++t) {
-      const glm::vec3 p0 = o.positions[o.triangles[t].x], p1 = o.positions[o.triangles[t].y], p2 = o.positions[o.triangles[t].z];
-      EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)), 0.0f) << t;
+      EXPECT_TRUE(windsOutOfUnitCube(o, t)) << t;
       const glm::vec2 e1 = uv[3 * t + 1] - uv[3 * t], e2 = uv[3 * t + 2] - uv[3 * t];
       positive += e1.x * e2.y - e1.y * e2.x > 0.0f;
     }
@@ -239,7 +247,7 @@ TEST(Cli, InsideOutPartIsWrittenTurnedOver) {
   ASSERT_EQ(a.status, 0) << a.err;
   EXPECT_NE(a.err.find("12 triangles of 1 closed part wound inwards"), std::string::npos) << a.err;
   EXPECT_EQ(a.err.find("reversed faces"), std::string::npos) << a.err;
-  std::string lights = write("inside_out_lights.json", R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})");
+  std::string lights = write("inside_out_lights.json", kLightAboveCube);
   CliResult b = run("bake " + obj + " -o " + dir + "/bake --res 64 --lights " + lights + " --quiet");
   ASSERT_EQ(b.status, 0) << b.err;
   for (const std::string& f : {dir + "/atlas.obj", dir + "/bake/scene.glb"}) {
@@ -248,10 +256,7 @@ TEST(Cli, InsideOutPartIsWrittenTurnedOver) {
     ASSERT_EQ(s.objects.size(), 1u);
     const radatlas::Object& o = s.objects[0];
     ASSERT_EQ(o.triangles.size(), 12u);
-    for (size_t t = 0; t < 12; ++t) {
-      const glm::vec3 p0 = o.positions[o.triangles[t].x], p1 = o.positions[o.triangles[t].y], p2 = o.positions[o.triangles[t].z];
-      EXPECT_GT(glm::dot(glm::cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3.0f - glm::vec3(0.5f)), 0.0f) << t;
-    }
+    for (size_t t = 0; t < 12; ++t) EXPECT_TRUE(windsOutOfUnitCube(o, t)) << t;
     EXPECT_EQ(radatlas::prepareMesh(s).insideOutParts, 0u);
   }
 }

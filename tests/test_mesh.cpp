@@ -75,6 +75,13 @@ Object cube() {
 }
 
 // Independent checks of what PreparedMesh promises, by brute force over all pairs.
+// Does prepared triangle i of a unit cube (corners at 0 and 1) wind outwards?
+bool outward(const PreparedMesh& pm, size_t i) {
+  const glm::uvec3 t = pm.triangles[i];
+  const glm::vec3 a = pm.positions[t.x], b = pm.positions[t.y], c = pm.positions[t.z];
+  return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f - glm::vec3(0.5f)) > 0.0f;
+}
+
 void checkPrepared(const Scene& scene, const PreparedMesh& pm) {
   const size_t n = pm.triangles.size();
   ASSERT_EQ(pm.neighbours.size(), n);
@@ -517,11 +524,6 @@ TEST(MeshPrepare, ReversedFacesOfASolidAreTurnedOver) {
     for (glm::uvec3 q : top) t.push_back(reversedTop ? glm::uvec3(q.x, q.z, q.y) : q);
     return oneObject(p, t);
   };
-  auto outward = [&](const PreparedMesh& pm, size_t i) {
-    const glm::uvec3 t = pm.triangles[i];
-    const glm::vec3 a = pm.positions[t.x], b = pm.positions[t.y], c = pm.positions[t.z];
-    return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f - glm::vec3(0.5f)) > 0.0f;
-  };
   const Scene good = cube(true, false), bad = cube(true, true);
   const PreparedMesh g = prepareMesh(good), b = prepareMesh(bad);
   checkPrepared(bad, b);
@@ -611,11 +613,6 @@ TEST(MeshPrepare, InsideOutPartsTurnWhereTheirNormalsFaceOutwards) {
                                            {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
   std::vector<glm::uvec3> cubeIn;
   for (glm::uvec3 q : cubeOut) cubeIn.push_back(glm::uvec3(q.x, q.z, q.y));
-  auto outward = [&](const PreparedMesh& pm, size_t i) {
-    const glm::uvec3 t = pm.triangles[i];
-    const glm::vec3 a = pm.positions[t.x], b = pm.positions[t.y], c = pm.positions[t.z];
-    return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f - glm::vec3(0.5f)) > 0.0f;
-  };
   // normals: 0 none, 1 outward (from the centre), -1 inward.
   auto cube = [&](const std::vector<glm::uvec3>& tris, int normals) {
     Scene s = oneObject(p, tris);

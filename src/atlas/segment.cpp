@@ -45,11 +45,14 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
   w.uv = std::move(cp.uv);
   if (w.mesh.tri.size() > 1) {
     const ChartMeasure m = measureChart(w.mesh, w.uv);
+    auto folds = [&](std::span<const glm::dvec2> uv) {
+      return boundaryMeetsItself(w.mesh, uv, boundaryMeetTolerance(w.mesh, uv, in.density));
+    };
     // Folds: a flipped triangle, or the boundary meeting itself (a fold smaller than a texel at
     // the validation density would pass the GPU test and cover texel centres twice in the final
     // atlas). Closer than 1/1000 texel counts as meeting: float UVs in the page move that much
     // (boundaryMeetTolerance: less for triangles far under a texel).
-    if (m.flipped > 0 || m.uvDegenerate > 0 || boundaryMeetsItself(w.mesh, w.uv, boundaryMeetTolerance(w.mesh, w.uv, in.density))) {
+    if (m.flipped > 0 || m.uvDegenerate > 0 || folds(w.uv)) {
       w.verdict = Verdict::Overlap;
       return;
     }
@@ -71,7 +74,7 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
     if (!cp.relaxed.empty()) {
       const ChartMeasure mr = measureChart(w.mesh, cp.relaxed);
       if (mr.flipped == 0 && mr.uvDegenerate == 0 && mr.l2Sum < m.l2Sum && mr.areaDistortion <= st.maxDistortion &&
-          !boundaryMeetsItself(w.mesh, cp.relaxed, boundaryMeetTolerance(w.mesh, cp.relaxed, in.density)))
+          !folds(cp.relaxed))
         w.uv = std::move(cp.relaxed);
     }
   }
