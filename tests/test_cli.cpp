@@ -310,4 +310,35 @@ TEST(Cli, AtlasValidatesOnEitherBackEndWithTheSameBytes) {
   EXPECT_NE(bad.err.find("--validate-on"), std::string::npos) << bad.err;
 }
 
+TEST(Cli, AtlasGltfOfAMeshWithoutUvsIsValidAndReadsBack) {
+  // An OBJ without vt: the glTF gets the lightmap UVs as TEXCOORD_1 and, since glTF's TEXCOORD_n
+  // must start at 0, as TEXCOORD_0 too. The name holds '%', '#' and a space: the buffer's URI
+  // is percent-encoded, so the file reads back (an unencoded "a%41 b#1.bin" read as "aA b").
+  const std::string obj = write("plain.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n");
+  const std::string dir = radatlas::test::tempDir();
+  const std::string gltf = dir + "/a%41 b#1.gltf";
+  CliResult a = run("atlas " + obj + " -o '" + gltf + "' --res 32 --quiet");
+  ASSERT_EQ(a.status, 0) << a.err;
+  std::ifstream f(gltf);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["buffers"][0]["uri"], "a%2541%20b%231.bin");
+  size_t prims = 0;
+  for (const auto& m : j["meshes"])
+    for (const auto& p : m["primitives"]) {
+      ++prims;
+      ASSERT_TRUE(p["attributes"].contains("TEXCOORD_1"));
+      ASSERT_TRUE(p["attributes"].contains("TEXCOORD_0"));
+      EXPECT_EQ(j["accessors"][p["attributes"]["TEXCOORD_0"].get<int>()]["count"],
+                j["accessors"][p["attributes"]["TEXCOORD_1"].get<int>()]["count"]);
+    }
+  EXPECT_GT(prims, 0u);
+  const radatlas::Scene back = radatlas::importScene(gltf);
+  EXPECT_EQ(back.triangleCount(), 2u);
+  CliResult g = run("atlas " + obj + " -o " + dir + "/b.glb --res 32 --quiet");
+  ASSERT_EQ(g.status, 0) << g.err;
+  CliResult i = run("--json info " + dir + "/b.glb");
+  ASSERT_EQ(i.status, 0) << i.err;
+  EXPECT_EQ(nlohmann::json::parse(i.out)["triangles"], 2);
+}
+
 }  // namespace

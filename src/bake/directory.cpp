@@ -237,17 +237,7 @@ static void writeFiles(const fs::path& d, const Scene& input, const BakeResult& 
         if (lm.page == p) page.push_back(lm);
       eo.lightmaps.push_back(glbLightmap(mixLightmaps(page), true));
     }
-  // glTF requires TEXCOORD_n to be continuous from 0: an object without material UVs would carry
-  // TEXCOORD_1 alone (a glTF-Validator error), so it gets the lightmap UVs as TEXCOORD_0 too. Its
-  // materials have no UVs to use, so nothing it shows changes.
-  Scene exported = scene;
-  for (size_t oi = 0; oi < exported.objects.size(); ++oi) {
-    Object& obj = exported.objects[oi];
-    if (obj.cornerUVs.empty() && !obj.triangles.empty() && oi < lightmapUVs.size() &&
-        lightmapUVs[oi].size() == 3 * obj.triangles.size())
-      obj.cornerUVs = lightmapUVs[oi];
-  }
-  writeGltf((d / "scene.glb").string(), exported, eo);
+  writeGltf((d / "scene.glb").string(), scene, eo);  // (TEXCOORD_0 = lightmap UVs where none: writeGltf)
   if (o.writeObj) writeObj((d / "scene.obj").string(), scene, eo);
   const std::string js = bakeJson(scene, r, o);
   writeFileAtomic((d / "bake.json").string(), js.data(), js.size());

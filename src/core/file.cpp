@@ -277,6 +277,25 @@ std::string resolveInside(const std::string& referrer, const std::string& ref, c
   return joined.string();
 }
 
+std::string percentEncode(const std::string& path) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string out;
+  out.reserve(path.size());
+  for (const char ch : path) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    const bool keep = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' ||
+                      c == '.' || c == '_' || c == '~' || c == '/';
+    if (keep) {
+      out.push_back(ch);
+    } else {
+      out.push_back('%');
+      out.push_back(kHex[c >> 4]);
+      out.push_back(kHex[c & 15]);
+    }
+  }
+  return out;
+}
+
 std::string percentDecode(const std::string& s) {
   auto hex = [](char c) -> int {
     if (c >= '0' && c <= '9') return c - '0';

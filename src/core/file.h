@@ -71,4 +71,8 @@ void removeTemporariesNow();
 /// Decodes %XX escapes (URI references); other characters are kept as they are.
 std::string percentDecode(const std::string& s);
 
+/// A relative path as a URI reference: every byte but the unreserved ones (A-Z a-z 0-9 - . _ ~) and
+/// '/' becomes %XX, so that '%', '#', '?', '+' and spaces in file names read back as written.
+std::string percentEncode(const std::string& path);
+
 }  // namespace radatlas

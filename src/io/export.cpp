@@ -445,7 +445,7 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
     int img;
     if (!glb && !l.uri.empty()) {
       writeFileAtomic((outDir / l.uri).string(), l.png.data(), l.png.size());
-      b.images.push_back({{"uri", l.uri}, {"mimeType", "image/png"}});
+      b.images.push_back({{"uri", percentEncode(l.uri)}, {"mimeType", "image/png"}});
       img = int(b.images.size() - 1);
     } else {
       img = b.image(l.png, "image/png");
@@ -517,6 +517,10 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
     const std::vector<uint32_t> order = gltfTriangleOrder(o, pages);
     json prims = json::array();
     const bool hasUV0 = !o.cornerUVs.empty(), hasN = !o.cornerNormals.empty();
+    // glTF requires TEXCOORD_n to be continuous from 0: an object without material UVs would carry
+    // TEXCOORD_1 alone (a glTF-Validator error), so it gets the lightmap UVs as TEXCOORD_0 too. Its
+    // materials stay those of an object without UVs (no texture refers to them).
+    const bool writeUV0 = hasUV0 || lm;
     for (size_t first = 0; first < order.size();) {
       const uint32_t mi = o.triangleMaterial[order[first]], page = pages.empty() ? 0 : pages[order[first]];
       size_t last = first + 1;
@@ -526,7 +530,7 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
       const std::vector<uint32_t> tris(order.begin() + long(first), order.begin() + long(last));
       first = last;
       const size_t n = tris.size() * 3;
-      std::vector<float> pos(3 * n), nrm(hasN ? 3 * n : 0), uv0(hasUV0 ? 2 * n : 0), uv1(lm ? 2 * n : 0);
+      std::vector<float> pos(3 * n), nrm(hasN ? 3 * n : 0), uv0(writeUV0 ? 2 * n : 0), uv1(lm ? 2 * n : 0);
       std::vector<uint32_t> idx(n);
       for (size_t i = 0; i < tris.size(); ++i) {
         const uint32_t t = tris[i];
@@ -542,12 +546,13 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
           }
           if (hasUV0) uv0[2 * c] = o.cornerUVs[src].x, uv0[2 * c + 1] = o.cornerUVs[src].y;
           if (lm) uv1[2 * c] = (*lm)[oi][src].x, uv1[2 * c + 1] = (*lm)[oi][src].y;
+          if (!hasUV0 && lm) uv0[2 * c] = uv1[2 * c], uv0[2 * c + 1] = uv1[2 * c + 1];
         }
       }
       json attrs;
       attrs["POSITION"] = b.accessor(pos.data(), n, "VEC3", 3, 5126, 34962, true);
       if (hasN) attrs["NORMAL"] = b.accessor(nrm.data(), n, "VEC3", 3, 5126, 34962);
-      if (hasUV0) attrs["TEXCOORD_0"] = b.accessor(uv0.data(), n, "VEC2", 2, 5126, 34962);
+      if (writeUV0) attrs["TEXCOORD_0"] = b.accessor(uv0.data(), n, "VEC2", 2, 5126, 34962);
       if (lm) attrs["TEXCOORD_1"] = b.accessor(uv1.data(), n, "VEC2", 2, 5126, 34962);
       json prim = {{"attributes", attrs},
                    {"indices", b.accessor(idx.data(), n, "SCALAR", 1, 5125, 34963)},
@@ -617,7 +622,7 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
     } else {
       const std::string binName = std::filesystem::path(path).stem().string() + ".bin";
       writeFileAtomic((outDir / binName).string(), b.bin.data(), b.bin.size());
-      buf["uri"] = binName;
+      buf["uri"] = percentEncode(binName);
     }
     doc["buffers"] = json::array({buf});
   }
