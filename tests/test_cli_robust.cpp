@@ -164,11 +164,20 @@ TEST(CliRobust, WriteErrorsExit3NameThePathAndLeaveTheOldFile) {
   const std::string d = radatlas::test::tempDir();
   put(d + "/m.obj", gridObj(10));
   put(d + "/out.obj", "old");
-  // A 1 KiB file size limit (SIGXFSZ ignored, so write() fails with EFBIG) makes the OBJ write fail.
-  CliResult r = run("atlas " + d + "/m.obj -o " + d + "/out.obj", "trap \"\" XFSZ; ulimit -f 1;");
+  put(d + "/out.mtl", "old mtl");
+  // A 1 KiB file size limit makes the OBJ write fail (radatlas ignores SIGXFSZ, so write() fails
+  // with EFBIG instead of the shell's default action killing it).
+  CliResult r = run("atlas " + d + "/m.obj -o " + d + "/out.obj", "ulimit -f 1;");
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_TRUE(has(r.err, d + "/out.obj") && has(r.err, "write failed")) << r.err;
   EXPECT_EQ(slurp(d + "/out.obj"), "old");
+  EXPECT_EQ(slurp(d + "/out.mtl"), "old mtl");  // the MTL is written after the OBJ's last byte
+  EXPECT_EQ(temporaries(d), 0u);
+  // The same for a bake directory: killed before, it left its temporary folder behind.
+  r = run("bake " + d + "/m.obj -o " + d + "/bk --res 64 --quiet", "ulimit -f 20;");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_TRUE(has(r.err, "write failed")) << r.err;
+  EXPECT_FALSE(fs::exists(d + "/bk"));
   EXPECT_EQ(temporaries(d), 0u);
   // A folder that does not exist: the path to fix, said before the work (exit 2, one line naming
   // the flag), and no output written.

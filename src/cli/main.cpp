@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // Past a file size limit (ulimit -f), write() fails with EFBIG instead of the process being
+  // killed: the error path names the file, exits 3 and removes the temporaries.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"radatlas: bakes radiosity into lightmap texture atlases (Vulkan, headless)", "radatlas"};
   app.set_version_flag("--version", std::string("radatlas ") + version());
   cli::Globals g;

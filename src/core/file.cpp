@@ -141,6 +141,8 @@ void writeFileAtomicStreamed(const std::string& path, const std::function<void(c
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw Error(path + ": cannot create file: " + reason(errno), Error::System);
   int err = 0;
+  // A failed write ends the production at once (the catch below removes the temporary): nothing
+  // after it, such as a companion file written at the end, is made for an output that will fail.
   const FileSink write = [&](const void* data, size_t size) {
     const char* p = static_cast<const char*>(data);
     size_t left = size;
@@ -154,6 +156,7 @@ void writeFileAtomicStreamed(const std::string& path, const std::function<void(c
       p += n;
       left -= size_t(n);
     }
+    if (err) throw Error(path + ": write failed: " + reason(err), Error::System);
   };
   try {
     produce(write);

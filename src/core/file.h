@@ -22,10 +22,9 @@ std::string outputTarget(const std::string& path);
 void writeFileAtomic(const std::string& path, const void* data, size_t size);
 
 /// writeFileAtomic for output made in pieces, so that it never has to be in memory at once:
-/// `produce` passes each piece to the sink it is given, which writes it at once (a write error
-/// is remembered, later pieces are skipped, and it is reported after `produce` returns, as
-/// writeFileAtomic reports it). An exception from `produce` removes the temporary and passes
-/// through; the old file is untouched.
+/// `produce` passes each piece to the sink it is given, which writes it at once; a write error
+/// throws from the sink the Error(System) writeFileAtomic reports, so that `produce` stops there.
+/// An exception from `produce` removes the temporary and passes through; the old file is untouched.
 using FileSink = std::function<void(const void* data, size_t size)>;
 void writeFileAtomicStreamed(const std::string& path, const std::function<void(const FileSink& write)>& produce);
 

@@ -191,7 +191,8 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
   const auto* lm = checkedLightmapUVs(path, scene, options);
   const auto* pages = lm ? checkedLightmapPages(path, scene, options) : nullptr;
   const std::string mtlName = std::filesystem::path(path).stem().string() + ".mtl";
-  if (options.objWriteMtl && !scene.materials.empty()) {
+  auto writeMtl = [&] {
+    if (!options.objWriteMtl || scene.materials.empty()) return;
     std::string mtl = "# radatlas materials\n";
     for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
       const Material& m = scene.materials[mi];
@@ -205,7 +206,7 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
         mtl += "map_Kd " + mtlTexturePath(path, scene.textures[m.albedoTexture].uri) + "\n";
     }
     writeFileAtomic(std::filesystem::path(path).replace_filename(mtlName).string(), mtl.data(), mtl.size());
-  }
+  };
   // Streamed in pieces of about kPiece bytes: a million-triangle mesh is some 150 MB of text.
   constexpr size_t kPiece = size_t(1) << 20;
   writeFileAtomicStreamed(path, [&](const FileSink& write) {
@@ -292,6 +293,10 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
       nBase += nCount;
     }
     write(out.data(), out.size());
+    // The MTL once every OBJ byte is written (before the OBJ is renamed into place): an OBJ that
+    // fails to write leaves the old MTL, not a new one beside the old OBJ; an MTL that fails
+    // removes the OBJ's temporary.
+    writeMtl();
   });
 }
 
