@@ -341,4 +341,38 @@ TEST(Cli, AtlasGltfOfAMeshWithoutUvsIsValidAndReadsBack) {
   EXPECT_EQ(nlohmann::json::parse(i.out)["triangles"], 2);
 }
 
+TEST(Cli, ImportWarningsReachAtlasAndBakeOutputs) {
+  // A material library that is not there: info said so, atlas and bake did not.
+  const std::string obj = write("nomtl.obj", "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+  CliResult a = run("atlas " + obj + " -o " + radatlas::test::tempDir() + "/a.obj --res 32 --quiet");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.err.find("material library 'missing.mtl' not found"), std::string::npos) << a.err;
+  CliResult aj = run("--json atlas " + obj + " -o " + radatlas::test::tempDir() + "/a.obj --res 32");
+  ASSERT_EQ(aj.status, 0) << aj.err;
+  EXPECT_NE(nlohmann::json::parse(aj.out)["warnings"].dump().find("missing.mtl"), std::string::npos) << aj.out;
+  const std::string dir = radatlas::test::tempDir() + "/bake";
+  CliResult b = run("--json bake " + obj + " -o " + dir + " --res 32");
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(nlohmann::json::parse(b.out)["warnings"].dump().find("missing.mtl"), std::string::npos) << b.out;
+  std::ifstream bj(dir + "/bake.json");
+  EXPECT_NE(nlohmann::json::parse(bj)["warnings"].dump().find("missing.mtl"), std::string::npos);
+}
+
+TEST(Cli, ValuesPastTheFloatRangeAreRefusedBeforeTheWork) {
+  // A square 1e10 across: its solve ended in a non-finite light group; 1e20 crashed the hemicube.
+  const std::string big = write("big.obj", "v 0 0 0\nv 1e10 0 0\nv 0 1e10 0\nv 1e10 1e10 0\nf 1 2 3\nf 2 4 3\n");
+  for (const std::string cmd : {"atlas " + big + " -o " + radatlas::test::tempDir() + "/a.obj --res 32",
+                                "bake " + big + " -o " + radatlas::test::tempDir() + "/b --res 32"}) {
+    CliResult r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find(big + ": the model is 1.41e+10 units across"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+  }
+  // A light past what the solver's floats hold: named with its file and index before the bake.
+  const std::string lights = write("hot.json", R"({"lights": [{"type": "point", "position": [0.3, 0.4, 0.3], "intensity": 1e38}]})");
+  CliResult r = run("bake -o " + radatlas::test::tempDir() + "/c --res 32 --lights " + lights);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(lights + ": lights[0]: 'intensity' is beyond 1e15"), std::string::npos) << r.err;
+}
+
 }  // namespace

@@ -14,6 +14,10 @@ namespace radatlas {
 
 /// The bounding box is that of every input vertex (all objects, referenced or not); its
 /// diagonal D sets every tolerance below. weldDistance = weldTolerance * D.
+/// prepareMesh refuses (Error::Input) a model whose bounding box's diagonal exceeds this many units:
+/// the GPU passes and the solver work in 32-bit floats, whose squared areas overflow beyond it.
+constexpr double kMaxSceneExtent = 1e9;
+
 struct PrepareOptions {
   /// Vertices at most weldTolerance * D apart are welded (transitively, within objects and
   /// across objects; a chain of close points becomes one point). 0 welds exactly equal

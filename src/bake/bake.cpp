@@ -22,6 +22,8 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   BakeResult r;
   const auto start = Clock::now();
   auto t = Clock::now();
+  // What the import left or replaced (a material library not found, faces skipped) comes first.
+  r.warnings = scene.warnings;
   report(progress, "prepare", 0.0);
   r.mesh = prepareMesh(scene, options.prepare);
   report(progress, "prepare", 1.0);

@@ -179,6 +179,10 @@ void registerAtlas(CLI::App& app, Globals& g) {
     std::vector<std::string> pngs;
     if (!a->debugPng.empty()) pngs = writeAtlasDebugPngs(a->debugPng, mesh, atlas);
     progress.finish();
+    // What the import left or replaced (a material library not found, faces skipped) comes first.
+    atlas.report.warnings.insert(atlas.report.warnings.begin(), scene.warnings.begin(), scene.warnings.end());
+    // The report (--report, --json) names the flags, as the printed warnings do.
+    for (std::string& w : atlas.report.warnings) w = flagMessage(w);
     for (const std::string& w : atlas.report.warnings) warn(g, w);
 
     const std::string json = atlasReportJson(atlas);

@@ -240,6 +240,10 @@ void registerBake(CLI::App& app, Globals& g) {
       for (const Lightmap& lm : r.lightmaps)
         if (lm.page == 0) groups.push_back(lm.group);
       j["groups"] = groups;
+      std::vector<std::string> warnings = r.warnings;
+      warnings.insert(warnings.end(), rr.warnings.begin(), rr.warnings.end());
+      for (std::string& w : warnings) w = flagMessage(w);
+      j["warnings"] = warnings;
       j["memory"] = {{"estimatedBytes", std::llround(r.memory.estimatedBytes)},
                      {"availableBytes", std::llround(r.memory.availableBytes)}};
       j["seconds"] = {{"import", importSeconds},    {"prepare", r.timings.prepare}, {"atlas", r.timings.atlas},

@@ -36,6 +36,16 @@ glm::dvec3 dvec3Of(const std::string& name, const std::string& where, const json
   return r;
 }
 
+// Light values (intensity, power, colour, sky) are summed over the scene, multiplied by form
+// factors and squared in residuals in 32-bit floats: 1e38 came out non-finite only after the solve.
+// 1e15 leaves a factor of 1e23 for that (the sun is about 1e5 lux).
+constexpr double kMaxLightValue = 1e15;
+
+double lightValue(const std::string& name, const std::string& where, const char* key, double v) {
+  if (v > kMaxLightValue) fail(name, where, std::string("'") + key + "' is beyond 1e15 (the solver's floats overflow)");
+  return v;
+}
+
 glm::vec3 vec3Of(const std::string& name, const std::string& where, const json& j, const char* key) {
   return glm::vec3(dvec3Of(name, where, j, key));
 }
@@ -86,6 +96,7 @@ Light parseLight(const std::string& name, const std::string& where, const json& 
   if (j.contains("color")) {
     l.color = vec3Of(name, where, j, "color");
     if (l.color.x < 0 || l.color.y < 0 || l.color.z < 0) fail(name, where, "'color' must not be negative");
+    lightValue(name, where, "color", std::max({l.color.x, l.color.y, l.color.z}));
   }
   const bool hasI = j.contains("intensity"), hasP = j.contains("power");
   if (hasI && hasP) fail(name, where, "give 'intensity' or 'power', not both");
@@ -94,12 +105,15 @@ Light parseLight(const std::string& name, const std::string& where, const json& 
     if (l.type == Light::Type::Directional) fail(name, where, "a directional light takes 'intensity' (lux), not 'power'");
     const double p = numberOf(name, where, j, "power");
     if (p < 0) fail(name, where, "'power' must not be negative");
+    lightValue(name, where, "power", p);
     l.intensity = float(p / (4.0 * M_PI));   // W -> W/sr, as glTF's KHR_lights_punctual does for spots too
   } else {
     const double i = numberOf(name, where, j, "intensity");
     if (i < 0) fail(name, where, "'intensity' must not be negative");
+    lightValue(name, where, "intensity", i);
     l.intensity = float(i);
   }
+  lightValue(name, where, "intensity' x 'color", double(l.intensity) * std::max({l.color.x, l.color.y, l.color.z}));
   if (l.type == Light::Type::Spot) {
     double inner = 0, outer = 45;
     if (j.contains("innerConeDegrees")) inner = numberOf(name, where, j, "innerConeDegrees");
@@ -156,6 +170,7 @@ void loadLightsJson(const std::string& name, const std::string& text, Scene& sce
       if (it.key() != "lights" && it.key() != "sky") fail(name, "", "unknown key '" + it.key() + "' (lights, sky)");
     if (doc.contains("sky")) {
       sky = vec3Of(name, "", doc, "sky");
+      lightValue(name, "", "sky", std::max({sky.x, sky.y, sky.z}));
       if (sky.x < 0 || sky.y < 0 || sky.z < 0) fail(name, "", "'sky' must not be negative");
     }
     if (!doc.contains("lights")) {
