@@ -285,6 +285,15 @@ TEST(IoOff, QuadCommentsAndVariants) {
   EXPECT_EQ(fromString("k.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2").triangleCount(), 1u);
 }
 
+TEST(IoOff, LinesPastTheCountsAreAWarning) {
+  const std::string quad = "OFF 4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n";
+  Scene s = fromString("f.off", quad + "3 0 2 3\n");
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"f.off: 1 line after the declared vertices and faces ignored"});
+  // Blank lines, spaces and comments at the end are not data.
+  EXPECT_TRUE(fromString("e.off", quad + "\n  \n# end\n\t\n").warnings.empty());
+}
+
 namespace {
 
 // The ascii cube PLY's data written in a binary flavour, with mixed scalar types.

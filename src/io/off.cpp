@@ -132,6 +132,12 @@ Scene importOff(const Input& in) {
       }
     }
   }
+  // Lines past the declared counts most often mean a stale count in the header: said, not dropped silently.
+  size_t extra = 0;
+  while (nextLine(c)) ++extra;
+  if (extra)
+    scene.warnings.push_back(in.name + ": " + std::to_string(extra) + (extra == 1 ? " line" : " lines") +
+                             " after the declared vertices and faces ignored");
   std::string skipped;
   noteSkipped(in, scene, skipped, shortFaces, "faces with fewer than 3 vertices");
   o.positions = localPositions(positions, scene.origin);
