@@ -350,7 +350,7 @@ TEST(IoPly, AsciiAndBinaryGiveTheSameCube) {
     // Truncated binary data is an error naming the element.
     std::string cut = binaryCubePly(big);
     cut.resize(cut.size() - 5);
-    EXPECT_EQ(errorOf([&] { fromString("cut.ply", cut); }), "cut.ply: file ends inside face element");
+    EXPECT_EQ(errorOf([&] { fromString("cut.ply", cut); }), "cut.ply: file ends inside face element (truncated)");
   }
   // The committed big-endian fixture (double/float/short coordinates, uint indices).
   Scene c = importScene(data("cube_binary.ply"));
@@ -364,6 +364,50 @@ TEST(IoPly, AsciiAndBinaryGiveTheSameCube) {
                                   "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n");
             }),
             "r.ply: face 0: vertex index 5 out of range (3 vertices)");
+}
+
+namespace {
+
+// A unit quad as PLY: 4 vertices, the header declaring `faces` of the two triangles given.
+std::string quadPly(bool binary, int faces) {
+  std::string h = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+                  " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                  std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  if (!binary) return h + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+  const float v[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  h.append(reinterpret_cast<const char*>(v), sizeof v);
+  const int32_t f[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (auto& t : f) {
+    h.push_back(3);
+    h.append(reinterpret_cast<const char*>(t), sizeof t);
+  }
+  return h;
+}
+
+}  // namespace
+
+TEST(IoPly, DataPastTheLastElementIsAWarning) {
+  Scene s = fromString("a.ply", quadPly(false, 1));
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"a.ply: 1 line after the last declared element ignored"});
+  s = fromString("b.ply", quadPly(true, 1));
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"b.ply: 13 bytes after the last declared element ignored"});
+  s = fromString("j.ply", quadPly(true, 2) + "junkjunk");
+  EXPECT_EQ(s.triangleCount(), 2u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"j.ply: 8 bytes after the last declared element ignored"});
+  // Blank lines and spaces after ascii data are not data.
+  EXPECT_TRUE(fromString("e.ply", quadPly(false, 2) + "\n  \r\n\t\n").warnings.empty());
+  EXPECT_TRUE(fromString("ok.ply", quadPly(true, 2)).warnings.empty());
+}
+
+TEST(IoPly, AsciiErrorsNameTheLine) {
+  std::string bad = quadPly(false, 2);
+  bad.replace(bad.find("1 0 0\n"), 5, "1 abc 0");
+  EXPECT_EQ(errorOf([&] { fromString("v.ply", bad); }), "v.ply: line 11: bad number 'abc' in vertex element");
+  bad = quadPly(false, 2);
+  bad.replace(bad.rfind("3 0 2 3"), 7, "3 0 2\r\n\r\n-3");
+  EXPECT_EQ(errorOf([&] { fromString("n.ply", bad); }), "n.ply: line 17: face 1: vertex index -3 out of range");
 }
 
 TEST(IoStl, AsciiAndBinaryIncludingSolidHeader) {

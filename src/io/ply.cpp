@@ -56,13 +56,15 @@ enum class Format { Ascii, Little, Big };
 // Reads values of one element row after row, from ascii tokens or binary fields.
 class Reader {
  public:
-  Reader(const Input& in, std::string_view body, Format f) : in_(in), p_(body.data()), end_(body.data() + body.size()), f_(f) {}
+  // `firstLine`: the line number of the body's first line (ascii), for messages.
+  Reader(const Input& in, std::string_view body, Format f, size_t firstLine)
+      : in_(in), p_(body.data()), end_(body.data() + body.size()), f_(f), line_(firstLine), tokenLine_(firstLine) {}
   size_t remaining() const { return size_t(end_ - p_); }
 
   double read(Type t, const char* what) {
     if (f_ == Format::Ascii) return readAscii(t, what);
     size_t n = typeSize(t);
-    if (remaining() < n) fail(in_, std::string("file ends inside ") + what);
+    if (remaining() < n) truncated(what);
     uint8_t b[8];
     std::memcpy(b, p_, n);
     p_ += n;
@@ -81,17 +83,45 @@ class Reader {
     return 0.0;
   }
 
+  /// Throws the error about the value last read: with its line in ascii (binary has none).
+  [[noreturn]] void failHere(const std::string& message) const {
+    if (f_ == Format::Ascii) failLine(in_, tokenLine_, message);
+    fail(in_, message);
+  }
+  [[noreturn]] void truncated(const char* what) const {
+    fail(in_, std::string("file ends inside ") + what + " (truncated)");
+  }
+
+  /// What is left after the last element, for the warning: "<n> bytes" (binary) or "<n> lines"
+  /// (ascii, counting only lines with something other than spaces), or "" when nothing is.
+  std::string leftOver() const {
+    if (f_ != Format::Ascii) return remaining() ? std::to_string(remaining()) + (remaining() == 1 ? " byte" : " bytes") : "";
+    size_t lines = 0;
+    bool content = false;
+    for (const char* q = p_; q <= end_; ++q) {
+      if (q == end_ || *q == '\n' || *q == '\r') {
+        lines += content;
+        content = false;
+      } else if (!isSpace(*q)) {
+        content = true;
+      }
+    }
+    return lines ? std::to_string(lines) + (lines == 1 ? " line" : " lines") : "";
+  }
+
  private:
   double readAscii(Type t, const char* what) {
-    while (p_ < end_ && (isSpace(*p_) || *p_ == '\n' || *p_ == '\r')) ++p_;
-    if (p_ >= end_) fail(in_, std::string("file ends inside ") + what);
+    for (; p_ < end_ && (isSpace(*p_) || *p_ == '\n' || *p_ == '\r'); ++p_)
+      if (*p_ == '\n' || (*p_ == '\r' && (p_ + 1 == end_ || p_[1] != '\n'))) ++line_;
+    if (p_ >= end_) truncated(what);
+    tokenLine_ = line_;
     // Tokens end at newlines too: find the token end first.
     const char* s = p_;
     while (p_ < end_ && !isSpace(*p_) && *p_ != '\n' && *p_ != '\r') ++p_;
     Cursor tok(std::string_view(s, size_t(p_ - s)));
     double v;
     if (parseReal(tok, v) != NumberResult::Ok || (isIntegral(t) && v != std::floor(v)))
-      fail(in_, std::string("bad number ") + quoteToken(std::string_view(s, size_t(p_ - s))) + " in " + what);
+      failHere(std::string("bad number ") + quoteToken(std::string_view(s, size_t(p_ - s))) + " in " + what);
     return v;
   }
 
@@ -99,6 +129,8 @@ class Reader {
   const char* p_;
   const char* end_;
   Format f_;
+  size_t line_;       // of p_ (ascii)
+  size_t tokenLine_;  // of the value last read (ascii)
 };
 
 }  // namespace
@@ -186,7 +218,7 @@ Scene importPly(const Input& in) {
   if (minBytes > body.size() + 1)
     fail(in, "header declares more data than the file's " + std::to_string(body.size()) + " bytes");
 
-  Reader r(in, body, format);
+  Reader r(in, body, format, ln + 1);
   std::vector<glm::dvec3> positions;  // in double until Scene::origin is known
   std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;
@@ -240,17 +272,17 @@ Scene importPly(const Input& in) {
           continue;
         }
         double nd = r.read(p.countType, what.c_str());
-        if (nd < 0) fail(in, e.name + " " + std::to_string(k) + ": negative list length");
+        if (nd < 0) r.failHere(e.name + " " + std::to_string(k) + ": negative list length");
         uint64_t n = uint64_t(nd);
         if (n > r.remaining() / (format == Format::Ascii ? 1 : typeSize(p.type)) + 1)
-          fail(in, e.name + " " + std::to_string(k) + ": list of " + std::to_string(n) +
-                       " items runs past the end of the file");
+          r.failHere(e.name + " " + std::to_string(k) + ": list of " + std::to_string(n) +
+                     " items runs past the end of the file (truncated)");
         const bool keep = int(i) == plist;
         for (uint64_t j = 0; j < n; ++j) {
           double v = r.read(p.type, what.c_str());
           if (keep) {
             if (v < 0 || v >= double(UINT32_MAX))
-              fail(in, "face " + std::to_string(k) + ": vertex index " + std::to_string(int64_t(v)) + " out of range");
+              r.failHere("face " + std::to_string(k) + ": vertex index " + std::to_string(int64_t(v)) + " out of range");
             faceIndices.push_back(uint32_t(v));
           }
         }
@@ -259,9 +291,9 @@ Scene importPly(const Input& in) {
       if (isVertex) {
         const glm::dvec3 p(row[px], row[py], row[pz]);
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-          fail(in, "vertex " + std::to_string(k) + " has a non-finite coordinate");
+          r.failHere("vertex " + std::to_string(k) + " has a non-finite coordinate");
         if (!coordinateInRange(p.x) || !coordinateInRange(p.y) || !coordinateInRange(p.z))
-          fail(in, "vertex " + std::to_string(k) + ": " + coordinateRangeMessage());
+          r.failHere("vertex " + std::to_string(k) + ": " + coordinateRangeMessage());
         positions[k] = p;
         if (haveNormals) normals[k] = glm::vec3(row[pnx], row[pny], row[pnz]);
         if (haveUVs) uvs[k] = glm::vec2(row[pu], row[pv]);
@@ -271,6 +303,9 @@ Scene importPly(const Input& in) {
   if (!haveVertex) fail(in, "no vertex element");
 
   Scene scene;
+  // Data past the declared counts is most often a header with a stale count: said, not dropped silently.
+  if (const std::string left = r.leftOver(); !left.empty())
+    scene.warnings.push_back(in.name + ": " + left + " after the last declared element ignored");
   Object o;
   o.name = stemOf(in.name);
 
