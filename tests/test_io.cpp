@@ -260,6 +260,21 @@ TEST(IoObj, FormsEdgeCasesAndErrors) {
   EXPECT_NE(s.warnings[0].find("nothere"), std::string::npos);
 }
 
+TEST(IoObj, CommentsEndStatementLines) {
+  Scene s = fromString("c.obj", "v 0 0 0 # origin\nv 1 0 0\t#x\nv 0 1 0\nf 1 2 3 #c\n  # indented\n");
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_TRUE(s.warnings.empty());
+  // '#' inside a word is part of it: material names keep theirs, in the MTL and the OBJ alike.
+  const std::string dir = test::tempDir();
+  writeBytes(dir + "/m.mtl", "newmtl red#2 # the red one\nKd 1 0 0 # pure\n");
+  writeBytes(dir + "/m.obj", "mtllib m.mtl # library\nusemtl red#2 # comment\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  s = importScene(dir + "/m.obj");
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  const Material& m = s.materials[s.objects[0].triangleMaterial[0]];
+  EXPECT_EQ(m.name, "red#2");
+  EXPECT_EQ(m.albedo, glm::vec3(1, 0, 0));
+}
+
 TEST(IoOff, QuadCommentsAndVariants) {
   Scene s = importScene(data("quad.off"));
   expectConsistent(s);

@@ -30,6 +30,14 @@ struct MtlState {
   std::map<std::string, int> textureByPath;
 };
 
+// The line without a trailing comment. '#' starts one only where it starts a word, since
+// material and file names (usemtl, mtllib, map_Kd) may contain it: "usemtl red#2".
+std::string_view withoutComment(std::string_view line) {
+  for (size_t i = 0; i < line.size(); ++i)
+    if (line[i] == '#' && (i == 0 || isSpace(line[i - 1]))) return line.substr(0, i);
+  return line;
+}
+
 // Replaces Windows separators and resolves `file` against `dir`.
 std::string resolvePath(const std::string& dir, std::string file) {
   std::replace(file.begin(), file.end(), '\\', '/');
@@ -117,9 +125,9 @@ void parseMtl(const Input& obj, const std::string& mtlPath, std::string_view tex
   };
   bool sawD = false;
   while (lr.next(line)) {
-    Cursor c(line);
+    Cursor c(withoutComment(line));
     std::string_view key = c.token();
-    if (key.empty() || key[0] == '#') continue;
+    if (key.empty()) continue;
     if (key == "newmtl") {
       std::string name(c.rest());
       auto it = st.byName.find(name);
@@ -251,9 +259,8 @@ Scene importObj(const Input& in) {
   LineReader lr(text, true);
   std::string_view line;
   while (lr.next(line)) {
-    Cursor c(line);
-    c.skipSpace();
-    if (c.p >= c.end || *c.p == '#') continue;
+    Cursor c(withoutComment(line));
+    if (c.atEnd()) continue;
     std::string_view key = c.token();
     const size_t ln = lr.lineNumber();
     if (key == "v") {
