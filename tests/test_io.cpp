@@ -546,6 +546,41 @@ TEST(IoGltf, GltfAndGlbHierarchyPrimitivesMaterialsLights) {
             std::string::npos);
 }
 
+namespace {
+
+// One triangle as a glTF; `asset` and `extra` are spliced into the top-level object.
+std::string triangleGltf(const std::string& version, const std::string& extra = "") {
+  return R"({"asset":{"version":")" + version + R"("},)" + extra +
+         R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],)"
+         R"("bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}]})";
+}
+
+}  // namespace
+
+TEST(IoGltf, VersionAndRequiredExtensions) {
+  EXPECT_EQ(fromString("t.gltf", triangleGltf("2.0")).triangleCount(), 1u);
+  EXPECT_EQ(fromString("t.gltf", triangleGltf("2.1")).triangleCount(), 1u);
+  EXPECT_EQ(errorOf([] { fromString("v1.gltf", triangleGltf("1.0")); }),
+            "v1.gltf: glTF version '1.0' is not supported (only 2.x)");
+  // Required extensions the importer reads are accepted; any other refuses the file.
+  const std::string known = R"("extensionsRequired":["KHR_materials_emissive_strength","KHR_mesh_quantization"],)";
+  EXPECT_EQ(fromString("k.gltf", triangleGltf("2.0", known)).triangleCount(), 1u);
+  const std::string draco = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)";
+  EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
+            "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
+            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization)");
+  // Only required ones refuse: a used, optional extension is ignored as before.
+  const std::string used = R"("extensionsUsed":["KHR_texture_transform"],)";
+  EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);
+}
+
+TEST(IoGltf, JsonNamedGlbIsSaidToBeJson) {
+  EXPECT_EQ(errorOf([] { fromString("j.glb", triangleGltf("2.0")); }),
+            "j.glb: not a GLB file (no 'glTF' magic); it starts with '{', so it may be a JSON glTF (name it .gltf)");
+  EXPECT_EQ(errorOf([] { fromString("x.glb", std::string(40, 'x')); }), "x.glb: not a GLB file (no 'glTF' magic)");
+}
+
 TEST(IoDetect, ByExtensionAndContent) {
   auto det = [](const std::string& name, const std::string& bytes) {
     return detectSceneFormat(name, bytes.data(), bytes.size());

@@ -4,6 +4,7 @@
 // mesh gives one Object per instance, all its primitives together, in world space. Images are
 // kept encoded (never decoded here). Every accessor is bounds-checked before it is read, since
 // tinygltf does not check them all.
+#include <algorithm>
 #include <functional>
 #include <map>
 
@@ -242,10 +243,8 @@ glm::dmat4 localMatrix(const tinygltf::Node& n) {
 // against the buffers' declared byteLength (tinygltf checks the loaded data matches that).
 // Also collects the declared byteLength of every external buffer, which the file-reading
 // callbacks check before reading.
-void checkImageViews(const Input& in, std::string_view jsonText, ExternalFiles& external) {
+void checkImageViews(const Input& in, const nlohmann::json& doc, ExternalFiles& external) {
   using nlohmann::json;
-  json doc = json::parse(jsonText.begin(), jsonText.end(), nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) return;  // tinygltf reports the parse error
   auto num = [](const json& o, const char* key, uint64_t dflt) -> int64_t {
     auto it = o.find(key);
     if (it == o.end()) return int64_t(dflt);
@@ -282,6 +281,57 @@ void checkImageViews(const Input& in, std::string_view jsonText, ExternalFiles& 
     if (blen < 0 || uint64_t(off) + uint64_t(len) > uint64_t(blen))
       fail(in, "image " + std::to_string(i) + ": bufferView " + std::to_string(v) + " runs past its buffer");
   }
+}
+
+// Extensions this importer implements, the only ones a file may list in extensionsRequired (the
+// spec forbids loading an asset whose required extensions the loader lacks: the file would be
+// read wrongly, e.g. Draco-compressed meshes as empty ones). KHR_mesh_quantization only allows
+// the integer attribute types Reader::floats decodes.
+constexpr const char* kSupportedExtensions[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
+                                                "KHR_mesh_quantization"};
+
+void checkRequiredExtensions(const Input& in, const nlohmann::json& doc) {
+  auto req = doc.find("extensionsRequired");
+  if (req == doc.end() || !req->is_array()) return;
+  for (const nlohmann::json& e : *req) {
+    if (!e.is_string()) continue;
+    const std::string name = e.get<std::string>();
+    if (std::find(std::begin(kSupportedExtensions), std::end(kSupportedExtensions), name) != std::end(kSupportedExtensions))
+      continue;
+    std::string list;
+    for (const char* s : kSupportedExtensions) list += (list.empty() ? "" : ", ") + std::string(s);
+    fail(in, "requires glTF extension " + quoteToken(name) + ", which is not supported (supported: " + list + ")");
+  }
+}
+
+// glTF 1.0 is another format (shaders, techniques, named objects) that tinygltf misreads as 2.0.
+void checkVersion(const Input& in, const nlohmann::json& doc) {
+  auto asset = doc.find("asset");
+  if (asset == doc.end() || !asset->is_object()) return;  // tinygltf reports a missing asset
+  auto v = asset->find("version");
+  if (v == asset->end() || !v->is_string()) return;
+  const std::string version = v->get<std::string>();
+  if (version.substr(0, version.find('.')) != "2")
+    fail(in, "glTF version " + quoteToken(version) + " is not supported (only 2.x)");
+}
+
+// The checks tinygltf does not make, on the JSON before it reads anything.
+void checkJson(const Input& in, std::string_view jsonText, ExternalFiles& external) {
+  const nlohmann::json doc = nlohmann::json::parse(jsonText.begin(), jsonText.end(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return;  // tinygltf reports the parse error
+  checkVersion(in, doc);
+  checkRequiredExtensions(in, doc);
+  checkImageViews(in, doc, external);
+}
+
+// A JSON glTF named .glb is a common mix-up: said so, rather than a GLB version read from its text.
+void checkGlbMagic(const Input& in) {
+  const std::string_view b = in.bytes;
+  if (b.substr(0, 4) == "glTF") return;
+  const size_t first = b.find_first_not_of(" \t\r\n");
+  if (first != std::string_view::npos && b[first] == '{')
+    fail(in, "not a GLB file (no 'glTF' magic); it starts with '{', so it may be a JSON glTF (name it .gltf)");
+  fail(in, "not a GLB file (no 'glTF' magic)");
 }
 
 // The GLB container (glTF 2.0 spec, "Binary glTF Layout"): version 2, a total length that is
@@ -327,15 +377,16 @@ Scene importGltf(const Input& in, bool binary) {
   if (in.bytes.size() > 0xFFFFFFFFu) fail(in, "file larger than 4 GiB");
   bool ok;
   if (binary) {
+    checkGlbMagic(in);
     checkGlbChunks(in);
     uint32_t jsonLen;
     std::memcpy(&jsonLen, in.bytes.data() + 12, 4);
-    checkImageViews(in, in.bytes.substr(20, jsonLen), external);
+    checkJson(in, in.bytes.substr(20, jsonLen), external);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(in.bytes.data()),
                                      unsigned(in.bytes.size()), dir);
   } else {
     std::string_view text = checkText(in);
-    checkImageViews(in, text, external);
+    checkJson(in, text, external);
     ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), dir);
   }
   if (!external.error.empty()) throw Error(external.error);
