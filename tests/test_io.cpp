@@ -260,6 +260,21 @@ TEST(IoObj, FormsEdgeCasesAndErrors) {
   EXPECT_NE(s.warnings[0].find("nothere"), std::string::npos);
 }
 
+TEST(IoObj, CommentsEndStatementLines) {
+  Scene s = fromString("c.obj", "v 0 0 0 # origin\nv 1 0 0\t#x\nv 0 1 0\nf 1 2 3 #c\n  # indented\n");
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_TRUE(s.warnings.empty());
+  // '#' inside a word is part of it: material names keep theirs, in the MTL and the OBJ alike.
+  const std::string dir = test::tempDir();
+  writeBytes(dir + "/m.mtl", "newmtl red#2 # the red one\nKd 1 0 0 # pure\n");
+  writeBytes(dir + "/m.obj", "mtllib m.mtl # library\nusemtl red#2 # comment\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  s = importScene(dir + "/m.obj");
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  const Material& m = s.materials[s.objects[0].triangleMaterial[0]];
+  EXPECT_EQ(m.name, "red#2");
+  EXPECT_EQ(m.albedo, glm::vec3(1, 0, 0));
+}
+
 TEST(IoOff, QuadCommentsAndVariants) {
   Scene s = importScene(data("quad.off"));
   expectConsistent(s);
@@ -283,6 +298,15 @@ TEST(IoOff, QuadCommentsAndVariants) {
             "t.off: file ends after 2 of 3 vertices");
   // Counts on the keyword line.
   EXPECT_EQ(fromString("k.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2").triangleCount(), 1u);
+}
+
+TEST(IoOff, LinesPastTheCountsAreAWarning) {
+  const std::string quad = "OFF 4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n";
+  Scene s = fromString("f.off", quad + "3 0 2 3\n");
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"f.off: 1 line after the declared vertices and faces ignored"});
+  // Blank lines, spaces and comments at the end are not data.
+  EXPECT_TRUE(fromString("e.off", quad + "\n  \n# end\n\t\n").warnings.empty());
 }
 
 namespace {
@@ -341,7 +365,7 @@ TEST(IoPly, AsciiAndBinaryGiveTheSameCube) {
     // Truncated binary data is an error naming the element.
     std::string cut = binaryCubePly(big);
     cut.resize(cut.size() - 5);
-    EXPECT_EQ(errorOf([&] { fromString("cut.ply", cut); }), "cut.ply: file ends inside face element");
+    EXPECT_EQ(errorOf([&] { fromString("cut.ply", cut); }), "cut.ply: file ends inside face element (truncated)");
   }
   // The committed big-endian fixture (double/float/short coordinates, uint indices).
   Scene c = importScene(data("cube_binary.ply"));
@@ -355,6 +379,50 @@ TEST(IoPly, AsciiAndBinaryGiveTheSameCube) {
                                   "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n");
             }),
             "r.ply: face 0: vertex index 5 out of range (3 vertices)");
+}
+
+namespace {
+
+// A unit quad as PLY: 4 vertices, the header declaring `faces` of the two triangles given.
+std::string quadPly(bool binary, int faces) {
+  std::string h = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+                  " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                  std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  if (!binary) return h + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+  const float v[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  h.append(reinterpret_cast<const char*>(v), sizeof v);
+  const int32_t f[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (auto& t : f) {
+    h.push_back(3);
+    h.append(reinterpret_cast<const char*>(t), sizeof t);
+  }
+  return h;
+}
+
+}  // namespace
+
+TEST(IoPly, DataPastTheLastElementIsAWarning) {
+  Scene s = fromString("a.ply", quadPly(false, 1));
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"a.ply: 1 line after the last declared element ignored"});
+  s = fromString("b.ply", quadPly(true, 1));
+  EXPECT_EQ(s.triangleCount(), 1u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"b.ply: 13 bytes after the last declared element ignored"});
+  s = fromString("j.ply", quadPly(true, 2) + "junkjunk");
+  EXPECT_EQ(s.triangleCount(), 2u);
+  EXPECT_EQ(s.warnings, std::vector<std::string>{"j.ply: 8 bytes after the last declared element ignored"});
+  // Blank lines and spaces after ascii data are not data.
+  EXPECT_TRUE(fromString("e.ply", quadPly(false, 2) + "\n  \r\n\t\n").warnings.empty());
+  EXPECT_TRUE(fromString("ok.ply", quadPly(true, 2)).warnings.empty());
+}
+
+TEST(IoPly, AsciiErrorsNameTheLine) {
+  std::string bad = quadPly(false, 2);
+  bad.replace(bad.find("1 0 0\n"), 5, "1 abc 0");
+  EXPECT_EQ(errorOf([&] { fromString("v.ply", bad); }), "v.ply: line 11: bad number 'abc' in vertex element");
+  bad = quadPly(false, 2);
+  bad.replace(bad.rfind("3 0 2 3"), 7, "3 0 2\r\n\r\n-3");
+  EXPECT_EQ(errorOf([&] { fromString("n.ply", bad); }), "n.ply: line 17: face 1: vertex index -3 out of range");
 }
 
 TEST(IoStl, AsciiAndBinaryIncludingSolidHeader) {
@@ -476,6 +544,41 @@ TEST(IoGltf, GltfAndGlbHierarchyPrimitivesMaterialsLights) {
   checkGltfScene(fromString("x.gltf", g), true);
   EXPECT_NE(errorOf([] { fromString("bad.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": 3}"); }).find("bad.gltf: "),
             std::string::npos);
+}
+
+namespace {
+
+// One triangle as a glTF; `asset` and `extra` are spliced into the top-level object.
+std::string triangleGltf(const std::string& version, const std::string& extra = "") {
+  return R"({"asset":{"version":")" + version + R"("},)" + extra +
+         R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],)"
+         R"("bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}]})";
+}
+
+}  // namespace
+
+TEST(IoGltf, VersionAndRequiredExtensions) {
+  EXPECT_EQ(fromString("t.gltf", triangleGltf("2.0")).triangleCount(), 1u);
+  EXPECT_EQ(fromString("t.gltf", triangleGltf("2.1")).triangleCount(), 1u);
+  EXPECT_EQ(errorOf([] { fromString("v1.gltf", triangleGltf("1.0")); }),
+            "v1.gltf: glTF version '1.0' is not supported (only 2.x)");
+  // Required extensions the importer reads are accepted; any other refuses the file.
+  const std::string known = R"("extensionsRequired":["KHR_materials_emissive_strength","KHR_mesh_quantization"],)";
+  EXPECT_EQ(fromString("k.gltf", triangleGltf("2.0", known)).triangleCount(), 1u);
+  const std::string draco = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)";
+  EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
+            "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
+            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization)");
+  // Only required ones refuse: a used, optional extension is ignored as before.
+  const std::string used = R"("extensionsUsed":["KHR_texture_transform"],)";
+  EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);
+}
+
+TEST(IoGltf, JsonNamedGlbIsSaidToBeJson) {
+  EXPECT_EQ(errorOf([] { fromString("j.glb", triangleGltf("2.0")); }),
+            "j.glb: not a GLB file (no 'glTF' magic); it starts with '{', so it may be a JSON glTF (name it .gltf)");
+  EXPECT_EQ(errorOf([] { fromString("x.glb", std::string(40, 'x')); }), "x.glb: not a GLB file (no 'glTF' magic)");
 }
 
 TEST(IoDetect, ByExtensionAndContent) {
