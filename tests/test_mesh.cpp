@@ -810,10 +810,23 @@ TEST(MeshPrepare, OddGeometry) {
   MeshInfo info = analyzeScene(point);
   EXPECT_EQ(info.weldedVertices, 1u);
   EXPECT_EQ(info.components, 0u);
-  // Near the float range, and tiny features next to huge ones.
+  // Near the float range: described, but not prepared (kMaxSceneExtent: the bake's floats overflow).
   Scene huge = oneObject({{-3e38f, 0, 0}, {3e38f, 0, 0}, {0, 3e38f, 0}, {0, 0, 1e-30f}, {1e-30f, 0, 1e-30f},
                           {0, 1e-30f, 1e-30f}},
                          {{0, 1, 2}, {3, 4, 5}, {0, 2, 1}});
+  try {
+    prepareMesh(huge);
+    ADD_FAILURE() << "a model 6.7e38 across was prepared";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("units across"), std::string::npos) << e.what();
+    EXPECT_EQ(e.kind(), Error::Input);
+  }
+  info = analyzeScene(huge);
+  EXPECT_EQ(info.weldedVertices, 4u);
+  EXPECT_EQ(info.components, 1u);
+  // Tiny features next to huge ones, at the largest extent prepared.
+  huge = oneObject({{-3e8f, 0, 0}, {3e8f, 0, 0}, {0, 3e8f, 0}, {0, 0, 1e-30f}, {1e-30f, 0, 1e-30f}, {0, 1e-30f, 1e-30f}},
+                   {{0, 1, 2}, {3, 4, 5}, {0, 2, 1}});
   pm = prepareMesh(huge);
   checkPrepared(huge, pm);
   // The tiny triangle's corners weld into one point at this scale; the reversed copy of the

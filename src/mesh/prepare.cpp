@@ -112,16 +112,6 @@ glm::vec3 faceNormal(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
 PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* weldedOut,
                      KeptStats* stats) {
   Welded w = weld(scene, options);
-  // Areas, their squares and form factors are computed in 32-bit floats on the GPU and in the
-  // solver: a model a few 1e9 units across overflows them (a 1e10 square failed after its solve,
-  // a 1e20 one crashed the hemicube). Refused here, before any work, rather than late or wrong.
-  if (!(w.diagonal <= kMaxSceneExtent)) {
-    char size[32];
-    std::snprintf(size, sizeof size, "%.3g", w.diagonal);
-    throw Error((scene.source.empty() ? std::string("scene") : scene.source) + ": the model is " + size +
-                " units across (its bounding box's diagonal); radatlas computes in 32-bit floats, which overflow "
-                "beyond 1e9 units: scale it down (e.g. from millimetres to metres)");
-  }
   PreparedMesh pm;
   const size_t objects = scene.objects.size();
   const uint32_t nt = w.objectTriangleOffset[objects];
@@ -437,7 +427,18 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
 }  // namespace mesh_detail
 
 PreparedMesh prepareMesh(const Scene& scene, const PrepareOptions& options) {
-  return mesh_detail::prepare(scene, options, nullptr, nullptr);
+  PreparedMesh pm = mesh_detail::prepare(scene, options, nullptr, nullptr);
+  // Areas, their squares and form factors are computed in 32-bit floats on the GPU and in the
+  // solver: a model a few 1e9 units across overflows them (a 1e10 square failed after its solve,
+  // a 1e20 one crashed the hemicube). Refused here, before any work, rather than late or wrong.
+  if (!(pm.boundsDiagonal <= kMaxSceneExtent)) {
+    char size[32];
+    std::snprintf(size, sizeof size, "%.3g", pm.boundsDiagonal);
+    throw Error((scene.source.empty() ? std::string("scene") : scene.source) + ": the model is " + size +
+                " units across (its bounding box's diagonal); radatlas computes in 32-bit floats, which overflow "
+                "beyond 1e9 units: scale it down (e.g. from millimetres to metres)");
+  }
+  return pm;
 }
 
 }  // namespace radatlas
