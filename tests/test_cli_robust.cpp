@@ -189,6 +189,21 @@ TEST(CliRobust, WriteErrorsExit3NameThePathAndLeaveTheOldFile) {
   r = run("render " + d + "/m.obj -o " + d + "/missing/r.png --size 16x16");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_TRUE(has(r.err, "missing/r.png") && has(r.err, "does not exist")) << r.err;
+  // A bake directory too: its folder is not made (it made the whole path, typos included).
+  r = run("bake -o " + d + "/missing/sub/b --res 32");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "missing/sub") && has(r.err, "does not exist")) << r.err;
+  EXPECT_FALSE(fs::exists(d + "/missing"));
+  // An empty path names no file: refused naming the flag (it read as the built-in scene, as no
+  // lights file, or failed as an internal error).
+  // (run() wraps the command in bash -c '...': the empty arguments are written "".)
+  for (const std::string& args : {std::string("bake -o \"\""), std::string("info \"\""), "bake \"\" -o " + d + "/e",
+                                  "bake -o " + d + "/e --lights \"\"", "atlas " + d + "/m.obj -o " + d + "/e.obj --report \"\""}) {
+    r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, "an empty path names no file")) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d + "/e"));
 }
 
 // ------------------------------------------------------------------ inputs

@@ -137,6 +137,14 @@ void checkBakeDirectory(const std::string& dir, const std::vector<std::string>& 
   }
   const fs::path target = bakeTarget(dir);
   std::error_code ec;
+  // The bake is written into a sibling folder and swapped in: the parent must exist and take
+  // new entries. Said now rather than after the bake (an output in a folder that does not exist
+  // is refused like any other; a typo must not make a tree of folders).
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(parent, ec))
+    throw Error(dir + ": the folder " + parent.string() + " does not exist");
+  if (::access(parent.c_str(), W_OK | X_OK) != 0)
+    throw Error(dir + ": the folder " + parent.string() + " is not writable: " + std::strerror(errno), Error::System);
   const fs::file_status st = fs::symlink_status(target, ec);
   if (!fs::exists(st)) return;
   if (!fs::is_directory(st)) throw Error(dir + ": exists and is not a directory; refusing to replace it");
@@ -159,7 +167,6 @@ void writeBakeDirectory(const std::string& dir, const Scene& scene, const BakeRe
   const fs::path target = bakeTarget(dir);
   const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   std::error_code ec;
-  fs::create_directories(parent, ec);
   // Built by append: GCC 12 warns falsely (-Wrestrict) on "." + std::string(...).
   std::string tmpName(1, '.');
   tmpName.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));

@@ -79,6 +79,10 @@ int exitStatus(const Error& e);
 /// (%g: "[1e-09, 1]", where CLI::Range prints six decimals and shows 1e-9 as 0.000000).
 CLI::Validator numberIn(double lo, double hi);
 
+/// A CLI11 check for a file or folder argument: "" is refused (it named nothing, and an empty
+/// positional read as the built-in scene, an empty --lights as none).
+CLI::Validator nonEmptyPath();
+
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);
 

@@ -42,19 +42,19 @@ bool endsWith(const std::string& s, const std::string& e) {
 void registerAtlas(CLI::App& app, Globals& g) {
   CLI::App* cmd = app.add_subcommand("atlas", "Build a lightmap texture atlas and write the mesh with lightmap UVs");
   auto* a = new AtlasArgs;  // lives as long as the app (CLI11 binds by reference)
-  cmd->add_option("MESH", a->mesh, "OBJ, PLY, OFF, STL, glTF or GLB file ('cornell' = built-in scene)")->required();
-  cmd->add_option("-o,--output", a->out, "Output mesh: .obj (vt = lightmap UVs) or .gltf/.glb (TEXCOORD_1)")->required();
+  cmd->add_option("MESH", a->mesh, "OBJ, PLY, OFF, STL, glTF or GLB file ('cornell' = built-in scene)")->check(nonEmptyPath())->required();
+  cmd->add_option("-o,--output", a->out, "Output mesh: .obj (vt = lightmap UVs) or .gltf/.glb (TEXCOORD_1)")->required()->check(nonEmptyPath());
   cmd->add_option("--res", a->res, "Atlas size W or WxH in texels (default 1024); one uniform density, the largest that fits");
   cmd->add_option("--padding", a->padding, "Empty texels between charts (default 2)");
   cmd->add_option("--texels-per-unit", a->texelsPerUnit, "Fixed texel density (texels per scene unit) instead of --res");
   cmd->add_option("--max-res", a->maxRes, "With --texels-per-unit: largest page side (default 4096)");
-  cmd->add_option("--report", a->reportPath, "Write the atlas report as JSON to this file");
+  cmd->add_option("--report", a->reportPath, "Write the atlas report as JSON to this file")->check(nonEmptyPath());
   cmd->add_option("--seed", a->seed, "Segmentation seed (default 1): same seed, same atlas");
   cmd->add_option("--crease-angle", a->crease, "Cut initial charts at edges sharper than this (degrees)");
   cmd->add_option("--max-distortion", a->maxDistortion, "Area distortion bound (>= 1)");
   cmd->add_option("--max-stretch", a->maxStretch, "Per-chart L2 stretch bound (>= 1)");
   cmd->add_option("--min-fill", a->minFill, "Minimal fill ratio of a chart's minimal rectangle, in [0, 1)");
-  cmd->add_option("--debug-png", a->debugPng, "Write a picture of the atlas (charts in distinct colours)");
+  cmd->add_option("--debug-png", a->debugPng, "Write a picture of the atlas (charts in distinct colours)")->check(nonEmptyPath());
   cmd->add_option("--min-chart-texels", a->minChartTexels,
                   "Texel centres every chart covers at least (0 = off); small charts are moved or scaled up")
       ->capture_default_str();

@@ -90,8 +90,8 @@ uint64_t parseMemoryLimit(const std::string& text) {
 void registerBake(CLI::App& app, Globals& g) {
   CLI::App* cmd = app.add_subcommand("bake", "Bake radiosity lightmaps for a scene (or the built-in Cornell box)");
   auto* a = new BakeArgs;  // lives as long as the app (CLI11 binds by reference)
-  cmd->add_option("SCENE", a->scene, "OBJ, PLY, OFF, STL, glTF or GLB; omitted or 'cornell' = built-in Cornell box");
-  cmd->add_option("-o,--output", a->out, "Output directory (created)")->required();
+  cmd->add_option("SCENE", a->scene, "OBJ, PLY, OFF, STL, glTF or GLB; omitted or 'cornell' = built-in Cornell box")->check(nonEmptyPath());
+  cmd->add_option("-o,--output", a->out, "Output directory (created)")->required()->check(nonEmptyPath());
   CLI::Option* resOpt =
       cmd->add_option("--res", a->res, "Lightmap size: N or WxH texels (one page)")->capture_default_str();
   CLI::Option* tpuOpt = cmd->add_option("--texels-per-unit", a->texelsPerUnit,
@@ -103,7 +103,7 @@ void registerBake(CLI::App& app, Globals& g) {
                       "With --texels-per-unit: most pages; more lower the density (with a warning)")
           ->capture_default_str();
   cmd->add_option("--padding", a->padding, "Gutter between charts, texels")->check(numberIn(0.0, 64.0))->capture_default_str();
-  cmd->add_option("--lights", a->lights, "Lights file (JSON, docs/LIGHTS.md)");
+  cmd->add_option("--lights", a->lights, "Lights file (JSON, docs/LIGHTS.md)")->check(nonEmptyPath());
   cmd->add_option("--seed", a->seed, "Atlas segmentation seed")->capture_default_str();
   cmd->add_option("--exposure", a->exposure, "Exposure of the PNG previews (and the GLB's lightmap images)")
       ->check(numberIn(0.0, 1e6))->capture_default_str();

@@ -13,7 +13,7 @@ void registerInfo(CLI::App& app, Globals& g) {
   CLI::App* cmd = app.add_subcommand("info", "Describe a mesh or scene file (or the built-in Cornell box)");
   auto* file = new std::string;  // lives as long as the app (CLI11 binds by reference)
   auto* weld = new double(PrepareOptions{}.weldTolerance);
-  cmd->add_option("FILE", *file, "OBJ, PLY, OFF, STL, glTF or GLB file; omitted or 'cornell' = built-in scene");
+  cmd->add_option("FILE", *file, "OBJ, PLY, OFF, STL, glTF or GLB file; omitted or 'cornell' = built-in scene")->check(nonEmptyPath());
   cmd->add_option("--weld", *weld, "Weld tolerance, relative to the bounding-box diagonal")
       ->check(numberIn(0.0, 0.1));
   addInputFlags(cmd, g);

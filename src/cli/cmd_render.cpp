@@ -48,8 +48,9 @@ void registerRender(CLI::App& app, Globals& g) {
   CLI::App* cmd = app.add_subcommand("render", "Render a bake directory (or a scene, baked first) to PNG");
   auto* a = new RenderArgs;
   cmd->add_option("BAKE_OR_SCENE", a->input, "Bake directory (from radatlas bake), or a scene file / 'cornell'")
-      ->required();
-  cmd->add_option("-o,--output", a->out, "PNG file to write")->required();
+      ->required()
+      ->check(nonEmptyPath());
+  cmd->add_option("-o,--output", a->out, "PNG file to write")->required()->check(nonEmptyPath());
   cmd->add_option("--camera", a->camera, "eye,target,up,fov: 10 numbers (x,y,z x3, vertical fov in degrees)");
   cmd->add_option("--size", a->size, "Image size WxH")->capture_default_str();
   cmd->add_option("--weights", a->weights, "Light group weights: group=w,... (missing groups: 1)");

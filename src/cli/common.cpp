@@ -140,6 +140,11 @@ void warn(const Globals&, const std::string& text) {
   std::fprintf(stderr, "warning: %s\n", flagMessage(text).c_str());
 }
 
+CLI::Validator nonEmptyPath() {
+  return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path names no file") : std::string(); },
+                        "PATH");
+}
+
 CLI::Validator numberIn(double lo, double hi) {
   char range[64];
   std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
