@@ -104,6 +104,10 @@ TEST(Cli, OptionBoundsAreSaidAsWritten) {
     EXPECT_EQ(r.err.find("AtlasOptions"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/b"));
+  // The bound said is the bound the library keeps: --tolerance 1 was said to be in range and then
+  // refused as "radiosity: tolerance must be in (0, 1)".
+  CliResult one = run("bake cornell -o " + dir + "/t --tolerance 1 --res 32 --quiet");
+  EXPECT_EQ(one.status, 0) << one.err;
 }
 
 TEST(Cli, MalformedFilesAreOneLineExit2) {

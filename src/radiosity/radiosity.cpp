@@ -35,7 +35,7 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
   if (o.refineHemicubeResolution != 0 &&
       (o.refineHemicubeResolution < 8 || o.refineHemicubeResolution > 4096 || o.refineHemicubeResolution % 2))
     bad("refineHemicubeResolution must be 0 or even, 8..4096 (got " + std::to_string(o.refineHemicubeResolution) + ")");
-  if (!(o.tolerance > 0 && o.tolerance < 1)) bad("tolerance must be in (0, 1)");
+  if (!(o.tolerance > 0 && o.tolerance <= 1)) bad("tolerance must be in (0, 1]");
   if (o.maxIterations == 0) bad("maxIterations must be > 0");
   if (!(o.ambient >= 0 && o.ambient <= 1)) bad("ambient must be in [0, 1]");
   if (!(o.creaseAngleDegrees >= 0 && o.creaseAngleDegrees <= 180)) bad("creaseAngleDegrees must be in [0, 180]");
