@@ -379,4 +379,29 @@ TEST(Cli, ValuesPastTheFloatRangeAreRefusedBeforeTheWork) {
   EXPECT_NE(r.err.find(lights + ": lights[0]: 'intensity' is beyond 1e15"), std::string::npos) << r.err;
 }
 
+TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
+  // Each was accepted and had no effect (no silent limits: say it, name the flag).
+  const std::string dir = radatlas::test::tempDir();
+  CliResult b = run("bake cornell -o " + dir + "/bake --res 32 --quiet");
+  ASSERT_EQ(b.status, 0) << b.err;
+  const std::pair<std::string, std::string> cases[] = {
+      {"atlas cornell -o " + dir + "/a.obj --max-res 64", "--max-res needs --texels-per-unit"},
+      {"atlas cornell -o " + dir + "/a.obj --no-tube-trial", "--no-tube-trial needs --texels-per-unit"},
+      {"atlas cornell -o " + dir + "/a.obj --texels-per-unit 20 --no-row-cuts", "--no-row-cuts applies to a page of --res"},
+      {"render " + dir + "/bake -o " + dir + "/r.png --res 64", "--res sets the quick bake of a scene"},
+      {"render " + dir + "/bake -o " + dir + "/r.png --element-texels 4", "--element-texels sets the quick bake"},
+      {"render " + dir + "/bake -o " + dir + "/r.png --weights default=1,default=2", "group 'default' is given twice"},
+      {"render " + dir + "/bake -o " + dir + "/r.jpg", "render writes PNG images"},
+  };
+  for (const auto& [args, said] : cases) {
+    CliResult r = run(args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(said), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/a.obj"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.jpg"));
+}
+
 }  // namespace

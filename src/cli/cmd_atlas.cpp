@@ -47,7 +47,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--res", a->res, "Atlas size W or WxH in texels (default 1024); one uniform density, the largest that fits");
   cmd->add_option("--padding", a->padding, "Empty texels between charts (default 2)");
   cmd->add_option("--texels-per-unit", a->texelsPerUnit, "Fixed texel density (texels per scene unit) instead of --res");
-  cmd->add_option("--max-res", a->maxRes, "With --texels-per-unit: largest page side (default 4096)");
+  CLI::Option* maxResOpt = cmd->add_option("--max-res", a->maxRes, "With --texels-per-unit: largest page side (default 4096)");
   cmd->add_option("--report", a->reportPath, "Write the atlas report as JSON to this file")->check(nonEmptyPath());
   cmd->add_option("--seed", a->seed, "Segmentation seed (default 1): same seed, same atlas");
   cmd->add_option("--crease-angle", a->crease, "Cut initial charts at edges sharper than this (degrees)");
@@ -58,7 +58,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--min-chart-texels", a->minChartTexels,
                   "Texel centres every chart covers at least (0 = off); small charts are moved or scaled up")
       ->capture_default_str();
-  cmd->add_option("--long-chart-share", a->longChartShare,
+  CLI::Option* longShareOpt = cmd->add_option("--long-chart-share", a->longChartShare,
                   "With --res: split charts over 2:1 longer than this share of the page's longer side (0 = off)")
       ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
@@ -76,9 +76,20 @@ void registerAtlas(CLI::App& app, Globals& g) {
       ->check(CLI::IsMember({"auto", "gpu", "cpu"}))
       ->capture_default_str();
   addInputFlags(cmd, g);
-  cmd->callback([&g, a] {
+  cmd->callback([&g, a, maxResOpt, longShareOpt] {
     const bool hasRes = !a->res.empty(), hasTpu = a->texelsPerUnit != 0.0;
     if (hasRes && hasTpu) throw Error("atlas: --res and --texels-per-unit exclude each other");
+    // An option of the other mode would be ignored: said, as bake says it.
+    if (!hasTpu && maxResOpt->count() > 0) throw Error("atlas: --max-res needs --texels-per-unit");
+    if (!hasTpu && a->noTubeTrial) throw Error("atlas: --no-tube-trial needs --texels-per-unit");
+    if (hasTpu) {
+      const char* fixedOnly = longShareOpt->count() > 0 ? "--long-chart-share"
+                              : a->noPackSplits        ? "--no-pack-splits"
+                              : a->noRowCuts           ? "--no-row-cuts"
+                              : a->noEighthTurns       ? "--no-eighth-turns"
+                                                       : nullptr;
+      if (fixedOnly) throw Error(std::string("atlas: ") + fixedOnly + " applies to a page of --res, not to --texels-per-unit");
+    }
     AtlasOptions o;
     if (hasTpu) {
       o.width = o.height = 0;

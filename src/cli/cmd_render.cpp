@@ -2,6 +2,7 @@
 // scene baked on the fly with default options).
 #include <cmath>
 #include <cstdio>
+#include <cctype>
 #include <filesystem>
 #include <sstream>
 
@@ -57,11 +58,14 @@ void registerRender(CLI::App& app, Globals& g) {
   cmd->add_option("--exposure", a->exposure, "Multiplies radiance before sRGB encoding")->capture_default_str();
   cmd->add_option("--mode", a->mode, "lightmap or vertex")->check(CLI::IsMember({"lightmap", "vertex"}))
       ->capture_default_str();
-  cmd->add_option("--res", a->res, "When given a scene: lightmap size of the quick bake")->capture_default_str();
-  cmd->add_option("--element-texels", a->elementTexels, "When given a scene: radiosity element size in texels")
-      ->check(numberIn(0.25, 1024.0))->capture_default_str();
+  CLI::Option* resOpt =
+      cmd->add_option("--res", a->res, "When given a scene: lightmap size of the quick bake")->capture_default_str();
+  CLI::Option* elementOpt =
+      cmd->add_option("--element-texels", a->elementTexels, "When given a scene: radiosity element size in texels")
+          ->check(numberIn(0.25, 1024.0))
+          ->capture_default_str();
   addInputFlags(cmd, g);
-  cmd->callback([&g, a] {
+  cmd->callback([&g, a, resOpt, elementOpt] {
     RenderOptions o;
     o.exposure = a->exposure;
     if (!std::isfinite(o.exposure) || o.exposure < 0) throw Error("--exposure must be finite and >= 0");
@@ -79,11 +83,23 @@ void registerRender(CLI::App& app, Globals& g) {
       for (const std::string& item : split(a->weights, ',')) {
         auto eq = item.rfind('=');
         if (eq == std::string::npos || eq == 0) throw Error("--weights: '" + item + "' is not group=weight");
-        o.weights.emplace_back(item.substr(0, eq), float(number("--weights", item.substr(eq + 1))));
+        const std::string group = item.substr(0, eq);
+        for (const auto& [seen, w] : o.weights)
+          if (seen == group) throw Error("--weights: group '" + group + "' is given twice");
+        o.weights.emplace_back(group, float(number("--weights", item.substr(eq + 1))));
       }
 
     outputTarget(a->out);  // a device, FIFO or directory at -o: refused before the work
+    // The image is a PNG whatever its name: a name that says otherwise is refused, not written.
+    {
+      std::string ext = std::filesystem::path(a->out).extension().string();
+      for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".png") throw Error("-o: " + a->out + ": render writes PNG images; name the file .png");
+    }
     const bool bakeDir = std::filesystem::is_directory(a->input);
+    if (bakeDir && (resOpt->count() > 0 || elementOpt->count() > 0))
+      throw Error(std::string(resOpt->count() ? "--res" : "--element-texels") +
+                  " sets the quick bake of a scene; " + a->input + " is a bake directory, rendered as it was baked");
     if (bakeDir) {
       // The files of the bake are the inputs (compared by inode: links to them count too).
       std::vector<std::string> inputs;
