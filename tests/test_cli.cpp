@@ -282,9 +282,11 @@ TEST(Cli, DevicesListsTheChosenDevice) {
   int chosen = j["chosen"];
   EXPECT_GE(chosen, 0);
   EXPECT_TRUE(j["devices"][chosen]["chosen"].get<bool>());
+  // A --device that names no device is a bad option (2, as bake says it), not a machine failure (3).
   CliResult bad = run("--device no-such-gpu-name devices");
-  EXPECT_NE(bad.status, 0);
+  EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("no-such-gpu-name"), std::string::npos) << bad.err;
+  EXPECT_EQ(run("--device 999 devices").status, 2);
 }
 
 TEST(Cli, AtlasValidatesOnEitherBackEndWithTheSameBytes) {

@@ -11,10 +11,12 @@ void registerDevices(CLI::App& app, Globals& g) {
     std::vector<gpu::DeviceInfo> devices = gpu::listDevices();
     int chosen = -1;
     std::string why;
+    Error::Kind kind = Error::System;
     try {
       chosen = int(gpu::chooseDevice(devices, g.device));
     } catch (const Error& e) {
       why = e.what();
+      kind = e.kind();  // a --device that names no device is the user's (2), none usable the machine's (3)
     }
     if (g.json) {
       nlohmann::json j = nlohmann::json::array();
@@ -28,7 +30,7 @@ void registerDevices(CLI::App& app, Globals& g) {
         std::printf("%-5u %-10s %-9s %-8s %s%s\n", d.index, d.type.c_str(), d.apiString.c_str(),
                     int(d.index) == chosen ? "*" : "", d.name.c_str(), d.suitable ? "" : " (unsuitable)");
     }
-    if (chosen < 0) throw Error(why, Error::System);
+    if (chosen < 0) throw Error(why, kind);
   });
 }
 
