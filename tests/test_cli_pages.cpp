@@ -84,7 +84,9 @@ TEST(CliPages, ResAndTexelsPerUnitExcludeEachOther) {
   r = run("bake cornell -o " + out + " --texels-per-unit 200 --max-res 64");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(lines(r.err), 1u) << r.err;
-  EXPECT_NE(r.err.find("lower --texels-per-unit or raise --max-res"), std::string::npos) << r.err;
+  const size_t hint = r.err.find("lower --texels-per-unit or raise --max-res");
+  EXPECT_NE(hint, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("lower --texels-per-unit", hint + 1), std::string::npos) << "said twice: " << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

@@ -512,7 +512,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     else
       std::snprintf(b + n, sizeof b - size_t(n),
                     "their triangles are degenerate, or they would outgrow half a page at AtlasOptions::texelsPerUnit "
-                    "%g (raise AtlasOptions::maxResolution)",
+                    "%g (raise AtlasOptions::texelsPerUnit so that they cover texels, or AtlasOptions::maxResolution "
+                    "so that they fit)",
                     double(options.texelsPerUnit));
     rep.warnings.push_back(b);
   }

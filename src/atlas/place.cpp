@@ -44,9 +44,12 @@ Packed pack(const std::vector<Accepted>& accepted, const AtlasOptions& options, 
         pr = packScaled(out.charts, options.texelsPerUnit, po);
       }
     } catch (const Error& e) {
-      throw Error(std::string(e.what()) + (fixed ? " (raise AtlasOptions::width/height or lower AtlasOptions::padding)"
-                                                 : " (lower AtlasOptions::texelsPerUnit or raise AtlasOptions::maxResolution)"),
-                  e.kind());
+      const std::string hint = fixed ? " (raise AtlasOptions::width/height or lower AtlasOptions::padding)"
+                                     : " (lower AtlasOptions::texelsPerUnit or raise AtlasOptions::maxResolution)";
+      const std::string what = e.what();
+      // Once: a bake that lowers its density to fit its pages places again, and may fail again.
+      if (what.find(hint) != std::string::npos) throw;
+      throw Error(what + hint, e.kind());
     }
   }
   return out;

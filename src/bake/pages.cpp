@@ -16,24 +16,9 @@ void checkPageOptions(const BakeOptions& o) {
   if (o.maxPages == 0) throw Error("bakeScene: BakeOptions::maxPages must be >= 1");
 }
 
-namespace {
-
-// buildAtlas; in density mode a chart too big for a page (a single triangle longer than the page
-// at this density cannot be split further) is the options' fault: the message names them.
-Atlas atlasOrNamedError(gpu::Context& gpu, const PreparedMesh& mesh, const AtlasOptions& ao, const Progress& progress) {
-  try {
-    return buildAtlas(gpu, mesh, ao, progress);
-  } catch (const Error& e) {
-    if (ao.width != 0 || e.kind() != Error::Input) throw;
-    throw Error(std::string(e.what()) + " (lower BakeOptions::atlas.texelsPerUnit or raise BakeOptions::atlas.maxResolution)");
-  }
-}
-
-}  // namespace
-
 Atlas buildBakeAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const BakeOptions& o, const Progress& progress,
                      std::vector<std::string>& warnings) {
-  Atlas atlas = atlasOrNamedError(gpu, mesh, o.atlas, progress);
+  Atlas atlas = buildAtlas(gpu, mesh, o.atlas, progress);
   if (o.atlas.width != 0 || atlas.pages <= o.maxPages) return atlas;
   const uint32_t asked = atlas.pages;
   AtlasOptions ao = o.atlas;
@@ -41,7 +26,7 @@ Atlas buildBakeAtlas(gpu::Context& gpu, const PreparedMesh& mesh, const BakeOpti
   // rounds, each a little below the ratio.
   for (int round = 0; round < 4 && atlas.pages > o.maxPages; ++round) {
     ao.texelsPerUnit *= float(0.97 * std::sqrt(double(o.maxPages) / double(atlas.pages)));
-    atlas = atlasOrNamedError(gpu, mesh, ao, progress);
+    atlas = buildAtlas(gpu, mesh, ao, progress);
   }
   char b[400];
   if (atlas.pages > o.maxPages) {
