@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -552,6 +554,28 @@ TEST(CliRobust, BakeJsonPathsAreConfinedAndCountsBounded) {
   // -o onto a file of the bake it reads.
   r = run("render " + good + " -o " + good + "/lightmap_default.png");
   EXPECT_EQ(r.status, 2) << r.err;
+  // Another bake's lightmap (64^2 in a 32^2 bake), or bake.json's atlas size edited: a wrong
+  // picture before, refused now.
+  const std::string other = d + "/other";
+  ASSERT_EQ(run("--quiet bake cornell -o " + other + " --res 64 --element-texels 16 --hemicube 16 --bounces 1").status, 0);
+  const std::string swapped = variant("swapped", "\"lightmap_default.exr\"", "\"lightmap_default.exr\"");
+  fs::copy_file(other + "/lightmap_default.exr", swapped + "/lightmap_default.exr", fs::copy_options::overwrite_existing);
+  r = run("render " + swapped + " -o " + d + "/f.png");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "64x64 texels, but the bake's atlas is 32x32")) << r.err;
+  const std::string wide = variant("wide", "\"width\": 32", "\"width\": 4096");
+  r = run("render " + wide + " -o " + d + "/g.png");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "not this bake's lightmap")) << r.err;
+  // A NaN in a vertex file.
+  const std::string nan = variant("nan", "\"vertex_default.bin\"", "\"vertex_default.bin\"");
+  std::string vb = slurp(nan + "/vertex_default.bin");
+  const float q = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(vb.data() + 12, &q, 4);
+  put(nan + "/vertex_default.bin", vb);
+  r = run("render " + nan + " -o " + d + "/h.png --mode vertex");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "vertex 0 has a negative or non-finite value")) << r.err;
 }
 
 }  // namespace

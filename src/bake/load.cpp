@@ -187,8 +187,20 @@ RenderInput loadBakeDirectory(const std::string& directory, const std::string& j
   } else if (pageCount > 1) {
     throw Error(jsonPath + ": " + std::to_string(pageCount) + " pages but no objects (the page of each triangle)");
   }
+  // Every page of every group is the atlas's size as bake.json says it: a lightmap from another
+  // bake (a different size) would be sampled through these UVs into a wrong picture.
+  uint32_t atlasW = 0, atlasH = 0;
+  if (j.contains("atlas") && j["atlas"].is_object() && j["atlas"].contains("width") && j["atlas"].contains("height")) {
+    atlasW = j["atlas"]["width"].get<uint32_t>();
+    atlasH = j["atlas"]["height"].get<uint32_t>();
+  }
   for (const LightmapFile& f : lightmapFiles) {
     Lightmap lm = readLightmapExr(f.path);
+    const uint32_t w = lm.levels.empty() ? 0 : lm.levels[0].width, h = lm.levels.empty() ? 0 : lm.levels[0].height;
+    if (atlasW == 0 && atlasH == 0) atlasW = w, atlasH = h;  // the first one then sets it
+    if (w != atlasW || h != atlasH)
+      throw Error(f.path + ": " + std::to_string(w) + "x" + std::to_string(h) + " texels, but the bake's atlas is " +
+                  std::to_string(atlasW) + "x" + std::to_string(atlasH) + " (" + jsonPath + "): not this bake's lightmap");
     lm.group = f.group;
     lm.page = f.page;
     in.lightmaps.push_back(std::move(lm));
@@ -200,6 +212,10 @@ RenderInput loadBakeDirectory(const std::string& directory, const std::string& j
     if (g.contains("vertex") && g["vertex"].is_string()) {
       const std::string vp = bakeFile(jsonPath, g["vertex"], at + ".vertex", options);
       std::vector<glm::vec3> flat = readVertexBin(vp);
+      for (size_t v = 0; v < flat.size(); ++v)
+        if (!(flat[v].x >= 0 && flat[v].y >= 0 && flat[v].z >= 0 && flat[v].x <= 3.4e38f && flat[v].y <= 3.4e38f &&
+              flat[v].z <= 3.4e38f))
+          throw Error(vp + ": vertex " + std::to_string(v) + " has a negative or non-finite value");
       if (flat.size() != vertices)
         throw Error(vp + ": " + std::to_string(flat.size()) + " vertices, scene.glb has " + std::to_string(vertices));
       size_t at = 0;
