@@ -63,6 +63,7 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                     {"iterations", rr.iterations},
                     {"finalResidual", rr.residuals.empty() ? 0.0 : r6(rr.residuals.back())},
                     {"hemicubes", rr.hemicubes},
+                    {"visibility", rr.visibility},  // which form-factor path ran: "gpu raster" or "embree rays"
                     {"groups", r.radiosity.groups.size()},
                     {"warnings", rr.warnings}};
   const LightmapReport& lr = r.lightmapReport;

@@ -229,7 +229,7 @@ void registerBake(CLI::App& app, Globals& g) {
                     {"charts", ar.charts}, {"utilization", ar.utilization}, {"texelsPerUnit", ar.texelsPerUnit},
                     {"pageChoice", ar.pageChoice}};
       j["radiosity"] = {{"elements", rr.elements}, {"units", rr.units}, {"elementSize", rr.elementSize},
-                        {"iterations", rr.iterations},
+                        {"iterations", rr.iterations}, {"visibility", rr.visibility},
                         {"finalResidual", rr.residuals.empty() ? 0.0 : rr.residuals.back()},
                         {"warnings", rr.warnings}};
       const LightmapReport& lr = r.lightmapReport;
