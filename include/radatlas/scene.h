@@ -80,7 +80,7 @@ struct Scene {
   std::vector<Texture> textures;
   std::vector<Light> lights;
   glm::vec3 sky{0.0f};               // uniform sky radiance, W/(sr m^2)
-  std::string unit = "m";            // length unit of positions, when known
+  std::string unit;                  // length unit of positions when the file says it ("m": glTF), else ""
   /// World position of every position's (0, 0, 0): a point is at origin + position, lights and
   /// the camera too. Floats hold 24 bits: a model a few metres across placed 300 km from 0 (a
   /// georeferenced building) would keep 3 cm of its shape in world floats, so the importers

@@ -17,9 +17,11 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
   j["formatVersion"] = 1;
   j["radatlas"] = version();
   j["source"] = scene.source;
-  j["units"] = {{"length", scene.unit},
-                {"lightmap", "W/(sr*" + scene.unit + "^2) per unit albedo: irradiance / pi, linear RGB"},
-                {"emission", "W/(sr*" + scene.unit + "^2), radiance"}};
+  // OBJ, PLY, OFF and STL do not say their unit: the figures are per the scene's own unit.
+  const std::string u = scene.unit.empty() ? "unit" : scene.unit;
+  j["units"] = {{"length", scene.unit.empty() ? "the scene's own unit (the file does not say which)" : scene.unit},
+                {"lightmap", "W/(sr*" + u + "^2) per unit albedo: irradiance / pi, linear RGB"},
+                {"emission", "W/(sr*" + u + "^2), radiance"}};
   j["texel"] = {{"rgb", "irradiance / pi: outgoing radiance = albedo * rgb (+ emission)"},
                 {"alpha", "fraction of the texel covered by charts (0 in gutters; dilated and push-pull "
                           "filled texels have rgb but alpha 0)"},

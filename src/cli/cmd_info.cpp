@@ -59,7 +59,8 @@ void registerInfo(CLI::App& app, Globals& g) {
       for (const Row& r : rows) j[r.key] = r.value;
       j["bounds"] = {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}};
       j["origin"] = {scene.origin.x, scene.origin.y, scene.origin.z};
-      j["unit"] = scene.unit;
+      if (scene.unit.empty()) j["unit"] = nullptr;  // OBJ, PLY, OFF, STL: the file does not say
+      else j["unit"] = scene.unit;
       j["warnings"] = scene.warnings;
       std::printf("%s\n", j.dump(2).c_str());
       return;
@@ -71,12 +72,13 @@ void registerInfo(CLI::App& app, Globals& g) {
       out += line;
     }
     // Six digits as ever; far from 0 (an origin), enough for the model's own size to show.
+    const std::string unit = scene.unit.empty() ? "(scene units; the file does not say which)" : scene.unit;
     if (scene.origin != glm::dvec3(0.0))
       std::snprintf(line, sizeof line, "  %-30s (%.12g, %.12g, %.12g) .. (%.12g, %.12g, %.12g) %s\n", "bounding box", lo.x,
-                    lo.y, lo.z, hi.x, hi.y, hi.z, scene.unit.c_str());
+                    lo.y, lo.z, hi.x, hi.y, hi.z, unit.c_str());
     else
       std::snprintf(line, sizeof line, "  %-30s (%g, %g, %g) .. (%g, %g, %g) %s\n", "bounding box", lo.x, lo.y, lo.z,
-                    hi.x, hi.y, hi.z, scene.unit.c_str());
+                    hi.x, hi.y, hi.z, unit.c_str());
     out += line;
     if (scene.origin != glm::dvec3(0.0)) {
       std::snprintf(line, sizeof line, "  %-30s (%.17g, %.17g, %.17g): positions are kept relative to it\n", "origin",
