@@ -387,6 +387,9 @@ TEST(CliRobust, OptionsBeyondTheirRangeNameTheFlag) {
       {"atlas " + d + "/m.obj -o " + d + "/o.obj --res 0", "--res"},
       {"atlas " + d + "/m.obj -o " + d + "/o.obj --res 20000", "--res"},
       {"bake cornell -o " + d + "/b --seed -1", "--seed"},
+      // Past int64: CLI11 saturated it to 2^63 - 1 and went on.
+      {"atlas " + d + "/m.obj -o " + d + "/o.obj --seed 99999999999999999999", "--seed"},
+      {"bake cornell -o " + d + "/b --seed 99999999999999999999", "--seed"},
       {"bake cornell -o " + d + "/b --bounces 1000000", "--bounces"},
       {"bake cornell -o " + d + "/b --hemicube 4096", "--hemicube"},
       {"bake cornell -o " + d + "/b --refine-hemicube 4096", "--refine-hemicube"},

@@ -83,6 +83,10 @@ CLI::Validator numberIn(double lo, double hi);
 /// positional read as the built-in scene, an empty --lights as none).
 CLI::Validator nonEmptyPath();
 
+/// A CLI11 check for a seed: a whole number in [0, 2^63 - 1], checked as text (CLI11's own
+/// conversion saturated 99999999999999999999 to 2^63 - 1 without a word).
+CLI::Validator seedNumber();
+
 /// Writes text to stdout unless quiet.
 void print(const Globals& g, const std::string& text);
 

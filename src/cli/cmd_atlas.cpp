@@ -49,7 +49,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
   cmd->add_option("--texels-per-unit", a->texelsPerUnit, "Fixed texel density (texels per scene unit) instead of --res");
   CLI::Option* maxResOpt = cmd->add_option("--max-res", a->maxRes, "With --texels-per-unit: largest page side (default 4096)");
   cmd->add_option("--report", a->reportPath, "Write the atlas report as JSON to this file")->check(nonEmptyPath());
-  cmd->add_option("--seed", a->seed, "Segmentation seed (default 1): same seed, same atlas");
+  cmd->add_option("--seed", a->seed, "Segmentation seed (default 1): same seed, same atlas")->check(seedNumber());
   cmd->add_option("--crease-angle", a->crease, "Cut initial charts at edges sharper than this (degrees)");
   cmd->add_option("--max-distortion", a->maxDistortion, "Area distortion bound (>= 1)");
   cmd->add_option("--max-stretch", a->maxStretch, "Per-chart L2 stretch bound (>= 1)");

@@ -104,7 +104,7 @@ void registerBake(CLI::App& app, Globals& g) {
           ->capture_default_str();
   cmd->add_option("--padding", a->padding, "Gutter between charts, texels")->check(numberIn(0.0, 64.0))->capture_default_str();
   cmd->add_option("--lights", a->lights, "Lights file (JSON, docs/LIGHTS.md)")->check(nonEmptyPath());
-  cmd->add_option("--seed", a->seed, "Atlas segmentation seed")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Atlas segmentation seed")->check(seedNumber())->capture_default_str();
   cmd->add_option("--exposure", a->exposure, "Exposure of the PNG previews (and the GLB's lightmap images)")
       ->check(numberIn(0.0, 1e6))->capture_default_str();
   cmd->add_flag("--obj", a->obj, "Also write scene.obj (+ scene.mtl)");

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -143,6 +144,19 @@ void warn(const Globals&, const std::string& text) {
 CLI::Validator nonEmptyPath() {
   return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path names no file") : std::string(); },
                         "PATH");
+}
+
+CLI::Validator seedNumber() {
+  return CLI::Validator(
+      [](std::string& s) {
+        int64_t v = 0;
+        const char* end = s.data() + s.size();
+        const auto [p, ec] = std::from_chars(s.data(), end, v);
+        if (s.empty() || ec != std::errc() || p != end || v < 0)
+          return "'" + s + "' is not a whole number in [0, 9223372036854775807]";
+        return std::string();
+      },
+      "SEED");
 }
 
 CLI::Validator numberIn(double lo, double hi) {
