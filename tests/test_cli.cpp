@@ -66,6 +66,19 @@ TEST(Cli, UnknownOptionIsOneLineExit2) {
   CliResult r = run("info --no-such-option");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(lines(r.err), 1u) << r.err;
+  // A mistyped subcommand is named ("A subcommand is required" before).
+  r = run("--quiet bkae cornell");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown subcommand 'bkae'"), std::string::npos) << r.err;
+  // A number past the float range is said to be one, not "not a number"; the library's function
+  // name is not shown.
+  r = run("render cornell -o " + radatlas::test::tempDir() + "/c.png --camera 0,0,1e39,0,0,0,0,1,0,40");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("'1e39' is out of the float range"), std::string::npos) << r.err;
+  r = run("render cornell -o " + radatlas::test::tempDir() + "/c.png --size 16x16 --camera 0,0,1,0,0,1,0,1,0,40");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.find("renderPreview"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--camera is degenerate"), std::string::npos) << r.err;
 }
 
 TEST(Cli, MissingFileIsOneLineExit2) {

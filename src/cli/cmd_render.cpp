@@ -27,14 +27,18 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 double number(const std::string& what, const std::string& s) {
+  double v = 0;
+  size_t used = 0;
   try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used != s.size() || !(std::abs(v) <= 3.4e38)) throw std::invalid_argument(s);  // a finite float
-    return v;
+    v = std::stod(s, &used);
+  } catch (const std::out_of_range&) {
+    throw Error(what + ": '" + s + "' is out of the float range (+-3.4e38)");
   } catch (const std::exception&) {
     throw Error(what + ": '" + s + "' is not a number");
   }
+  if (used != s.size()) throw Error(what + ": '" + s + "' is not a number");
+  if (!(std::abs(v) <= 3.4e38)) throw Error(what + ": '" + s + "' is out of the float range (+-3.4e38)");
+  return v;
 }
 
 // A file of a bake directory (docs/LIGHTMAPS.md): render reads these, so -o must not be one.

@@ -53,6 +53,9 @@ constexpr std::pair<std::string_view, std::string_view> kFlags[] = {
 }  // namespace
 
 std::string flagMessage(std::string message) {
+  // The library's function names ("renderPreview: ...") mean nothing to a CLI user.
+  for (const std::string_view fn : {"renderPreview: ", "bakeScene: ", "bakeLightmaps: ", "buildAtlas: ", "solveRadiosity: "})
+    if (message.rfind(fn, 0) == 0) message.erase(0, fn.size());
   for (const auto& [api, flag] : kFlags)
     for (size_t at = message.find(api); at != std::string::npos; at = message.find(api, at + flag.size()))
       message.replace(at, api.size(), flag);

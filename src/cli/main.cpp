@@ -64,6 +64,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // --help and --version are "errors" that exit 0; bad options exit 2 with one line.
     if (e.get_exit_code() == 0) return app.exit(e);
+    // "radatlas foo": CLI11 says only that a subcommand is required; say which word it took.
+    if (app.get_subcommands().empty() && !app.remaining().empty() && app.remaining().front().rfind('-', 0) != 0) {
+      std::fprintf(stderr, "radatlas: unknown subcommand '%s' (info, devices, atlas, bake, render; see radatlas --help)\n",
+                   app.remaining().front().c_str());
+      return 2;
+    }
     std::fprintf(stderr, "radatlas: %s (see radatlas --help)\n", e.what());
     return 2;
   } catch (const Error& e) {
