@@ -575,6 +575,24 @@ TEST(IoGltf, VersionAndRequiredExtensions) {
   EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);
 }
 
+TEST(IoGltf, MissingTexturesAreSaidOnce) {
+  // A texture index past the file's textures: ignored without a word before.
+  const std::string badTex =
+      R"("materials":[{"name":"m","pbrMetallicRoughness":{"baseColorTexture":{"index":3}}}],)";
+  std::string g = triangleGltf("2.0", badTex);
+  const std::string attrs = R"("attributes":{"POSITION":0})";
+  g.replace(g.find(attrs), attrs.size(), attrs + R"(,"material":0)");
+  const Scene s = fromString("t.gltf", g);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_EQ(s.warnings[0], "t.gltf: material 'm' baseColorTexture refers to texture 3 of 0; ignored");
+  EXPECT_LT(s.materials[0].albedoTexture, 0);
+  // An image file that is not there: one warning of ours, not tinygltf's as well.
+  const std::string img = R"("images":[{"uri":"nope.png"}],"textures":[{"source":0}],)";
+  const Scene t = fromString("i.gltf", triangleGltf("2.0", img));
+  ASSERT_EQ(t.warnings.size(), 1u) << t.warnings[0];
+  EXPECT_EQ(t.warnings[0], "i.gltf: image 0 ('nope.png') could not be read");
+}
+
 TEST(IoGltf, JsonNamedGlbIsSaidToBeJson) {
   EXPECT_EQ(errorOf([] { fromString("j.glb", triangleGltf("2.0")); }),
             "j.glb: not a GLB file (no 'glTF' magic); it starts with '{', so it may be a JSON glTF (name it .gltf)");

@@ -393,7 +393,22 @@ Scene importGltf(const Input& in, bool binary) {
   if (!ok) fail(in, "invalid glTF: " + oneLine(err.empty() ? std::string("unknown error") : err));
   Scene scene;
   scene.inputFiles = external.read;
-  if (!warn.empty()) scene.warnings.push_back(in.name + ": " + oneLine(warn));
+  // tinygltf's warnings, but for the images it could not load: those are said below, once each
+  // and in our words ("image 0 ('nope.png') could not be read").
+  {
+    std::string kept;
+    size_t from = 0;
+    while (from < warn.size()) {
+      size_t nl = warn.find('\n', from);
+      if (nl == std::string::npos) nl = warn.size();
+      const std::string line = warn.substr(from, nl - from);
+      if (!line.empty() && line.find("Failed to load external 'uri' for image") == std::string::npos &&
+          line.rfind("File not found", 0) != 0)
+        kept += (kept.empty() ? "" : "\n") + line;
+      from = nl + 1;
+    }
+    if (!kept.empty()) scene.warnings.push_back(in.name + ": " + oneLine(kept));
+  }
   scene.unit = "m";
 
   // Images -> textures (1:1), kept encoded.
@@ -412,10 +427,21 @@ Scene importGltf(const Input& in, bool binary) {
     textureOfImage[i] = int(scene.textures.size());
     scene.textures.push_back(std::move(t));
   }
-  auto textureRef = [&](int texIndex) {
-    if (texIndex < 0 || size_t(texIndex) >= model.textures.size()) return -1;
+  // A reference to a texture or image the file does not have is said and then ignored (the
+  // material keeps its factors), as a missing image file is.
+  auto textureRef = [&](int texIndex, const std::string& what) {
+    if (texIndex < 0) return -1;
+    if (size_t(texIndex) >= model.textures.size()) {
+      scene.warnings.push_back(in.name + ": " + what + " refers to texture " + std::to_string(texIndex) + " of " +
+                               std::to_string(model.textures.size()) + "; ignored");
+      return -1;
+    }
     int src = model.textures[texIndex].source;
-    if (src < 0 || size_t(src) >= model.images.size()) return -1;
+    if (src < 0 || size_t(src) >= model.images.size()) {
+      scene.warnings.push_back(in.name + ": texture " + std::to_string(texIndex) + " refers to image " + std::to_string(src) +
+                               " of " + std::to_string(model.images.size()) + "; ignored");
+      return -1;
+    }
     return textureOfImage[src];
   };
 
@@ -428,13 +454,13 @@ Scene importGltf(const Input& in, bool binary) {
       m.albedo = glm::vec3(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]);
       m.opacity = float(pbr.baseColorFactor[3]);
     }
-    m.albedoTexture = textureRef(pbr.baseColorTexture.index);
+    m.albedoTexture = textureRef(pbr.baseColorTexture.index, "material '" + gm.name + "' baseColorTexture");
     if (gm.emissiveFactor.size() == 3)
       m.emission = glm::vec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]);
     auto es = gm.extensions.find("KHR_materials_emissive_strength");
     if (es != gm.extensions.end() && es->second.Has("emissiveStrength") && es->second.Get("emissiveStrength").IsNumber())
       m.emission *= float(es->second.Get("emissiveStrength").GetNumberAsDouble());
-    m.emissionTexture = textureRef(gm.emissiveTexture.index);
+    m.emissionTexture = textureRef(gm.emissiveTexture.index, "material '" + gm.name + "' emissiveTexture");
     if (!std::isfinite(m.albedo.x + m.albedo.y + m.albedo.z + m.emission.x + m.emission.y + m.emission.z + m.opacity))
       fail(in, "material '" + gm.name + "' has a non-finite factor");
     scene.materials.push_back(m);
