@@ -52,6 +52,9 @@ bool windsOutOfUnitCube(const radatlas::Object& o, size_t t) {
 const char* kLightAboveCube = R"({"lights": [{"type": "point", "position": [0.5, 0.5, 3], "intensity": 1}]})";
 
 TEST(Cli, VersionAndHelp) {
+  CliResult vj = run("--json --version");
+  ASSERT_EQ(vj.status, 0) << vj.err;
+  EXPECT_EQ(nlohmann::json::parse(vj.out)["version"], radatlas::version());
   CliResult v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.out.find(RADATLAS_VERSION), std::string::npos);

@@ -63,6 +63,11 @@ int main(int argc, char** argv) {
     }
   } catch (const CLI::ParseError& e) {
     // --help and --version are "errors" that exit 0; bad options exit 2 with one line.
+    // --json --version: the version as JSON too, so that a script reads every stdout the same way.
+    if (e.get_exit_code() == 0 && g.json && dynamic_cast<const CLI::CallForVersion*>(&e)) {
+      std::printf("{\"version\": \"%s\"}\n", version());
+      return 0;
+    }
     if (e.get_exit_code() == 0) return app.exit(e);
     // "radatlas foo": CLI11 says only that a subcommand is required; say which word it took.
     if (app.get_subcommands().empty() && !app.remaining().empty() && app.remaining().front().rfind('-', 0) != 0) {
