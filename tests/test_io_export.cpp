@@ -197,6 +197,26 @@ void checkGltf(const Fixture& f, const std::string& path) {
 
 }  // namespace
 
+TEST(IoExport, ObjectsWithoutMaterialUvsGetTexcoord0) {
+  // The cube without its material UVs: TEXCOORD_1 alone broke glTF's rule that TEXCOORD_n start at
+  // 0 (a glTF-Validator error); writeGltf gives such an object the lightmap UVs as TEXCOORD_0 too.
+  Fixture f;
+  for (Object& o : f.scene.objects) o.cornerUVs.clear();
+  f.options.lightmaps.clear();
+  const std::string dir = test::tempDir();
+  for (const std::string name : {"/plain.gltf", "/plain.glb"}) {
+    writeGltf(dir + name, f.scene, f.options);
+    const Scene back = importScene(dir + name);
+    ASSERT_EQ(back.objects.size(), f.scene.objects.size());
+    for (const Object& a : f.scene.objects) {
+      const Object& b = objectNamed(back, a.name);
+      const size_t oi = size_t(&a - f.scene.objects.data());
+      EXPECT_EQ(b.cornerUVs, f.lightmap[oi]) << name;  // read back as TEXCOORD_0
+    }
+    validate(dir + name);
+  }
+}
+
 TEST(IoExport, ObjUvTextIsPreciseWhenReadAsDouble) {
   // Readers that parse vt into double (atlas-metrics does) must see the float within ~1e-9: a UV
   // on a texel corner (a degenerate triangle's point chart) must not move into a texel. The
