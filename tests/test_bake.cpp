@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <nlohmann/json.hpp>
 #include <stb/stb_image.h>
@@ -338,4 +339,54 @@ TEST(FinalGather, NothingEmittingSkipsTheGather) {
   ASSERT_FALSE(r.radiosity.report.warnings.empty());
   for (const glm::vec4& t : r.lightmaps[0].levels[0].texels) EXPECT_EQ(glm::vec3(t), glm::vec3(0));
   test::expectNoValidationMessages();
+}
+
+namespace {
+
+std::string errorText(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(BakeInputs, BadOptionsAndEditedMeshesAreErrorsNotMemoryFaults) {
+  // Found by a consumer of the library: each read or wrote out of bounds, ran a host out of
+  // memory, or baked black without a word.
+  const Scene scene = cornellBox();
+  const PreparedMesh mesh = prepareMesh(scene);
+  // A PreparedMesh edited after prepareMesh (a vertex index out of range): buildAtlas read there.
+  PreparedMesh edited = mesh;
+  edited.triangles[0].x = 9999;
+  AtlasOptions ao;
+  ao.width = ao.height = 32;
+  EXPECT_NE(errorText([&] { buildAtlas(test::gpu(), edited, ao); }).find("buildAtlas: PreparedMesh triangle 0 has a vertex index out of range"),
+            std::string::npos);
+  // An explicit element size far under the budget: refused from the count, not after building
+  // millions of elements (1e-4 in this 0.55 m box took gigabytes before).
+  RadiosityOptions ro;
+  ro.maxElementSize = 1e-4f;
+  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), scene, mesh, ro); }).find("exceed RadiosityOptions::elementBudget"),
+            std::string::npos);
+  // No indirect rays, or a lattice stride that is not a power of two: refused, not a black lightmap.
+  BakeOptions bo;
+  bo.atlas.width = bo.atlas.height = 32;
+  bo.radiosity.elementTexels = 16;
+  bo.radiosity.hemicubeResolution = 16;
+  bo.lightmap.gather.indirectRays = 0;
+  EXPECT_NE(errorText([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::indirectRays must be >= 1"),
+            std::string::npos);
+  bo.lightmap.gather.indirectRays = 8;
+  bo.lightmap.gather.interpolationStep = 3;
+  EXPECT_NE(errorText([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::interpolationStep must be a power of two"),
+            std::string::npos);
+  // A level whose texel count is not its size: the PNG encoder wrote past its buffer.
+  Lightmap lm;
+  lm.group = "g";
+  lm.levels.push_back({2, 2, std::vector<glm::vec4>(4096, glm::vec4(1.0f))});
+  EXPECT_NE(errorText([&] { encodeLightmapPng(lm, 1.0f); }).find("level 0 has 4096 texels for its 2x2"), std::string::npos);
 }

@@ -273,6 +273,7 @@ TEST(Lightmap, ConservativeFootprintMatchesExactCpuTest) {
   std::vector<std::array<glm::dvec2, 3>> tris;
   LightGroupResult g;
   g.name = "default";
+  s.mesh.positions.push_back(glm::vec3(0.0f));  // the splat reads UVs only; indices must still be valid
   for (int t = 0; t < 60; ++t) {
     glm::vec2 a(pos(rng), pos(rng));
     glm::vec2 b = glm::clamp(a + glm::vec2(off(rng), off(rng)), 0.5f, 31.5f);

@@ -52,8 +52,10 @@ enum class GatherBackend {
 
 struct GatherOptions {
   bool enabled = true;               // false: the paper's splat of the element solution only
-  uint32_t indirectRays = 128;       // hemisphere rays per gathered texel (cosine-distributed, stratified)
-  uint32_t areaLightSamples = 16;    // shadow-ray samples of emitting surfaces per texel and group
+  uint32_t indirectRays = 128;       // hemisphere rays per gathered texel (cosine-distributed, stratified; >= 1)
+  /// Shadow-ray samples of emitting surfaces per texel and group. 0: no direct light from emitting
+  /// surfaces in the gather (the indirect pass then reads only the element solution's indirect).
+  uint32_t areaLightSamples = 16;
   uint32_t validityRays = 16;        // rays per texel that decide whether its point is inside geometry
   float invalidBackFraction = 0.25f; // a texel whose validity rays see back faces more often is invalid
   uint32_t interpolationStep = 16;   // coarsest lattice stride in texels (a power of two; 1 = gather every texel)

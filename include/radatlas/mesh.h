@@ -128,6 +128,14 @@ struct PreparedMesh {
 /// Thread-safe except that OpenMesh's global omerr() stream is silenced while it runs.
 PreparedMesh prepareMesh(const Scene& scene, const PrepareOptions& options = {});
 
+/// Checks what the stages index with: every triangle's vertices lie in `positions`, and the
+/// per-triangle arrays have one entry (three for corners) per triangle, with neighbours in range:
+/// neighbours and triangleMaterial when `complete` (as prepareMesh fills them) or not empty,
+/// cornerNormals / cornerUVs when not empty. Throws Error (Input) naming `where` and the first
+/// triangle at fault. buildAtlas (complete) and bakeLightmaps call it on the mesh they are given (a
+/// mesh edited after prepareMesh read memory out of bounds there). Cost: one pass over the triangles.
+void checkPreparedMesh(const PreparedMesh& mesh, const std::string& where, bool complete);
+
 /// The input triangles prepareMesh turned over (PreparedMesh::turnedOver), per object, in
 /// order: what an exporter turns over too, so that the output winds as the prepared mesh does
 /// (and its lightmap UVs, which follow the prepared triangles, wind as their faces). Removed

@@ -189,6 +189,7 @@ void clearPlacement(Atlas& atlas) {
 Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene* scene, const PreparedMesh& prepared,
                      const AtlasOptions& options, const Progress& progress) {
   checkOptions(options);
+  checkPreparedMesh(prepared, "buildAtlas", true);
   const auto tStart = Clock::now();
   const atlas::Settings settings = atlas::resolve(options, contextGiven, prepared.triangles.size());
   atlas::GpuSetup gpu(gpuSource, settings.gpuValidation);

@@ -66,6 +66,7 @@ const std::vector<glm::vec3>& splatValues(const LightGroupResult& g, bool indire
 std::vector<Lightmap> bakeImpl(gpu::Context& gpu, const Scene* scene, const PreparedMesh& mesh, const Atlas& atlas,
                                const RadiosityResult& radiosity, const LightmapOptions& options,
                                const Progress& progress, LightmapReport& rep) {
+  checkPreparedMesh(mesh, "bakeLightmaps", false);
   // Nothing emits: every texel is 0 whatever is gathered, so the gather is skipped too.
   const bool dark = scene != nullptr && lightGroups(*scene).empty();
   const bool gather = scene != nullptr && options.gather.enabled && !dark;

@@ -41,7 +41,8 @@ void checkLevels(const std::string& path, const Lightmap& lm) {
     uint32_t w = std::max(1u, lm.levels[0].width >> k), h = std::max(1u, lm.levels[0].height >> k);
     if (l.width != w || l.height != h || l.texels.size() != size_t(w) * h)
       throw Error(path + ": lightmap level " + std::to_string(k) + " has size " + std::to_string(l.width) + "x" +
-                  std::to_string(l.height) + ", expected " + std::to_string(w) + "x" + std::to_string(h));
+                  std::to_string(l.height) + " and " + std::to_string(l.texels.size()) + " texels, expected " +
+                  std::to_string(w) + "x" + std::to_string(h) + " and " + std::to_string(size_t(w) * h));
   }
 }
 
@@ -159,6 +160,9 @@ std::vector<uint8_t> encodeLightmapPng(const Lightmap& lm, float exposure) {
     throw Error("lightmap '" + lm.group + "' is empty");
   if (!std::isfinite(exposure) || exposure < 0) throw Error("encodeLightmapPng: exposure must be a finite number >= 0");
   const LightmapLevel& l = lm.levels[0];
+  if (l.texels.size() != size_t(l.width) * l.height)
+    throw Error("lightmap '" + lm.group + "': level 0 has " + std::to_string(l.texels.size()) + " texels for its " +
+                std::to_string(l.width) + "x" + std::to_string(l.height));
   std::vector<uint8_t> rgba(size_t(l.width) * l.height * 4);
   for (size_t t = 0; t < l.texels.size(); ++t) {
     const glm::vec4& v = l.texels[t];

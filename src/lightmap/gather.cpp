@@ -772,6 +772,11 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   const uint32_t res = options.hemicubeResolution;
   if (res < 8 || res > 1024 || res % 2)
     throw Error("GatherOptions::hemicubeResolution must be even in 8..1024 (got " + std::to_string(res) + ")");
+  // 0 rays averaged 0 / 0 into every texel (a black lightmap, direct light included); a lattice
+  // stride that is not a power of two skips texels between its levels.
+  if (options.indirectRays == 0) throw Error("GatherOptions::indirectRays must be >= 1");
+  if (options.interpolationStep == 0 || (options.interpolationStep & (options.interpolationStep - 1)) != 0)
+    throw Error("GatherOptions::interpolationStep must be a power of two (got " + std::to_string(options.interpolationStep) + ")");
   // A raster hemicube per texel beats rays on a GPU; on a CPU device (lavapipe) the rasteriser
   // runs on the same cores as Embree and is much slower (docs/RADIOSITY.md, "Final gather").
   const bool onGpu = gatherOnGpu(options, gpu.info().type, mesh.triangles.size());

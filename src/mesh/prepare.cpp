@@ -426,6 +426,28 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
 
 }  // namespace mesh_detail
 
+void checkPreparedMesh(const PreparedMesh& mesh, const std::string& where, bool complete) {
+  const size_t nt = mesh.triangles.size(), nv = mesh.positions.size();
+  auto bad = [&](const std::string& what) { throw Error(where + ": PreparedMesh " + what); };
+  const bool neighbours = complete || !mesh.neighbours.empty();
+  if (neighbours && mesh.neighbours.size() != nt) bad("has " + std::to_string(mesh.neighbours.size()) + " neighbours for " + std::to_string(nt) + " triangles");
+  if ((complete || !mesh.triangleMaterial.empty()) && mesh.triangleMaterial.size() != nt)
+    bad("has " + std::to_string(mesh.triangleMaterial.size()) + " triangle materials for " + std::to_string(nt) + " triangles");
+  if (!mesh.cornerNormals.empty() && mesh.cornerNormals.size() != 3 * nt)
+    bad("has " + std::to_string(mesh.cornerNormals.size()) + " corner normals for " + std::to_string(nt) + " triangles");
+  if (!mesh.cornerUVs.empty() && mesh.cornerUVs.size() != 3 * nt)
+    bad("has " + std::to_string(mesh.cornerUVs.size()) + " corner UVs for " + std::to_string(nt) + " triangles");
+  for (size_t t = 0; t < nt; ++t) {
+    const glm::uvec3 tri = mesh.triangles[t];
+    if (tri.x >= nv || tri.y >= nv || tri.z >= nv)
+      bad("triangle " + std::to_string(t) + " has a vertex index out of range (" + std::to_string(nv) + " positions)");
+    if (!neighbours) continue;
+    const glm::ivec3 n = mesh.neighbours[t];
+    for (int k = 0; k < 3; ++k)
+      if (n[k] < -1 || n[k] >= int64_t(nt)) bad("triangle " + std::to_string(t) + " has a neighbour out of range");
+  }
+}
+
 PreparedMesh prepareMesh(const Scene& scene, const PrepareOptions& options) {
   PreparedMesh pm = mesh_detail::prepare(scene, options, nullptr, nullptr);
   // Areas, their squares and form factors are computed in 32-bit floats on the GPU and in the

@@ -420,6 +420,15 @@ struct Solver {
     }
     rep.elementSize = maxEdge;
     unitSize = maxEdge;
+    // An explicit size over the budget is refused from the count (one pass over the triangles),
+    // before the elements are built: 1e-4 in a 1 m room took 7.8 GB before the check below ran.
+    if (o.maxElementSize > 0) {
+      const uint64_t count = countUnits(mesh, maxEdge, bmin);
+      if (count > o.elementBudget)
+        throw Error("radiosity: about " + std::to_string(count) + " elements at RadiosityOptions::maxElementSize " +
+                    std::to_string(maxEdge) + " exceed RadiosityOptions::elementBudget " + std::to_string(o.elementBudget) +
+                    " (raise RadiosityOptions::maxElementSize or RadiosityOptions::elementBudget)");
+    }
 
     // ---- elements, then hard-shadow refinement (punctual lights only: they are known exactly).
     auto t0 = Clock::now();
