@@ -16,7 +16,7 @@ std::string groupFileStem(const std::string& group) {
 }
 
 BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& options, const Progress& progress) {
-  if (scene.triangleCount() == 0) throw Error(scene.source + ": the scene has no triangles to bake");
+  if (scene.triangleCount() == 0) throw Error((scene.source.empty() ? std::string("bakeScene") : scene.source) + ": the scene has no triangles to bake");
   bake::checkPageOptions(options);
   if (!(options.exposure >= 0) || !std::isfinite(options.exposure)) throw Error("bakeScene: BakeOptions::exposure must be finite and >= 0");
   BakeResult r;
@@ -28,7 +28,7 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   r.mesh = prepareMesh(scene, options.prepare);
   report(progress, "prepare", 1.0);
   r.timings.prepare = since(t);
-  if (r.mesh.triangles.empty()) throw Error(scene.source + ": no triangle with an area is left to bake");
+  if (r.mesh.triangles.empty()) throw Error((scene.source.empty() ? std::string("bakeScene") : scene.source) + ": no triangle with an area is left to bake");
   // The peak memory, estimated and checked before the atlas: a bake that cannot fit is refused
   // in milliseconds rather than swapping or being killed minutes later.
   r.memory = estimateBakeMemory(gpu, scene, r.mesh, options);
