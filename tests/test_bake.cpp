@@ -384,6 +384,17 @@ TEST(BakeInputs, BadOptionsAndEditedMeshesAreErrorsNotMemoryFaults) {
   bo.lightmap.gather.interpolationStep = 3;
   EXPECT_NE(errorText([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::interpolationStep must be a power of two"),
             std::string::npos);
+  // Scene values no importer lets through, in a scene built in code: a NaN emission read as no
+  // emitter, a NaN light position as no light.
+  Scene nanEmission = scene;
+  nanEmission.materials.back().emission.x = std::nanf("");
+  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), nanEmission, mesh, RadiosityOptions{}); }).find("non-finite emission"),
+            std::string::npos);
+  Scene nanLight = scene;
+  nanLight.lights.push_back(Light{});
+  nanLight.lights.back().position.y = std::nanf("");
+  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), nanLight, mesh, RadiosityOptions{}); }).find("light 0 ('') has a non-finite position"),
+            std::string::npos);
   // A level whose texel count is not its size: the PNG encoder wrote past its buffer.
   Lightmap lm;
   lm.group = "g";

@@ -52,9 +52,32 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
   }
   for (const glm::vec3& p : mesh.positions)
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) bad("mesh has a non-finite position");
-  for (const Light& l : scene.lights) {
-    if (!std::isfinite(l.intensity) || l.intensity < 0) bad("light '" + l.name + "' has a bad intensity");
-    if (l.type != Light::Type::Point && !(glm::length(l.direction) > 0)) bad("light '" + l.name + "' has no direction");
+  // Values a scene built in code may hold that no importer lets through: a NaN emission read as
+  // no emitter, a NaN light position as no light, both without a word.
+  auto good = [](glm::vec3 v) { return v.x >= 0 && v.y >= 0 && v.z >= 0 && v.x <= 3.4e38f && v.y <= 3.4e38f && v.z <= 3.4e38f; };
+  for (size_t m = 0; m < scene.materials.size(); ++m) {
+    const Material& mat = scene.materials[m];
+    const std::string name = "material " + std::to_string(m) + " ('" + mat.name + "')";
+    if (!good(mat.albedo)) bad(name + " has a negative or non-finite albedo");
+    if (!good(mat.emission)) bad(name + " has a negative or non-finite emission");
+    if (!(mat.opacity >= 0 && mat.opacity <= 1)) bad(name + " has an opacity outside [0, 1]");
+    for (const int tex : {mat.albedoTexture, mat.emissionTexture})
+      if (tex >= 0 && size_t(tex) >= scene.textures.size())
+        bad(name + " refers to texture " + std::to_string(tex) + " of " + std::to_string(scene.textures.size()));
+  }
+  if (!good(scene.sky)) bad("Scene::sky is negative or not finite");
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const Light& l = scene.lights[i];
+    const std::string name = "light " + std::to_string(i) + " ('" + l.name + "')";
+    if (!std::isfinite(l.intensity) || l.intensity < 0) bad(name + " has a bad intensity");
+    if (!good(l.color)) bad(name + " has a negative or non-finite color");
+    if (l.type != Light::Type::Directional &&
+        !(std::isfinite(l.position.x) && std::isfinite(l.position.y) && std::isfinite(l.position.z)))
+      bad(name + " has a non-finite position");
+    if (l.type != Light::Type::Point && !(glm::length(l.direction) > 0 && std::isfinite(glm::length(l.direction))))
+      bad(name + " has no direction");
+    if (l.type == Light::Type::Spot && !(l.innerConeAngle >= 0 && l.innerConeAngle <= l.outerConeAngle))
+      bad(name + " has an inner cone wider than its outer cone");
   }
 }
 
