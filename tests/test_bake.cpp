@@ -341,19 +341,6 @@ TEST(FinalGather, NothingEmittingSkipsTheGather) {
   test::expectNoValidationMessages();
 }
 
-namespace {
-
-std::string errorText(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-}  // namespace
-
 TEST(BakeInputs, BadOptionsAndEditedMeshesAreErrorsNotMemoryFaults) {
   // Found by a consumer of the library: each read or wrote out of bounds, ran a host out of
   // memory, or baked black without a word.
@@ -364,13 +351,13 @@ TEST(BakeInputs, BadOptionsAndEditedMeshesAreErrorsNotMemoryFaults) {
   edited.triangles[0].x = 9999;
   AtlasOptions ao;
   ao.width = ao.height = 32;
-  EXPECT_NE(errorText([&] { buildAtlas(test::gpu(), edited, ao); }).find("buildAtlas: PreparedMesh triangle 0 has a vertex index out of range"),
+  EXPECT_NE(test::errorOf([&] { buildAtlas(test::gpu(), edited, ao); }).find("buildAtlas: PreparedMesh triangle 0 has a vertex index out of range"),
             std::string::npos);
   // An explicit element size far under the budget: refused from the count, not after building
   // millions of elements (1e-4 in this 0.55 m box took gigabytes before).
   RadiosityOptions ro;
   ro.maxElementSize = 1e-4f;
-  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), scene, mesh, ro); }).find("exceed RadiosityOptions::elementBudget"),
+  EXPECT_NE(test::errorOf([&] { solveRadiosity(test::gpu(), scene, mesh, ro); }).find("exceed RadiosityOptions::elementBudget"),
             std::string::npos);
   // No indirect rays, or a lattice stride that is not a power of two: refused, not a black lightmap.
   BakeOptions bo;
@@ -378,26 +365,26 @@ TEST(BakeInputs, BadOptionsAndEditedMeshesAreErrorsNotMemoryFaults) {
   bo.radiosity.elementTexels = 16;
   bo.radiosity.hemicubeResolution = 16;
   bo.lightmap.gather.indirectRays = 0;
-  EXPECT_NE(errorText([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::indirectRays must be >= 1"),
+  EXPECT_NE(test::errorOf([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::indirectRays must be >= 1"),
             std::string::npos);
   bo.lightmap.gather.indirectRays = 8;
   bo.lightmap.gather.interpolationStep = 3;
-  EXPECT_NE(errorText([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::interpolationStep must be a power of two"),
+  EXPECT_NE(test::errorOf([&] { bakeScene(test::gpu(), scene, bo); }).find("GatherOptions::interpolationStep must be a power of two"),
             std::string::npos);
   // Scene values no importer lets through, in a scene built in code: a NaN emission read as no
   // emitter, a NaN light position as no light.
   Scene nanEmission = scene;
   nanEmission.materials.back().emission.x = std::nanf("");
-  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), nanEmission, mesh, RadiosityOptions{}); }).find("non-finite emission"),
+  EXPECT_NE(test::errorOf([&] { solveRadiosity(test::gpu(), nanEmission, mesh, RadiosityOptions{}); }).find("non-finite emission"),
             std::string::npos);
   Scene nanLight = scene;
   nanLight.lights.push_back(Light{});
   nanLight.lights.back().position.y = std::nanf("");
-  EXPECT_NE(errorText([&] { solveRadiosity(test::gpu(), nanLight, mesh, RadiosityOptions{}); }).find("light 0 ('') has a non-finite position"),
+  EXPECT_NE(test::errorOf([&] { solveRadiosity(test::gpu(), nanLight, mesh, RadiosityOptions{}); }).find("light 0 ('') has a non-finite position"),
             std::string::npos);
   // A level whose texel count is not its size: the PNG encoder wrote past its buffer.
   Lightmap lm;
   lm.group = "g";
   lm.levels.push_back({2, 2, std::vector<glm::vec4>(4096, glm::vec4(1.0f))});
-  EXPECT_NE(errorText([&] { encodeLightmapPng(lm, 1.0f); }).find("level 0 has 4096 texels for its 2x2"), std::string::npos);
+  EXPECT_NE(test::errorOf([&] { encodeLightmapPng(lm, 1.0f); }).find("level 0 has 4096 texels for its 2x2"), std::string::npos);
 }

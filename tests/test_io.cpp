@@ -15,6 +15,8 @@
 #include "support/test_support.h"
 
 using namespace radatlas;
+using test::errorOf;
+using test::quadPly;
 
 namespace {
 
@@ -28,15 +30,6 @@ std::string slurp(const std::string& path) {
 void writeBytes(const std::string& path, const std::string& bytes) {
   std::ofstream f(path, std::ios::binary);
   f.write(bytes.data(), std::streamsize(bytes.size()));
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 Scene fromString(const std::string& name, const std::string& text, ImportOptions o = {}) {
@@ -383,21 +376,6 @@ TEST(IoPly, AsciiAndBinaryGiveTheSameCube) {
 
 namespace {
 
-// A unit quad as PLY: 4 vertices, the header declaring `faces` of the two triangles given.
-std::string quadPly(bool binary, int faces) {
-  std::string h = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
-                  " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " +
-                  std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
-  if (!binary) return h + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
-  const float v[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  h.append(reinterpret_cast<const char*>(v), sizeof v);
-  const int32_t f[2][3] = {{0, 1, 2}, {0, 2, 3}};
-  for (auto& t : f) {
-    h.push_back(3);
-    h.append(reinterpret_cast<const char*>(t), sizeof t);
-  }
-  return h;
-}
 
 }  // namespace
 

@@ -100,15 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, IoRobust,
 
 TEST(IoRobustBinary, DamagedBinaryPlyAndStl) {
   // Binary PLY and STL built here: truncated at every offset, then mutated.
-  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
-                    "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n";
-  const float v[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  ply.append(reinterpret_cast<const char*>(v), sizeof v);
-  const int32_t f[2][3] = {{0, 1, 2}, {0, 2, 3}};
-  for (auto& t : f) {
-    ply.push_back(3);
-    ply.append(reinterpret_cast<const char*>(t), sizeof t);
-  }
+  const std::string ply = test::quadPly(true, 2);
   std::string stl(80, 'x');
   uint32_t n = 2;
   stl.append(reinterpret_cast<const char*>(&n), 4);

@@ -40,12 +40,10 @@ void validate(const Scene& scene, const PreparedMesh& mesh, const RadiosityOptio
   if (!(o.ambient >= 0 && o.ambient <= 1)) bad("ambient must be in [0, 1]");
   if (!(o.creaseAngleDegrees >= 0 && o.creaseAngleDegrees <= 180)) bad("creaseAngleDegrees must be in [0, 180]");
   const size_t nt = mesh.triangles.size();
+  checkPreparedMesh(mesh, "radiosity", false);  // vertex indices, per-triangle array sizes
   if (mesh.triangleMaterial.size() != nt) bad("mesh has " + std::to_string(mesh.triangleMaterial.size()) +
                                               " triangle materials for " + std::to_string(nt) + " triangles");
   for (size_t t = 0; t < nt; ++t) {
-    const glm::uvec3 tri = mesh.triangles[t];
-    if (tri.x >= mesh.positions.size() || tri.y >= mesh.positions.size() || tri.z >= mesh.positions.size())
-      bad("triangle " + std::to_string(t) + " has a vertex index out of range");
     if (mesh.triangleMaterial[t] >= scene.materials.size())
       bad("triangle " + std::to_string(t) + " has material " + std::to_string(mesh.triangleMaterial[t]) + " of " +
           std::to_string(scene.materials.size()));

@@ -52,4 +52,28 @@ const bool g_registered = [] {
   return true;
 }();
 }  // namespace
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string quadPly(bool binary, int faces) {
+  std::string h = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+                  " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                  std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  if (!binary) return h + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+  const float v[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  h.append(reinterpret_cast<const char*>(v), sizeof v);
+  const int32_t f[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (auto& t : f) {
+    h.push_back(3);
+    h.append(reinterpret_cast<const char*>(t), sizeof t);
+  }
+  return h;
+}
+
 }  // namespace radatlas::test
