@@ -268,6 +268,26 @@ TEST(IoObj, CommentsEndStatementLines) {
   EXPECT_EQ(m.albedo, glm::vec3(1, 0, 0));
 }
 
+TEST(IoObj, MapScaleAndOffsetPlaceTheTexture) {
+  // map_Kd -s 2 4 1 -o 0.5 0.25 0: the texture reads u * 2 + 0.5, v * 4 + 0.25. The corner UVs were
+  // stored as written, so the preview and the exported files showed the map unscaled.
+  const std::string dir = test::tempDir();
+  writeBytes(dir + "/t.png", slurp(data("checker.png")));
+  writeBytes(dir + "/m.mtl", "newmtl tiled\nmap_Kd -s 2 4 1 -o 0.5 0.25 0 t.png\nnewmtl plain\nKd 1 1 1\n"
+                             "newmtl one\nmap_Kd -s 3 t.png\n");
+  writeBytes(dir + "/m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                             "usemtl tiled\nf 1/1 2/2 3/3\nusemtl plain\nf 1/1 2/2 3/3\nusemtl one\nf 1/1 2/2 3/3\n");
+  const Scene s = importScene(dir + "/m.obj");
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  ASSERT_EQ(s.objects.size(), 1u);
+  const auto& uv = s.objects[0].cornerUVs;
+  ASSERT_EQ(uv.size(), 9u);
+  const glm::vec2 want[9] = {{0.5f, 0.25f}, {2.5f, 0.25f}, {0.5f, 4.25f},  // -s 2 4 -o 0.5 0.25
+                             {0, 0},        {1, 0},        {0, 1},         // no map
+                             {0, 0},        {3, 0},        {0, 3}};        // -s 3: v scaled as u
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(uv[k], want[k]) << k;
+}
+
 TEST(IoOff, QuadCommentsAndVariants) {
   Scene s = importScene(data("quad.off"));
   expectConsistent(s);
@@ -547,9 +567,9 @@ TEST(IoGltf, VersionAndRequiredExtensions) {
   const std::string draco = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)";
   EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
             "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
-            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization)");
+            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform)");
   // Only required ones refuse: a used, optional extension is ignored as before.
-  const std::string used = R"("extensionsUsed":["KHR_texture_transform"],)";
+  const std::string used = R"("extensionsUsed":["KHR_materials_clearcoat"],)";
   EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);
 }
 
@@ -577,6 +597,74 @@ TEST(IoGltf, JsonNamedGlbIsSaidToBeJson) {
   EXPECT_EQ(errorOf([] { fromString("x.glb", std::string(40, 'x')); }), "x.glb: not a GLB file (no 'glTF' magic)");
 }
 
+
+TEST(IoGltf, TextureCoordinatesAreTheOnesTheTextureReads) {
+  // One triangle drawn three times: material 0's base colour texture has KHR_texture_transform
+  // (scale 2 x 3, rotation pi/2, offset 0.5 x 0.25), material 1's reads texCoord 1, material 2
+  // none. Corner UVs were TEXCOORD_0 as stored for all three.
+  const std::string g =
+      R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_texture_transform"],"extensionsRequired":["KHR_texture_transform"],)"
+      R"("buffers":[{"byteLength":84,"uri":"data:application/octet-stream;base64,)"
+      R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAAAAAAAAAAAAIA/AAAAPwAAAD8AAEA/AAAAPwAAAD8AAEA/"}],)"
+      R"("bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24},{"buffer":0,"byteOffset":60,"byteLength":24}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"},{"bufferView":2,"componentType":5126,"count":3,"type":"VEC2"}],)"
+      R"("images":[{"uri":"data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP43+AAAARBAcAM0e2RAAAAAElFTkSuQmCC"}],)"
+      R"("textures":[{"source":0}],)"
+      R"("materials":[{"name":"moved","pbrMetallicRoughness":{"baseColorTexture":{"index":0,"extensions":{"KHR_texture_transform":)"
+      R"({"scale":[2,3],"rotation":1.5707963267948966,"offset":[0.5,0.25]}}}}},)"
+      R"({"name":"second","pbrMetallicRoughness":{"baseColorTexture":{"index":0,"texCoord":1}}},{"name":"plain"}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1,"TEXCOORD_1":2},"material":0},)"
+      R"({"attributes":{"POSITION":0,"TEXCOORD_0":1,"TEXCOORD_1":2},"material":1},)"
+      R"({"attributes":{"POSITION":0,"TEXCOORD_0":1,"TEXCOORD_1":2},"material":2}]}],"nodes":[{"mesh":0}]})";
+  const Scene s = fromString("tt.gltf", g);
+  ASSERT_EQ(s.objects.size(), 1u);
+  const auto& uv = s.objects[0].cornerUVs;
+  ASSERT_EQ(uv.size(), 9u);
+  // (u, v) -> (2u, 3v), turned: (cos x + sin y, cos y - sin x) = (3v, -2u), then + (0.5, 0.25).
+  const glm::vec2 want[9] = {{0.5f, 0.25f}, {0.5f, -1.75f}, {3.5f, 0.25f},   // TEXCOORD_0 (0,0) (1,0) (0,1)
+                             {0.5f, 0.5f},  {0.75f, 0.5f},  {0.5f, 0.75f},   // TEXCOORD_1 as stored
+                             {0.0f, 0.0f},  {1.0f, 0.0f},   {0.0f, 1.0f}};   // TEXCOORD_0 as stored
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_NEAR(uv[k].x, want[k].x, 1e-6f) << k;
+    EXPECT_NEAR(uv[k].y, want[k].y, 1e-6f) << k;
+  }
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+}
+
+TEST(IoGltf, SparseAccessorsAndAccessorsWithoutBufferView) {
+  // Mesh 0: a quad whose fourth position (9, 9, 9) in its bufferView is replaced by a sparse value
+  // (1, 1, 0). Mesh 1: a triangle whose positions have no bufferView (zeros) and two sparse values.
+  // Both were refused ("sparse accessors are not supported").
+  const std::string g =
+      R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":104,"uri":"data:application/octet-stream;base64,)"
+      R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAQQQAAEEEAABBBAAABAAIAAgABAAMAAwAAAAAAgD8AAIA/AAAAAAEAAgAAAIA/AAAAAAAAAAAAAAAAAACAPwAAAAA="}],)"
+      R"("bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":12},)"
+      R"({"buffer":0,"byteOffset":60,"byteLength":1},{"buffer":0,"byteOffset":64,"byteLength":12},)"
+      R"({"buffer":0,"byteOffset":76,"byteLength":4},{"buffer":0,"byteOffset":80,"byteLength":24}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0],)"
+      R"("sparse":{"count":1,"indices":{"bufferView":2,"componentType":5121},"values":{"bufferView":3}}},)"
+      R"({"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"},)"
+      R"({"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0],)"
+      R"("sparse":{"count":2,"indices":{"bufferView":4,"componentType":5123},"values":{"bufferView":5}}}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]},{"primitives":[{"attributes":{"POSITION":2}}]}],)"
+      R"("nodes":[{"mesh":0},{"mesh":1}]})";
+  const Scene s = fromString("sparse.gltf", g);
+  ASSERT_EQ(s.objects.size(), 2u);
+  ASSERT_EQ(s.objects[0].positions.size(), 4u);
+  EXPECT_EQ(s.objects[0].positions[2], glm::vec3(0, 1, 0));
+  EXPECT_EQ(s.objects[0].positions[3], glm::vec3(1, 1, 0));  // the sparse value, not the view's (9, 9, 9)
+  ASSERT_EQ(s.objects[1].positions.size(), 3u);
+  EXPECT_EQ(s.objects[1].positions[0], glm::vec3(0, 0, 0));
+  EXPECT_EQ(s.objects[1].positions[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(s.objects[1].positions[2], glm::vec3(0, 1, 0));
+  EXPECT_EQ(s.triangleCount(), 3u);
+  // A sparse index past the accessor's elements names the accessor.
+  std::string bad = g;
+  bad.replace(bad.find(R"("count":4)"), 9, R"("count":3)");
+  EXPECT_EQ(errorOf([&] { fromString("bad.gltf", bad); }),
+            "bad.gltf: POSITION accessor 0 sparse index 3 out of range (3 elements)");
+}
 TEST(IoDetect, ByExtensionAndContent) {
   auto det = [](const std::string& name, const std::string& bytes) {
     return detectSceneFormat(name, bytes.data(), bytes.size());

@@ -134,12 +134,11 @@ class Reader {
     const tinygltf::Accessor& acc = accessor(a, what);
     if (tinygltf::GetNumComponentsInType(acc.type) != comps)
       fail(in_, std::string(what) + " accessor " + std::to_string(a) + " has the wrong type");
-    const uint8_t* base;
-    size_t stride, csize;
-    view(acc, a, what, base, stride, csize);  // before allocating: count is checked against the bytes
+    const std::vector<const uint8_t*> el = elements(acc, a, what);  // before allocating: count is checked
+    const size_t csize = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(acc.componentType)));
     std::vector<float> out(acc.count * size_t(comps));
     for (size_t i = 0; i < acc.count; ++i) {
-      const uint8_t* e = base + i * stride;
+      const uint8_t* e = el[i];
       for (int c = 0; c < comps; ++c) {
         const uint8_t* p = e + c * csize;
         float v = 0.0f;
@@ -161,12 +160,10 @@ class Reader {
   std::vector<uint32_t> indices(int a) {
     const tinygltf::Accessor& acc = accessor(a, "indices");
     if (acc.type != TINYGLTF_TYPE_SCALAR) fail(in_, "indices accessor " + std::to_string(a) + " is not scalar");
-    const uint8_t* base;
-    size_t stride, csize;
-    view(acc, a, "indices", base, stride, csize);
+    const std::vector<const uint8_t*> el = elements(acc, a, "indices");
     std::vector<uint32_t> out(acc.count);
     for (size_t i = 0; i < acc.count; ++i) {
-      const uint8_t* p = base + i * stride;
+      const uint8_t* p = el[i];
       switch (acc.componentType) {
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = p[0]; break;
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t x; std::memcpy(&x, p, 2); out[i] = x; break; }
@@ -184,45 +181,93 @@ class Reader {
   size_t count(int a, const char* what) { return accessor(a, what).count; }
 
  private:
+  // An accessor without a bufferView holds zeros (sparse values may replace some): more elements
+  // than this is a broken count rather than a model (a 16-byte element table entry each).
+  static constexpr size_t kMaxZeroElements = size_t(1) << 24;
+
   const tinygltf::Accessor& accessor(int a, const char* what) {
     if (a < 0 || size_t(a) >= m_.accessors.size())
       fail(in_, std::string(what) + " refers to missing accessor " + std::to_string(a));
-    const tinygltf::Accessor& acc = m_.accessors[a];
-    if (acc.sparse.isSparse) fail(in_, "sparse accessors are not supported (accessor " + std::to_string(a) + ")");
-    return acc;
+    return m_.accessors[a];
   }
 
-  void view(const tinygltf::Accessor& acc, int a, const char* what, const uint8_t*& base, size_t& stride, size_t& csize) {
+  // The bytes of each element of accessor `a`: its bufferView's, or zeros when it has none, with
+  // the sparse values written over the elements the sparse indices name (glTF 2.0, "Sparse
+  // Accessors").
+  std::vector<const uint8_t*> elements(const tinygltf::Accessor& acc, int a, const char* what) {
     const std::string where = std::string(what) + " accessor " + std::to_string(a);
-    int cs = tinygltf::GetComponentSizeInBytes(uint32_t(acc.componentType));
-    int nc = tinygltf::GetNumComponentsInType(uint32_t(acc.type));
+    const int cs = tinygltf::GetComponentSizeInBytes(uint32_t(acc.componentType));
+    const int nc = tinygltf::GetNumComponentsInType(uint32_t(acc.type));
     if (cs <= 0 || nc <= 0) fail(in_, where + " has an invalid type");
-    csize = size_t(cs);
-    const size_t elem = csize * size_t(nc);
-    if (acc.count == 0) {
+    const size_t elem = size_t(cs) * size_t(nc);
+    std::vector<const uint8_t*> el;
+    if (acc.bufferView >= 0 || !acc.sparse.isSparse) {
+      const uint8_t* base;
+      size_t stride;
+      view(acc.bufferView, acc.byteOffset, acc.count, elem, true, where, base, stride);
+      el.resize(acc.count);
+      for (size_t i = 0; i < acc.count; ++i) el[i] = base + i * stride;
+    } else {
+      if (acc.count > kMaxZeroElements)
+        fail(in_, where + " has no bufferView and " + std::to_string(acc.count) + " elements (at most " +
+                      std::to_string(kMaxZeroElements) + ")");
+      zeros_.assign(std::max(zeros_.size(), elem), 0);
+      el.assign(acc.count, zeros_.data());
+    }
+    if (!acc.sparse.isSparse) return el;
+    const auto& sp = acc.sparse;
+    const std::string sw = where + " sparse";
+    if (sp.count < 1 || size_t(sp.count) > acc.count)
+      fail(in_, sw + " count " + std::to_string(sp.count) + " is not in 1.." + std::to_string(acc.count));
+    const size_t n = size_t(sp.count);
+    const int ict = sp.indices.componentType;
+    const int ics = ict == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                    : ict == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                    : ict == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                   : 0;
+    if (!ics) fail(in_, sw + " indices have a component type other than unsigned byte, short or int");
+    const uint8_t *ib, *vb;
+    size_t istride, vstride;
+    view(sp.indices.bufferView, size_t(sp.indices.byteOffset), n, size_t(ics), false, sw + " indices", ib, istride);
+    view(sp.values.bufferView, size_t(sp.values.byteOffset), n, elem, false, sw + " values", vb, vstride);
+    for (size_t k = 0; k < n; ++k) {
+      uint32_t idx = 0;
+      std::memcpy(&idx, ib + k * istride, size_t(ics));  // little-endian, as glTF is
+      if (idx >= acc.count) fail(in_, sw + " index " + std::to_string(idx) + " out of range (" + std::to_string(acc.count) + " elements)");
+      el[idx] = vb + k * vstride;
+    }
+    return el;
+  }
+
+  // Checks that `count` elements of `elem` bytes at byteOffset of bufferView `bvIndex` lie inside
+  // it and its buffer; base and stride locate them. Sparse indices and values are tightly packed
+  // (strided = false): their bufferViews have no byteStride.
+  void view(int bvIndex, size_t byteOffset, size_t count, size_t elem, bool strided, const std::string& where,
+            const uint8_t*& base, size_t& stride) {
+    if (count == 0) {
       base = nullptr;
       stride = elem;
       return;
     }
-    if (acc.bufferView < 0 || size_t(acc.bufferView) >= m_.bufferViews.size())
-      fail(in_, where + " has no valid bufferView");
-    const tinygltf::BufferView& bv = m_.bufferViews[acc.bufferView];
+    if (bvIndex < 0 || size_t(bvIndex) >= m_.bufferViews.size()) fail(in_, where + " has no valid bufferView");
+    const tinygltf::BufferView& bv = m_.bufferViews[bvIndex];
     if (bv.buffer < 0 || size_t(bv.buffer) >= m_.buffers.size()) fail(in_, where + ": bufferView has no valid buffer");
     const tinygltf::Buffer& buf = m_.buffers[bv.buffer];
-    stride = bv.byteStride ? bv.byteStride : elem;
+    stride = strided && bv.byteStride ? bv.byteStride : elem;
     if (stride < elem) fail(in_, where + ": byteStride smaller than the element");
     const uint64_t viewEnd = uint64_t(bv.byteOffset) + bv.byteLength;
     if (viewEnd > buf.data.size())
       fail(in_, where + ": bufferView runs past its buffer (" + std::to_string(viewEnd) + " > " +
                     std::to_string(buf.data.size()) + " bytes)");
-    const uint64_t need = uint64_t(acc.byteOffset) + uint64_t(stride) * (acc.count - 1) + elem;
-    if (need > bv.byteLength || acc.count > buf.data.size())
-      fail(in_, where + " runs past its bufferView (" + std::to_string(acc.count) + " elements)");
-    base = buf.data.data() + bv.byteOffset + acc.byteOffset;
+    const uint64_t need = uint64_t(byteOffset) + uint64_t(stride) * (count - 1) + elem;
+    if (need > bv.byteLength || count > buf.data.size())
+      fail(in_, where + " runs past its bufferView (" + std::to_string(count) + " elements)");
+    base = buf.data.data() + bv.byteOffset + byteOffset;
   }
 
   const Input& in_;
   const tinygltf::Model& m_;
+  std::vector<uint8_t> zeros_;  // one element of zeros, shared by the elements of a zero-filled accessor
 };
 
 glm::dmat4 localMatrix(const tinygltf::Node& n) {
@@ -288,7 +333,7 @@ void checkImageViews(const Input& in, const nlohmann::json& doc, ExternalFiles& 
 // read wrongly, e.g. Draco-compressed meshes as empty ones). KHR_mesh_quantization only allows
 // the integer attribute types Reader::floats decodes.
 constexpr const char* kSupportedExtensions[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                "KHR_mesh_quantization"};
+                                                "KHR_mesh_quantization", "KHR_texture_transform"};
 
 void checkRequiredExtensions(const Input& in, const nlohmann::json& doc) {
   auto req = doc.find("extensionsRequired");
@@ -358,6 +403,64 @@ void checkGlbChunks(const Input& in) {
   const uint64_t binLen = u32(size_t(next));
   if (next + 8 + binLen > b.size())
     fail(in, "GLB BIN chunk declares " + std::to_string(binLen) + " bytes, past the end of the file");
+}
+
+// The texture coordinates a material's texture reads: its texCoord set, then KHR_texture_transform
+// (scale, then rotation, then offset). The rotation is the one three.js and CesiumJS apply and the
+// Khronos TextureTransformTest model checks: u' = cos r x + sin r y, v' = cos r y - sin r x.
+struct UvMapping {
+  int set = 0;
+  bool transformed = false;
+  double sx = 1, sy = 1, c = 1, s = 0, ox = 0, oy = 0;
+  glm::vec2 apply(float u, float v) const {
+    if (!transformed) return {u, v};
+    const double x = sx * u, y = sy * v;
+    return {float(c * x + s * y + ox), float(c * y - s * x + oy)};
+  }
+  bool operator==(const UvMapping& o) const {
+    return set == o.set && transformed == o.transformed && sx == o.sx && sy == o.sy && c == o.c && s == o.s &&
+           ox == o.ox && oy == o.oy;
+  }
+};
+
+// A malformed KHR_texture_transform property is said (`warn`) and left at its default.
+UvMapping uvMappingOf(int texCoord, const tinygltf::ExtensionMap& ext, const std::string& what,
+                      std::vector<std::string>& warnings) {
+  UvMapping m;
+  m.set = std::max(0, texCoord);
+  auto it = ext.find("KHR_texture_transform");
+  if (it == ext.end() || !it->second.IsObject()) return m;
+  const tinygltf::Value& t = it->second;
+  auto pair = [&](const char* key, double& a, double& b) {
+    if (!t.Has(key)) return;
+    const tinygltf::Value& v = t.Get(key);
+    if (v.IsArray() && v.ArrayLen() == 2 && v.Get(0).IsNumber() && v.Get(1).IsNumber() &&
+        std::isfinite(v.Get(0).GetNumberAsDouble()) && std::isfinite(v.Get(1).GetNumberAsDouble())) {
+      a = v.Get(0).GetNumberAsDouble();
+      b = v.Get(1).GetNumberAsDouble();
+      m.transformed = true;
+    } else {
+      warnings.push_back(what + ": KHR_texture_transform '" + key + "' is not two numbers; ignored");
+    }
+  };
+  pair("scale", m.sx, m.sy);
+  pair("offset", m.ox, m.oy);
+  if (t.Has("rotation")) {
+    const tinygltf::Value& r = t.Get("rotation");
+    if (r.IsNumber() && std::isfinite(r.GetNumberAsDouble())) {
+      m.c = std::cos(r.GetNumberAsDouble());
+      m.s = std::sin(r.GetNumberAsDouble());
+      m.transformed = true;
+    } else {
+      warnings.push_back(what + ": KHR_texture_transform 'rotation' is not a number; ignored");
+    }
+  }
+  if (t.Has("texCoord")) {
+    const tinygltf::Value& tc = t.Get("texCoord");
+    if (tc.IsInt() && tc.GetNumberAsInt() >= 0) m.set = tc.GetNumberAsInt();
+    else warnings.push_back(what + ": KHR_texture_transform 'texCoord' is not a set index; ignored");
+  }
+  return m;
 }
 
 }  // namespace
@@ -445,7 +548,10 @@ Scene importGltf(const Input& in, bool binary) {
     return textureOfImage[src];
   };
 
-  // Materials (1:1).
+  // Materials (1:1). Scene corner UVs are the ones the base colour texture reads (or, without
+  // one, the emissive texture): its texCoord set and KHR_texture_transform applied at import, so
+  // that the preview and the exported glTF (TEXCOORD_0, no transform) show the texture as placed.
+  std::vector<UvMapping> uvMapping;
   for (const tinygltf::Material& gm : model.materials) {
     Material m;
     m.name = gm.name;
@@ -461,6 +567,15 @@ Scene importGltf(const Input& in, bool binary) {
     if (es != gm.extensions.end() && es->second.Has("emissiveStrength") && es->second.Get("emissiveStrength").IsNumber())
       m.emission *= float(es->second.Get("emissiveStrength").GetNumberAsDouble());
     m.emissionTexture = textureRef(gm.emissiveTexture.index, "material '" + gm.name + "' emissiveTexture");
+    const std::string mw = in.name + ": material '" + gm.name + "'";
+    const UvMapping base = uvMappingOf(pbr.baseColorTexture.texCoord, pbr.baseColorTexture.extensions,
+                                       mw + " baseColorTexture", scene.warnings);
+    const UvMapping emit = uvMappingOf(gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions,
+                                       mw + " emissiveTexture", scene.warnings);
+    uvMapping.push_back(m.albedoTexture >= 0 ? base : emit);
+    if (m.albedoTexture >= 0 && m.emissionTexture >= 0 && !(base == emit))
+      scene.warnings.push_back(mw + ": the emissive texture reads other texture coordinates (texCoord or "
+                               "KHR_texture_transform) than the base colour texture; both read the base colour's");
     if (!std::isfinite(m.albedo.x + m.albedo.y + m.albedo.z + m.emission.x + m.emission.y + m.emission.z + m.opacity))
       fail(in, "material '" + gm.name + "' has a non-finite factor");
     scene.materials.push_back(m);
@@ -481,7 +596,7 @@ Scene importGltf(const Input& in, bool binary) {
 
   Reader rd(in, model);
   size_t skippedPrims = 0, skippedPoints = 0, skippedLines = 0, total = 0;
-  bool warnedMaterial = false, warnedUV = false;
+  bool warnedMaterial = false, warnedUV = false, warnedUvSet = false;
   std::vector<bool> onPath(model.nodes.size(), false);
   const tinygltf::Value* lightsExt = nullptr;
   auto lx = model.extensions.find("KHR_lights_punctual");
@@ -559,10 +674,22 @@ Scene importGltf(const Input& in, bool binary) {
           n = rd.floats(na->second, 3, "NORMAL");
           if (n.size() != p.size()) fail(in, "NORMAL and POSITION counts differ");
         }
-        auto ta = prim.attributes.find("TEXCOORD_0");
+        const UvMapping texMap = prim.material >= 0 && size_t(prim.material) < uvMapping.size()
+                                     ? uvMapping[size_t(prim.material)] : UvMapping{};
+        const std::string uvName = "TEXCOORD_" + std::to_string(texMap.set);
+        auto ta = prim.attributes.find(uvName);
         if (ta != prim.attributes.end()) {
-          uv = rd.floats(ta->second, 2, "TEXCOORD_0");
-          if (uv.size() / 2 != nv) fail(in, "TEXCOORD_0 and POSITION counts differ");
+          uv = rd.floats(ta->second, 2, uvName.c_str());
+          if (uv.size() / 2 != nv) fail(in, uvName + " and POSITION counts differ");
+          for (size_t i = 0; i + 1 < uv.size(); i += 2) {
+            const glm::vec2 q = texMap.apply(uv[i], uv[i + 1]);
+            if (!std::isfinite(q.x) || !std::isfinite(q.y))
+              fail(in, uvName + " accessor " + std::to_string(ta->second) + ": a texture coordinate is out of the float range after KHR_texture_transform");
+            uv[i] = q.x, uv[i + 1] = q.y;
+          }
+        } else if (texMap.set != 0 && !warnedUvSet) {
+          scene.warnings.push_back(in.name + ": a primitive's material reads " + uvName + ", which it lacks (set to 0,0)");
+          warnedUvSet = true;
         }
         auto t1 = prim.attributes.find("TEXCOORD_1");
         if (t1 != prim.attributes.end()) {
@@ -627,7 +754,7 @@ Scene importGltf(const Input& in, bool binary) {
       if (!allLightmapUV) o.cornerLightmapUVs.clear();
       if (withUV == 0) {
         o.cornerUVs.clear();
-      } else if (withoutUV && !warnedUV) {
+      } else if (withoutUV && !warnedUV && !warnedUvSet) {
         scene.warnings.push_back(in.name + ": mesh '" + mesh.name + "': some primitives lack TEXCOORD_0 (set to 0,0)");
         warnedUV = true;
       }

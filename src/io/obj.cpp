@@ -25,9 +25,19 @@ struct ObjGroup {
   size_t cornersWithUV = 0, cornersWithNormal = 0;
 };
 
+// A map statement's -s (scale) and -o (origin offset) of u and v: the texture reads u * s + o,
+// as three.js's MTLLoader (repeat, offset) and Blender's importer read them.
+struct MapPlacement {
+  double su = 1, sv = 1, ou = 0, ov = 0;
+  bool identity() const { return su == 1 && sv == 1 && ou == 0 && ov == 0; }
+  bool operator==(const MapPlacement&) const = default;
+};
+
 struct MtlState {
   std::map<std::string, uint32_t> byName;
   std::map<std::string, int> textureByPath;
+  // Per material index: the placement of its map_Kd, or of its map_Ke when it has no map_Kd.
+  std::map<uint32_t, MapPlacement> albedoPlacement, emissionPlacement;
 };
 
 // The line without a trailing comment. '#' starts one only where it starts a word, since
@@ -47,7 +57,7 @@ std::string resolvePath(const std::string& dir, std::string file) {
 
 // MTL map statement: options (-s 1 1 1, -bm 0.5, -clamp on, ...) then the file name, which
 // may contain spaces.
-std::string mapFileName(Cursor c) {
+std::string mapFileName(Cursor c, MapPlacement* place = nullptr) {
   static const std::map<std::string_view, int> argc = {
       {"-blendu", 1}, {"-blendv", 1}, {"-cc", 1},      {"-clamp", 1}, {"-mm", 2},  {"-o", 3},
       {"-s", 3},      {"-t", 3},      {"-texres", 1},  {"-bm", 1},    {"-boost", 1}, {"-imfchan", 1},
@@ -63,14 +73,20 @@ std::string mapFileName(Cursor c) {
       break;
     }
     int n = it->second;
+    double val[3] = {0, 0, 0};
+    int got = 0;
     for (int k = 0; k < n; ++k) {
       // -o/-s/-t take 1 to 3 numbers
       Cursor peek = c;
       double d;
-      if ((opt == "-o" || opt == "-s" || opt == "-t") && k > 0 && parseReal(peek, d) != NumberResult::Ok)
-        break;
+      const bool number = parseReal(peek, d) == NumberResult::Ok;
+      if ((opt == "-o" || opt == "-s" || opt == "-t") && k > 0 && !number) break;
+      if (number && std::isfinite(d)) val[got++] = d;
       c.token();
     }
+    // One number gives v the same scale (the format's default for v is u's) or no offset.
+    if (place && opt == "-s" && got > 0) place->su = val[0], place->sv = got > 1 ? val[1] : val[0];
+    if (place && opt == "-o" && got > 0) place->ou = val[0], place->ov = got > 1 ? val[1] : 0.0;
   }
   return std::string(c.rest());
 }
@@ -180,10 +196,13 @@ void parseMtl(const Input& obj, const std::string& mtlPath, std::string_view tex
         m->opacity = 1.0f - v;  // Tr is transparency; d wins when both are given
       }
     } else if (key == "map_Kd" || key == "map_Ke") {
-      std::string f = mapFileName(c);
+      MapPlacement place;
+      std::string f = mapFileName(c, &place);
       if (f.empty()) failLine(in, lr.lineNumber(), std::string(key) + " without a file name");
       int t = addTexture(obj, scene, st, resolvePath(dir, f), where);
       (key == "map_Kd" ? m->albedoTexture : m->emissionTexture) = t;
+      const uint32_t mi = uint32_t(m - scene.materials.data());
+      (key == "map_Kd" ? st.albedoPlacement : st.emissionPlacement)[mi] = place;
     }
   }
 }
@@ -398,6 +417,19 @@ Scene importObj(const Input& in) {
   noteSkipped(in, scene, skipped, freeform, "free-form curves/surfaces");
 
   scene.origin = originOf(firstUsed);
+  // Corner UVs are the ones the base colour map reads (or, without one, the emission map): its
+  // -s and -o applied here, so that the preview and the exported files show the map as placed.
+  std::vector<MapPlacement> placement(scene.materials.size());
+  for (uint32_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& mat = scene.materials[mi];
+    const auto a = mtl.albedoPlacement.find(mi), e = mtl.emissionPlacement.find(mi);
+    if (mat.albedoTexture >= 0 && a != mtl.albedoPlacement.end()) placement[mi] = a->second;
+    else if (mat.emissionTexture >= 0 && e != mtl.emissionPlacement.end()) placement[mi] = e->second;
+    if (mat.albedoTexture >= 0 && mat.emissionTexture >= 0 && a != mtl.albedoPlacement.end() &&
+        e != mtl.emissionPlacement.end() && !(a->second == e->second))
+      scene.warnings.push_back(in.name + ": material '" + mat.name + "': map_Ke has other -s/-o than map_Kd; both "
+                               "are read with map_Kd's");
+  }
   // Each group becomes an Object with its own compact vertex list.
   std::vector<uint32_t> remap(pos.size(), kNone), stamp(pos.size(), kNone);
   for (size_t gi = 0; gi < groups.size(); ++gi) {
@@ -418,7 +450,17 @@ Scene importObj(const Input& in) {
     }
     if (g.cornersWithUV == nc) {
       o.cornerUVs.resize(nc);
-      for (size_t k = 0; k < nc; ++k) o.cornerUVs[k] = uv[g.vt[k]];
+      for (size_t k = 0; k < nc; ++k) {
+        glm::vec2 q = uv[g.vt[k]];
+        const uint32_t mi = g.material[k / 3];
+        if (mi < placement.size() && !placement[mi].identity()) {
+          const MapPlacement& pl = placement[mi];
+          q = glm::vec2(float(q.x * pl.su + pl.ou), float(q.y * pl.sv + pl.ov));
+          if (!std::isfinite(q.x) || !std::isfinite(q.y))
+            fail(in, "object '" + g.name + "': a texture coordinate is out of the float range after map -s/-o");
+        }
+        o.cornerUVs[k] = q;
+      }
     } else if (g.cornersWithUV) {
       scene.warnings.push_back(in.name + ": object '" + g.name +
                                "': only some faces have texture coordinates; its UVs are dropped");
