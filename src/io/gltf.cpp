@@ -201,7 +201,7 @@ class Reader {
     if (cs <= 0 || nc <= 0) fail(in_, where + " has an invalid type");
     const size_t elem = size_t(cs) * size_t(nc);
     std::vector<const uint8_t*> el;
-    if (acc.bufferView >= 0 || !acc.sparse.isSparse) {
+    if (acc.bufferView >= 0) {
       const uint8_t* base;
       size_t stride;
       view(acc.bufferView, acc.byteOffset, acc.count, elem, true, where, base, stride);
