@@ -37,6 +37,7 @@ void tryImport(const std::string& name, const std::string& bytes, const std::str
         for (int k = 0; k < 3; ++k) ASSERT_LT(t[k], ob.positions.size()) << what;
       if (!ob.cornerUVs.empty()) {
         ASSERT_EQ(ob.cornerUVs.size(), 3 * ob.triangles.size()) << what;
+        for (const glm::vec2& q : ob.cornerUVs) ASSERT_TRUE(std::isfinite(q.x + q.y)) << what;
       }
       if (!ob.cornerNormals.empty()) {
         ASSERT_EQ(ob.cornerNormals.size(), 3 * ob.triangles.size()) << what;
@@ -90,7 +91,8 @@ TEST_P(IoRobust, DamagedCopiesImportOrThrowError) { damage(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(Fixtures, IoRobust,
                          ::testing::Values("cube.obj", "concave.obj", "quad.off", "quad_st.off",
                                            "cube_ascii.ply", "cube_binary.ply", "tetra.stl",
-                                           "tetra_binary.stl", "scene.gltf", "scene.glb"),
+                                           "tetra_binary.stl", "scene.gltf", "scene.glb", "sparse.gltf",
+                                           "texture-transform.gltf"),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& c : n)
