@@ -567,7 +567,7 @@ TEST(IoGltf, VersionAndRequiredExtensions) {
   const std::string draco = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)";
   EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
             "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
-            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform)");
+            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform, EXT_mesh_gpu_instancing)");
   // Only required ones refuse: a used, optional extension is ignored as before.
   const std::string used = R"("extensionsUsed":["KHR_materials_clearcoat"],)";
   EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);
@@ -630,6 +630,41 @@ TEST(IoGltf, TextureCoordinatesAreTheOnesTheTextureReads) {
     EXPECT_NEAR(uv[k].y, want[k].y, 1e-6f) << k;
   }
   EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+}
+
+TEST(IoGltf, GpuInstancesAreEachAnObject) {
+  // EXT_mesh_gpu_instancing: one triangle, three instances (at 0; at x = 10 scaled by 2; at y = 10
+  // turned by 90 degrees about z), under a node moved by z = 5. Only the node's own mesh was read.
+  const std::string g =
+      R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_mesh_gpu_instancing"],)"
+      R"("buffers":[{"byteLength":156,"uri":"data:application/octet-stream;base64,)"
+      R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAAAAAAAgQQAAAAAAAAAAAAAAAAAAIEEAAAAAAAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAPMENT/zBDU/AACAPwAAgD8AAIA/AAAAQAAAAEAAAABAAACAPwAAgD8AAIA/"}],)"
+      R"("bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36},)"
+      R"({"buffer":0,"byteOffset":72,"byteLength":48},{"buffer":0,"byteOffset":120,"byteLength":36}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"},{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"},)"
+      R"({"bufferView":3,"componentType":5126,"count":3,"type":"VEC3"}],)"
+      R"("meshes":[{"name":"leaf","primitives":[{"attributes":{"POSITION":0}}]}],)"
+      R"("nodes":[{"mesh":0,"translation":[0,0,5],"extensions":{"EXT_mesh_gpu_instancing":)"
+      R"({"attributes":{"TRANSLATION":1,"ROTATION":2,"SCALE":3}}}}]})";
+  const Scene s = fromString("inst.gltf", g);
+  ASSERT_EQ(s.objects.size(), 3u);
+  EXPECT_EQ(s.triangleCount(), 3u);
+  EXPECT_EQ(s.objects[1].name, "leaf#1");
+  const glm::vec3 want[3][3] = {{{0, 0, 5}, {1, 0, 5}, {0, 1, 5}},
+                                {{10, 0, 5}, {12, 0, 5}, {10, 2, 5}},
+                                {{0, 10, 5}, {0, 11, 5}, {-1, 10, 5}}};
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 p = s.objects[size_t(i)].positions[s.objects[size_t(i)].triangles[0][k]];
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], want[i][k][c], 1e-5f) << i << " " << k;
+    }
+  // Attributes of different counts name the node.
+  std::string bad = g;
+  const std::string scale = R"({"bufferView":3,"componentType":5126,"count":3,)";
+  bad.replace(bad.find(scale), scale.size(), R"({"bufferView":3,"componentType":5126,"count":2,)");
+  EXPECT_EQ(errorOf([&] { fromString("bad.gltf", bad); }),
+            "bad.gltf: node 0 EXT_mesh_gpu_instancing: its attributes have different counts");
 }
 
 TEST(IoGltf, SparseAccessorsAndAccessorsWithoutBufferView) {

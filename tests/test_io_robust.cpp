@@ -92,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, IoRobust,
                          ::testing::Values("cube.obj", "concave.obj", "quad.off", "quad_st.off",
                                            "cube_ascii.ply", "cube_binary.ply", "tetra.stl",
                                            "tetra_binary.stl", "scene.gltf", "scene.glb", "sparse.gltf",
-                                           "texture-transform.gltf"),
+                                           "texture-transform.gltf", "instancing.gltf"),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& c : n)

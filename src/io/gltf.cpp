@@ -333,7 +333,8 @@ void checkImageViews(const Input& in, const nlohmann::json& doc, ExternalFiles& 
 // read wrongly, e.g. Draco-compressed meshes as empty ones). KHR_mesh_quantization only allows
 // the integer attribute types Reader::floats decodes.
 constexpr const char* kSupportedExtensions[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                "KHR_mesh_quantization", "KHR_texture_transform"};
+                                                "KHR_mesh_quantization", "KHR_texture_transform",
+                                                "EXT_mesh_gpu_instancing"};
 
 void checkRequiredExtensions(const Input& in, const nlohmann::json& doc) {
   auto req = doc.find("extensionsRequired");
@@ -403,6 +404,46 @@ void checkGlbChunks(const Input& in) {
   const uint64_t binLen = u32(size_t(next));
   if (next + 8 + binLen > b.size())
     fail(in, "GLB BIN chunk declares " + std::to_string(binLen) + " bytes, past the end of the file");
+}
+
+// EXT_mesh_gpu_instancing: one matrix per instance, T * R * S from its TRANSLATION, ROTATION (a
+// unit quaternion x y z w, floats or normalised integers) and SCALE accessors, each optional, all
+// of one count. Without the extension: the identity, once.
+std::vector<glm::dmat4> instanceMatrices(const Input& in, Reader& rd, const tinygltf::Node& node, int ni) {
+  auto it = node.extensions.find("EXT_mesh_gpu_instancing");
+  if (it == node.extensions.end() || !it->second.IsObject() || !it->second.Has("attributes"))
+    return {glm::dmat4(1.0)};
+  const tinygltf::Value& attrs = it->second.Get("attributes");
+  const std::string where = "node " + std::to_string(ni) + " EXT_mesh_gpu_instancing";
+  if (!attrs.IsObject()) fail(in, where + ": 'attributes' is not an object");
+  std::vector<float> t, r, sc;
+  size_t count = 0;
+  bool any = false;
+  auto read = [&](const char* key, int comps, std::vector<float>& out) {
+    if (!attrs.Has(key)) return;
+    const tinygltf::Value& a = attrs.Get(key);
+    if (!a.IsInt()) fail(in, where + ": '" + key + "' is not an accessor index");
+    out = rd.floats(a.GetNumberAsInt(), comps, key);
+    const size_t n = out.size() / size_t(comps);
+    if (any && n != count) fail(in, where + ": its attributes have different counts");
+    count = n;
+    any = true;
+  };
+  read("TRANSLATION", 3, t);
+  read("ROTATION", 4, r);
+  read("SCALE", 3, sc);
+  if (!any) return {glm::dmat4(1.0)};
+  std::vector<glm::dmat4> m(count, glm::dmat4(1.0));
+  for (size_t i = 0; i < count; ++i) {
+    if (!t.empty()) m[i] = glm::translate(m[i], glm::dvec3(t[3 * i], t[3 * i + 1], t[3 * i + 2]));
+    if (!r.empty()) {
+      const glm::dquat q(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]);  // glTF: x y z w
+      const double len = glm::length(q);
+      if (len > 0.0) m[i] = m[i] * glm::mat4_cast(q / len);
+    }
+    if (!sc.empty()) m[i] = glm::scale(m[i], glm::dvec3(sc[3 * i], sc[3 * i + 1], sc[3 * i + 2]));
+  }
+  return m;
 }
 
 // The texture coordinates a material's texture reads: its texCoord set, then KHR_texture_transform
@@ -618,147 +659,157 @@ Scene importGltf(const Input& in, bool binary) {
       if (!std::isfinite(glm::value_ptr(world)[k])) fail(in, "node " + std::to_string(ni) + " has a non-finite transform");
 
     if (node.mesh >= 0) {
-      if (size_t(node.mesh) >= model.meshes.size()) fail(in, "node " + std::to_string(ni) + " refers to missing mesh");
-      const tinygltf::Mesh& mesh = model.meshes[node.mesh];
-      Object o;
-      o.name = !node.name.empty() ? node.name : !mesh.name.empty() ? mesh.name : "mesh" + std::to_string(node.mesh);
-      const glm::dmat3 nmat = glm::transpose(glm::inverse(glm::dmat3(world)));
-      const bool flip = glm::determinant(glm::dmat3(world)) < 0.0;
-      size_t withUV = 0, withoutUV = 0;
-      bool allLightmapUV = true;
-      std::vector<size_t> triStart;  // per primitive, for filling flat normals
-      std::vector<bool> primHasNormals;
-      for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
-        const tinygltf::Primitive& prim = mesh.primitives[pi];
-        if (prim.mode >= 0 && prim.mode <= 3) {
-          (prim.mode == 0 ? skippedPoints : skippedLines)++;
-          continue;
-        }
-        if (prim.mode != 4 && prim.mode != 5 && prim.mode != 6 && prim.mode != -1) {
-          ++skippedPrims;
-          continue;
-        }
-        auto pa = prim.attributes.find("POSITION");
-        if (pa == prim.attributes.end()) {
-          ++skippedPrims;
-          continue;
-        }
-        std::vector<float> p = rd.floats(pa->second, 3, "POSITION");
-        const size_t nv = p.size() / 3;
-        std::vector<uint32_t> idx;
-        if (prim.indices >= 0) {
-          idx = rd.indices(prim.indices);
-        } else {
-          idx.resize(nv);
-          for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
-        }
-        for (uint32_t i : idx)
-          if (i >= nv)
-            fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + ": index " +
-                         std::to_string(i) + " out of range (" + std::to_string(nv) + " vertices)");
-        std::vector<glm::uvec3> tris;
-        const int mode = prim.mode < 0 ? 4 : prim.mode;
-        if (mode == 4) {
-          for (size_t i = 0; i + 2 < idx.size(); i += 3) tris.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
-        } else if (mode == 5) {
-          for (size_t i = 0; i + 2 < idx.size(); ++i)
-            tris.push_back(i % 2 == 0 ? glm::uvec3(idx[i], idx[i + 1], idx[i + 2]) : glm::uvec3(idx[i + 1], idx[i], idx[i + 2]));
-        } else {
-          for (size_t i = 1; i + 1 < idx.size(); ++i) tris.emplace_back(idx[0], idx[i], idx[i + 1]);
-        }
-        total += tris.size();
-        if (total > kMaxTriangles) fail(in, "scene instantiates more than " + std::to_string(kMaxTriangles) + " triangles");
-        std::vector<float> n, uv, uv1;
-        auto na = prim.attributes.find("NORMAL");
-        if (na != prim.attributes.end()) {
-          n = rd.floats(na->second, 3, "NORMAL");
-          if (n.size() != p.size()) fail(in, "NORMAL and POSITION counts differ");
-        }
-        const UvMapping texMap = prim.material >= 0 && size_t(prim.material) < uvMapping.size()
-                                     ? uvMapping[size_t(prim.material)] : UvMapping{};
-        const std::string uvName = "TEXCOORD_" + std::to_string(texMap.set);
-        auto ta = prim.attributes.find(uvName);
-        if (ta != prim.attributes.end()) {
-          uv = rd.floats(ta->second, 2, uvName.c_str());
-          if (uv.size() / 2 != nv) fail(in, uvName + " and POSITION counts differ");
-          for (size_t i = 0; i + 1 < uv.size(); i += 2) {
-            const glm::vec2 q = texMap.apply(uv[i], uv[i + 1]);
-            if (!std::isfinite(q.x) || !std::isfinite(q.y))
-              fail(in, uvName + " accessor " + std::to_string(ta->second) + ": a texture coordinate is out of the float range after KHR_texture_transform");
-            uv[i] = q.x, uv[i + 1] = q.y;
+      // EXT_mesh_gpu_instancing: the mesh once per instance, at the node's transform times the
+      // instance's (translation, rotation, scale); without it, once.
+      const std::vector<glm::dmat4> instances = instanceMatrices(in, rd, node, ni);
+      for (size_t inst = 0; inst < instances.size(); ++inst) {
+        const glm::dmat4 meshWorld = world * instances[inst];
+        for (int k = 0; k < 16; ++k)
+          if (!std::isfinite(glm::value_ptr(meshWorld)[k]))
+            fail(in, "node " + std::to_string(ni) + " instance " + std::to_string(inst) + " has a non-finite transform");
+        if (size_t(node.mesh) >= model.meshes.size()) fail(in, "node " + std::to_string(ni) + " refers to missing mesh");
+        const tinygltf::Mesh& mesh = model.meshes[node.mesh];
+        Object o;
+        o.name = !node.name.empty() ? node.name : !mesh.name.empty() ? mesh.name : "mesh" + std::to_string(node.mesh);
+        if (instances.size() > 1) o.name += "#" + std::to_string(inst);
+        const glm::dmat3 nmat = glm::transpose(glm::inverse(glm::dmat3(meshWorld)));
+        const bool flip = glm::determinant(glm::dmat3(meshWorld)) < 0.0;
+        size_t withUV = 0, withoutUV = 0;
+        bool allLightmapUV = true;
+        std::vector<size_t> triStart;  // per primitive, for filling flat normals
+        std::vector<bool> primHasNormals;
+        for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+          const tinygltf::Primitive& prim = mesh.primitives[pi];
+          if (prim.mode >= 0 && prim.mode <= 3) {
+            (prim.mode == 0 ? skippedPoints : skippedLines)++;
+            continue;
           }
-        } else if (texMap.set != 0 && !warnedUvSet) {
-          scene.warnings.push_back(in.name + ": a primitive's material reads " + uvName + ", which it lacks (set to 0,0)");
-          warnedUvSet = true;
-        }
-        auto t1 = prim.attributes.find("TEXCOORD_1");
-        if (t1 != prim.attributes.end()) {
-          uv1 = rd.floats(t1->second, 2, "TEXCOORD_1");
-          if (uv1.size() / 2 != nv) fail(in, "TEXCOORD_1 and POSITION counts differ");
-        }
-        uint32_t mat = UINT32_MAX;
-        if (prim.material >= 0 && size_t(prim.material) < scene.materials.size()) {
-          mat = uint32_t(prim.material);
-        } else if (prim.material >= 0 && !warnedMaterial) {
-          scene.warnings.push_back(in.name + ": primitive refers to missing material " + std::to_string(prim.material) +
-                                   "; using the default material");
-          warnedMaterial = true;
-        }
-        const uint32_t base = uint32_t(o.positions.size());
-        for (size_t i = 0; i < nv; ++i) {
-          const glm::dvec4 w = world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0);
-          if (!coordinateInRange(w.x) || !coordinateInRange(w.y) || !coordinateInRange(w.z))
-            fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + " vertex " +
-                         std::to_string(i) + " (node " + std::to_string(ni) + "): " + coordinateRangeMessage());
-          o.positions.push_back(shift.local(glm::dvec3(w)));
+          if (prim.mode != 4 && prim.mode != 5 && prim.mode != 6 && prim.mode != -1) {
+            ++skippedPrims;
+            continue;
+          }
+          auto pa = prim.attributes.find("POSITION");
+          if (pa == prim.attributes.end()) {
+            ++skippedPrims;
+            continue;
+          }
+          std::vector<float> p = rd.floats(pa->second, 3, "POSITION");
+          const size_t nv = p.size() / 3;
+          std::vector<uint32_t> idx;
+          if (prim.indices >= 0) {
+            idx = rd.indices(prim.indices);
+          } else {
+            idx.resize(nv);
+            for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
+          }
+          for (uint32_t i : idx)
+            if (i >= nv)
+              fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + ": index " +
+                           std::to_string(i) + " out of range (" + std::to_string(nv) + " vertices)");
+          std::vector<glm::uvec3> tris;
+          const int mode = prim.mode < 0 ? 4 : prim.mode;
+          if (mode == 4) {
+            for (size_t i = 0; i + 2 < idx.size(); i += 3) tris.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
+          } else if (mode == 5) {
+            for (size_t i = 0; i + 2 < idx.size(); ++i)
+              tris.push_back(i % 2 == 0 ? glm::uvec3(idx[i], idx[i + 1], idx[i + 2]) : glm::uvec3(idx[i + 1], idx[i], idx[i + 2]));
+          } else {
+            for (size_t i = 1; i + 1 < idx.size(); ++i) tris.emplace_back(idx[0], idx[i], idx[i + 1]);
+          }
+          total += tris.size();
+          if (total > kMaxTriangles) fail(in, "scene instantiates more than " + std::to_string(kMaxTriangles) + " triangles");
+          std::vector<float> n, uv, uv1;
+          auto na = prim.attributes.find("NORMAL");
+          if (na != prim.attributes.end()) {
+            n = rd.floats(na->second, 3, "NORMAL");
+            if (n.size() != p.size()) fail(in, "NORMAL and POSITION counts differ");
+          }
+          const UvMapping texMap = prim.material >= 0 && size_t(prim.material) < uvMapping.size()
+                                       ? uvMapping[size_t(prim.material)] : UvMapping{};
+          const std::string uvName = "TEXCOORD_" + std::to_string(texMap.set);
+          auto ta = prim.attributes.find(uvName);
+          if (ta != prim.attributes.end()) {
+            uv = rd.floats(ta->second, 2, uvName.c_str());
+            if (uv.size() / 2 != nv) fail(in, uvName + " and POSITION counts differ");
+            for (size_t i = 0; i + 1 < uv.size(); i += 2) {
+              const glm::vec2 q = texMap.apply(uv[i], uv[i + 1]);
+              if (!std::isfinite(q.x) || !std::isfinite(q.y))
+                fail(in, uvName + " accessor " + std::to_string(ta->second) + ": a texture coordinate is out of the float range after KHR_texture_transform");
+              uv[i] = q.x, uv[i + 1] = q.y;
+            }
+          } else if (texMap.set != 0 && !warnedUvSet) {
+            scene.warnings.push_back(in.name + ": a primitive's material reads " + uvName + ", which it lacks (set to 0,0)");
+            warnedUvSet = true;
+          }
+          auto t1 = prim.attributes.find("TEXCOORD_1");
+          if (t1 != prim.attributes.end()) {
+            uv1 = rd.floats(t1->second, 2, "TEXCOORD_1");
+            if (uv1.size() / 2 != nv) fail(in, "TEXCOORD_1 and POSITION counts differ");
+          }
+          uint32_t mat = UINT32_MAX;
+          if (prim.material >= 0 && size_t(prim.material) < scene.materials.size()) {
+            mat = uint32_t(prim.material);
+          } else if (prim.material >= 0 && !warnedMaterial) {
+            scene.warnings.push_back(in.name + ": primitive refers to missing material " + std::to_string(prim.material) +
+                                     "; using the default material");
+            warnedMaterial = true;
+          }
+          const uint32_t base = uint32_t(o.positions.size());
+          for (size_t i = 0; i < nv; ++i) {
+            const glm::dvec4 w = meshWorld * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0);
+            if (!coordinateInRange(w.x) || !coordinateInRange(w.y) || !coordinateInRange(w.z))
+              fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) + " vertex " +
+                           std::to_string(i) + " (node " + std::to_string(ni) + "): " + coordinateRangeMessage());
+            o.positions.push_back(shift.local(glm::dvec3(w)));
+          }
+          triStart.push_back(o.triangles.size());
+          primHasNormals.push_back(!n.empty());
+          for (glm::uvec3 t : tris) {
+            if (flip) std::swap(t.y, t.z);
+            o.triangleFace.push_back(uint32_t(o.triangles.size()));
+            o.triangles.push_back(t + glm::uvec3(base));
+            o.triangleMaterial.push_back(mat);
+            for (int c = 0; c < 3; ++c) {
+              if (!n.empty()) {
+                glm::dvec3 v = nmat * glm::dvec3(n[3 * t[c]], n[3 * t[c] + 1], n[3 * t[c] + 2]);
+                double l = glm::length(v);
+                o.cornerNormals.push_back(glm::vec3(l > 0.0 ? v / l : v));
+              } else {
+                o.cornerNormals.push_back(glm::vec3(0.0f));  // filled below or dropped
+              }
+              o.cornerUVs.push_back(uv.empty() ? glm::vec2(0.0f) : glm::vec2(uv[2 * t[c]], uv[2 * t[c] + 1]));
+              o.cornerLightmapUVs.push_back(uv1.empty() ? glm::vec2(0.0f) : glm::vec2(uv1[2 * t[c]], uv1[2 * t[c] + 1]));
+            }
+          }
+          (uv.empty() ? withoutUV : withUV) += tris.size();
+          allLightmapUV &= !uv1.empty();
         }
         triStart.push_back(o.triangles.size());
-        primHasNormals.push_back(!n.empty());
-        for (glm::uvec3 t : tris) {
-          if (flip) std::swap(t.y, t.z);
-          o.triangleFace.push_back(uint32_t(o.triangles.size()));
-          o.triangles.push_back(t + glm::uvec3(base));
-          o.triangleMaterial.push_back(mat);
-          for (int c = 0; c < 3; ++c) {
-            if (!n.empty()) {
-              glm::dvec3 v = nmat * glm::dvec3(n[3 * t[c]], n[3 * t[c] + 1], n[3 * t[c] + 2]);
-              double l = glm::length(v);
-              o.cornerNormals.push_back(glm::vec3(l > 0.0 ? v / l : v));
-            } else {
-              o.cornerNormals.push_back(glm::vec3(0.0f));  // filled below or dropped
+        bool anyNormals = false, allNormals = true;
+        for (bool b : primHasNormals) anyNormals |= b, allNormals &= b;
+        if (!anyNormals) {
+          o.cornerNormals.clear();
+        } else if (!allNormals) {
+          // Primitives without NORMAL get their flat face normal, which is what they show.
+          for (size_t pi = 0; pi + 1 < triStart.size(); ++pi) {
+            if (primHasNormals[pi]) continue;
+            for (size_t t = triStart[pi]; t < triStart[pi + 1]; ++t) {
+              const glm::uvec3 T = o.triangles[t];
+              glm::vec3 fn = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
+              float l = glm::length(fn);
+              for (int c = 0; c < 3; ++c) o.cornerNormals[3 * t + c] = l > 0.0f ? fn / l : fn;
             }
-            o.cornerUVs.push_back(uv.empty() ? glm::vec2(0.0f) : glm::vec2(uv[2 * t[c]], uv[2 * t[c] + 1]));
-            o.cornerLightmapUVs.push_back(uv1.empty() ? glm::vec2(0.0f) : glm::vec2(uv1[2 * t[c]], uv1[2 * t[c] + 1]));
           }
         }
-        (uv.empty() ? withoutUV : withUV) += tris.size();
-        allLightmapUV &= !uv1.empty();
-      }
-      triStart.push_back(o.triangles.size());
-      bool anyNormals = false, allNormals = true;
-      for (bool b : primHasNormals) anyNormals |= b, allNormals &= b;
-      if (!anyNormals) {
-        o.cornerNormals.clear();
-      } else if (!allNormals) {
-        // Primitives without NORMAL get their flat face normal, which is what they show.
-        for (size_t pi = 0; pi + 1 < triStart.size(); ++pi) {
-          if (primHasNormals[pi]) continue;
-          for (size_t t = triStart[pi]; t < triStart[pi + 1]; ++t) {
-            const glm::uvec3 T = o.triangles[t];
-            glm::vec3 fn = glm::cross(o.positions[T.y] - o.positions[T.x], o.positions[T.z] - o.positions[T.x]);
-            float l = glm::length(fn);
-            for (int c = 0; c < 3; ++c) o.cornerNormals[3 * t + c] = l > 0.0f ? fn / l : fn;
-          }
+        if (!allLightmapUV) o.cornerLightmapUVs.clear();
+        if (withUV == 0) {
+          o.cornerUVs.clear();
+        } else if (withoutUV && !warnedUV && !warnedUvSet) {
+          scene.warnings.push_back(in.name + ": mesh '" + mesh.name + "': some primitives lack TEXCOORD_0 (set to 0,0)");
+          warnedUV = true;
         }
+        scene.objects.push_back(std::move(o));
       }
-      if (!allLightmapUV) o.cornerLightmapUVs.clear();
-      if (withUV == 0) {
-        o.cornerUVs.clear();
-      } else if (withoutUV && !warnedUV && !warnedUvSet) {
-        scene.warnings.push_back(in.name + ": mesh '" + mesh.name + "': some primitives lack TEXCOORD_0 (set to 0,0)");
-        warnedUV = true;
-      }
-      scene.objects.push_back(std::move(o));
     }
 
     // KHR_lights_punctual on the node.
