@@ -568,6 +568,16 @@ TEST(IoGltf, VersionAndRequiredExtensions) {
   EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
             "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
             "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform, EXT_mesh_gpu_instancing)");
+  // Draco listed as used only, with no uncompressed positions: refused rather than read as zeros.
+  const std::string dracoOnly =
+      R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],)"
+      R"("buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],"bufferViews":[{"buffer":0,"byteLength":4}],)"
+      R"("accessors":[{"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"extensions":{"KHR_draco_mesh_compression":)"
+      R"({"bufferView":0,"attributes":{"POSITION":0}}}}]}],"nodes":[{"mesh":0}]})";
+  EXPECT_EQ(errorOf([&] { fromString("dd.gltf", dracoOnly); }),
+            "dd.gltf: mesh 0 primitive 0 is Draco-compressed (KHR_draco_mesh_compression) without uncompressed data, "
+            "which is not supported; decompress the file first (e.g. gltf-transform copy)");
   // Only required ones refuse: a used, optional extension is ignored as before.
   const std::string used = R"("extensionsUsed":["KHR_materials_clearcoat"],)";
   EXPECT_EQ(fromString("u.gltf", triangleGltf("2.0", used)).triangleCount(), 1u);

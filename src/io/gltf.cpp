@@ -693,6 +693,13 @@ Scene importGltf(const Input& in, bool binary) {
             ++skippedPrims;
             continue;
           }
+          // A Draco primitive whose accessors have no uncompressed data (a file that lists the
+          // extension as used only, against the spec) would read as zeros: refused instead.
+          if (prim.extensions.count("KHR_draco_mesh_compression") && pa->second >= 0 &&
+              size_t(pa->second) < model.accessors.size() && model.accessors[size_t(pa->second)].bufferView < 0)
+            fail(in, "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(pi) +
+                         " is Draco-compressed (KHR_draco_mesh_compression) without uncompressed data, which is not "
+                         "supported; decompress the file first (e.g. gltf-transform copy)");
           std::vector<float> p = rd.floats(pa->second, 3, "POSITION");
           const size_t nv = p.size() / 3;
           std::vector<uint32_t> idx;
