@@ -292,6 +292,52 @@ TEST(FinalGather, TexelsUnderGeometryAreInvalidAndFilledFromTheirChart) {
   test::expectNoValidationMessages();
 }
 
+TEST(FinalGather, GlassPaneLetsTheSkyThrough) {
+  // The floor with its cube under a 6 x 6 pane at height 1.5 (facing the sky): of opacity 0.2
+  // (glass, under kSeeThroughOpacity) the floor's lightmap is what it is without the pane; opaque,
+  // the floor is dark. The lightmap's final gather and the solve both see through glass.
+  auto floorMean = [](const BakeResult& r) {
+    const LightmapLevel& l0 = r.lightmaps[0].levels[0];
+    double sum = 0;
+    int n = 0;
+    for (uint32_t t = 0; t < r.mesh.triangles.size(); ++t) {
+      if (r.mesh.triangleObject[t] != 0) continue;  // the floor
+      for (float a = 0.1f; a < 0.9f; a += 0.1f)
+        for (float b = 0.1f; a + b < 0.9f; b += 0.1f) {
+          const glm::vec2 uv = r.atlas.cornerUV[3 * t] * (1 - a - b) + r.atlas.cornerUV[3 * t + 1] * a + r.atlas.cornerUV[3 * t + 2] * b;
+          sum += l0.texels[size_t(uv.y * l0.height) * l0.width + size_t(uv.x * l0.width)].y;
+          ++n;
+        }
+    }
+    return sum / n;
+  };
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 128;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.indirectRays = 64;
+  const double open = floorMean(bakeScene(test::gpu(), floorWithCube(), o));
+  double withPane[2];
+  for (int glass = 0; glass < 2; ++glass) {
+    Scene s = floorWithCube();
+    Material m;
+    m.name = glass ? "glass" : "board";
+    m.opacity = glass ? 0.2f : 1.0f;
+    s.materials.push_back(m);
+    Object pane;
+    pane.name = "pane";
+    pane.positions = {{-3, 1.5f, -3}, {-3, 1.5f, 3}, {3, 1.5f, 3}, {3, 1.5f, -3}};
+    pane.triangles = {{0, 1, 2}, {0, 2, 3}};
+    pane.triangleMaterial = {1, 1};
+    pane.triangleFace = {0, 1};
+    s.objects.push_back(pane);
+    withPane[glass] = floorMean(bakeScene(test::gpu(), s, o));
+  }
+  EXPECT_GT(open, 0.5);
+  EXPECT_NEAR(withPane[1], open, 0.02 * open);
+  EXPECT_LT(withPane[0], 0.3 * open);
+  test::expectNoValidationMessages();
+}
+
 TEST(FinalGather, SameBytesEveryRunAndWithAnyThreadCount) {
   const Scene scene = cornellBox();
   BakeOptions o;

@@ -505,7 +505,7 @@ void checkGltfScene(const Scene& s, bool textures) {
   const Material& painted = s.materials[spun.triangleMaterial[0]];
   EXPECT_EQ(painted.name, "painted");
   EXPECT_TRUE(near(painted.albedo, {0.5f, 0.6f, 0.7f}));
-  EXPECT_FLOAT_EQ(painted.opacity, 0.8f);
+  EXPECT_FLOAT_EQ(painted.opacity, 1.0f);  // its alpha 0.8 under the default alphaMode OPAQUE is ignored
   const Material& glow = s.materials[spun.triangleMaterial[2]];
   EXPECT_TRUE(near(glow.emission, {4, 2, 1}));
   ASSERT_GE(painted.albedoTexture, 0);
@@ -567,7 +567,7 @@ TEST(IoGltf, VersionAndRequiredExtensions) {
   const std::string draco = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],)";
   EXPECT_EQ(errorOf([&] { fromString("d.gltf", triangleGltf("2.0", draco)); }),
             "d.gltf: requires glTF extension 'KHR_draco_mesh_compression', which is not supported (supported: "
-            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform, EXT_mesh_gpu_instancing)");
+            "KHR_lights_punctual, KHR_materials_emissive_strength, KHR_mesh_quantization, KHR_texture_transform, EXT_mesh_gpu_instancing, KHR_materials_transmission)");
   // Draco listed as used only, with no uncompressed positions: refused rather than read as zeros.
   const std::string dracoOnly =
       R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],)"

@@ -263,6 +263,51 @@ TEST(RadiosityGroups, SkyIsItsOwnGroupAndLightsAnOpenPlane) {
   test::expectNoValidationMessages();
 }
 
+TEST(RadiosityGroups, GlassLetsSkyAndSunThrough) {
+  // A floor under a 10 x 10 pane at height 0.5, sky 1 and a sun of 2 lux from straight above.
+  // An opaque pane shades the floor; a pane under kSeeThroughOpacity (glass) lets both through
+  // whole, as if it were not there, on both visibility back ends. It was opaque at any opacity.
+  for (const bool gpuVis : {true, false}) {
+    for (const float opacity : {1.0f, 0.2f}) {
+      Builder b;
+      b.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, b.material(glm::vec3(0.5f)));
+      const uint32_t glass = b.material(glm::vec3(0.5f));
+      b.scene.materials[glass].opacity = opacity;
+      // Facing the sky: the floor sees its back, which blocks and reflects nothing (its front,
+      // facing down, would bounce the sky below the horizon back to the floor).
+      b.quad({-5, -5, 0.5f}, {5, -5, 0.5f}, {5, 5, 0.5f}, {-5, 5, 0.5f}, glass);
+      b.scene.sky = glm::vec3(1.0f);
+      Light sun;
+      sun.type = Light::Type::Directional;
+      sun.direction = {0, 0, -1};
+      sun.intensity = 2.0f;
+      sun.group = "sun";
+      b.scene.lights = {sun};
+      RadiosityOptions o = fast();
+      o.useGpuVisibility = gpuVis;
+      o.pickVisibilityByDevice = false;
+      const RadiosityResult r = solveRadiosity(test::gpu(), b.scene, b.mesh, o);
+      ASSERT_EQ(r.groups.size(), 2u);
+      const auto& skyGroup = r.groups[r.groups[0].name == "sky" ? 0 : 1];
+      const auto& sunGroup = r.groups[r.groups[0].name == "sun" ? 0 : 1];
+      for (size_t e = 0; e < r.elements.size(); ++e) {
+        if (b.mesh.triangleMaterial[r.elements[e].triangle] != 0) continue;  // the floor's corners
+        for (int k = 0; k < 3; ++k) {
+          const float Hsky = skyGroup.cornerIrradiance[3 * e + k].x, Hsun = sunGroup.cornerIrradiance[3 * e + k].x;
+          if (opacity < kSeeThroughOpacity) {
+            EXPECT_NEAR(Hsky, M_PI, 4e-3) << gpuVis << " " << e;
+            EXPECT_NEAR(Hsun, 2.0, 1e-4) << gpuVis << " " << e;
+          } else {
+            EXPECT_LT(Hsky, 0.1f * M_PI) << gpuVis << " " << e;  // the pane hides all but ~1% of the sky
+            EXPECT_LT(Hsun, 0.01f) << gpuVis << " " << e;
+          }
+        }
+      }
+    }
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(RadiosityDirect, PointSpotAndDirectionalOnAPlaneAreExactAtCorners) {
   Builder b;
   b.quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, b.material(glm::vec3(0.5f)));

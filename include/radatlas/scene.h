@@ -26,9 +26,24 @@ struct Material {
   int albedoTexture = -1;           // index into Scene::textures, or -1
   glm::vec3 emission{0.0f};         // MTL Ke; glTF emissiveFactor * emissive_strength
   int emissionTexture = -1;         // index into Scene::textures, or -1
-  float opacity = 1.0f;             // MTL d, glTF baseColorFactor.a (not used for visibility)
+  // Share of the light reaching the surface that it stops, 1 for opaque: MTL d (or 1 - Tr); glTF
+  // baseColorFactor.a under alphaMode BLEND, 1 under OPAQUE, 0 or 1 by alphaCutoff under MASK,
+  // times 1 - KHR_materials_transmission's transmissionFactor. See letsLightThrough.
+  float opacity = 1.0f;
   std::string lightGroup = "default";  // light group of this material's emission
 };
+
+/// Materials under this opacity (glass, cut-outs) let light through: see letsLightThrough.
+constexpr float kSeeThroughOpacity = 0.5f;
+
+/// Whether a material lets light through: opacity under kSeeThroughOpacity and no emission. Its
+/// surfaces then neither block nor reflect light for every other surface (shadow rays, form
+/// factors, the final gather and the sky pass them), and they receive light themselves. Light
+/// passes whole, not attenuated by the opacity. Emitters always stop light: a light source stays
+/// visible.
+inline bool letsLightThrough(const Material& m) {
+  return m.opacity < kSeeThroughOpacity && !(m.emission.x > 0.0f || m.emission.y > 0.0f || m.emission.z > 0.0f);
+}
 
 /// A punctual light (glTF KHR_lights_punctual, or a lights file).
 /// Point/spot intensity is in candela (W/sr in scene units: lm are treated as W), directional

@@ -470,6 +470,8 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
                 {"metallicFactor", 0},
                 {"roughnessFactor", 1}};
     json jm = {{"name", m.name}, {"pbrMetallicRoughness", pbr}};
+    // Without a mode, viewers ignore the alpha: glass would show opaque.
+    if (m.opacity < 1.0f) jm["alphaMode"] = "BLEND";
     // A texture needs TEXCOORD_0 on every primitive using the material: the variant for
     // primitives without material UVs has factors only.
     if (hasUV0) {

@@ -334,7 +334,7 @@ void checkImageViews(const Input& in, const nlohmann::json& doc, ExternalFiles& 
 // the integer attribute types Reader::floats decodes.
 constexpr const char* kSupportedExtensions[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
                                                 "KHR_mesh_quantization", "KHR_texture_transform",
-                                                "EXT_mesh_gpu_instancing"};
+                                                "EXT_mesh_gpu_instancing", "KHR_materials_transmission"};
 
 void checkRequiredExtensions(const Input& in, const nlohmann::json& doc) {
   auto req = doc.find("extensionsRequired");
@@ -597,10 +597,18 @@ Scene importGltf(const Input& in, bool binary) {
     Material m;
     m.name = gm.name;
     const auto& pbr = gm.pbrMetallicRoughness;
+    double alpha = 1.0;
     if (pbr.baseColorFactor.size() == 4) {
       m.albedo = glm::vec3(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]);
-      m.opacity = float(pbr.baseColorFactor[3]);
+      alpha = pbr.baseColorFactor[3];
     }
+    // Opacity as the alpha mode reads the factor (OPAQUE ignores it), less the transmitted share.
+    if (gm.alphaMode == "BLEND") m.opacity = float(alpha);
+    else if (gm.alphaMode == "MASK") m.opacity = alpha >= gm.alphaCutoff ? 1.0f : 0.0f;
+    else m.opacity = 1.0f;
+    auto tx = gm.extensions.find("KHR_materials_transmission");
+    if (tx != gm.extensions.end() && tx->second.Has("transmissionFactor") && tx->second.Get("transmissionFactor").IsNumber())
+      m.opacity *= float(1.0 - std::clamp(tx->second.Get("transmissionFactor").GetNumberAsDouble(), 0.0, 1.0));
     m.albedoTexture = textureRef(pbr.baseColorTexture.index, "material '" + gm.name + "' baseColorTexture");
     if (gm.emissiveFactor.size() == 3)
       m.emission = glm::vec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]);

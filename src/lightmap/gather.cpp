@@ -371,6 +371,7 @@ struct Gather {
     emitters.assign(G, {});
     albedo.resize(mesh.triangles.size());
     tris = rad::buildElements(mesh, std::numeric_limits<float>::infinity());
+    tris.seeThroughMaterial = rad::seeThroughMaterials(scene);
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
       const Material& m = scene.materials[mesh.triangleMaterial[t]];
       albedo[t] = glm::clamp(m.albedo, 0.0f, 1.0f);

@@ -95,7 +95,9 @@ struct GpuGather::Impl {
       const uint32_t page = t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0;
       const glm::uvec2 s = page < pageSize.size() ? pageSize[page] : glm::uvec2(1);
       for (int k = 0; k < 3; ++k) {
-        pp[3 * t + k] = glm::vec4(set.corners[t][k], 1.0f);
+        // See-through triangles as points: no hemicube pixel sees them (rad::RayScene leaves
+        // them out the same way).
+        pp[3 * t + k] = glm::vec4(set.corners[t][set.seeThrough(t) ? 0 : k], 1.0f);
         up[3 * t + k] = atlas.cornerUV[3 * t + k] * glm::vec2(s);
       }
       tp[t] = {glm::vec4(set.normal[t], 0.0f), glm::vec4(albedo[t], 0.0f), glm::uvec4(page, s.x, s.y, 0)};

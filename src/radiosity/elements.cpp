@@ -78,8 +78,17 @@ ElementSet buildElements(const PreparedMesh& mesh, float maxEdge) {
   return s;
 }
 
+std::vector<uint8_t> seeThroughMaterials(const Scene& scene) {
+  std::vector<uint8_t> m(scene.materials.size(), 0);
+  bool any = false;
+  for (size_t i = 0; i < m.size(); ++i) any |= (m[i] = letsLightThrough(scene.materials[i]) ? 1 : 0) != 0;
+  if (!any) m.clear();
+  return m;
+}
+
 std::vector<uint32_t> splitElements(const PreparedMesh& mesh, ElementSet& set, const std::vector<uint8_t>& split) {
   ElementSet out;
+  out.seeThroughMaterial = set.seeThroughMaterial;
   std::vector<uint32_t> first(set.size());
   for (size_t i = 0; i < set.size(); ++i) {
     first[i] = uint32_t(out.size());

@@ -40,7 +40,9 @@ struct GpuHemicubes::Impl {
     auto* pp = pos.as<glm::vec4>();
     auto* np = nrm.as<glm::vec4>();
     for (size_t i = 0; i < n; ++i) {
-      for (int k = 0; k < 3; ++k) pp[3 * i + k] = glm::vec4(set.corners[i][k], 1);
+      // A see-through element is drawn as a point: no pixel sees it, so it neither occludes nor
+      // is seen, as in the CPU back end's ray scene (item ids stay element ids).
+      for (int k = 0; k < 3; ++k) pp[3 * i + k] = glm::vec4(set.corners[i][set.seeThrough(i) ? 0 : k], 1);
       np[i] = glm::vec4(set.normal[i], 0);
     }
     dff = gpu::Buffer(ctx, L.pixels() * 4, su);

@@ -26,8 +26,18 @@ struct ElementSet {
   std::vector<float> area;
   std::vector<uint32_t> material;   // Scene::materials index
   std::vector<uint8_t> level;       // quadtree depth below the prepared triangle
+  // Per Scene::materials index: 1 when the material lets light through (letsLightThrough): its
+  // elements are then neither occluders nor seen, by rays and hemicubes alike. Empty: every
+  // material stops light.
+  std::vector<uint8_t> seeThroughMaterial;
+  bool seeThrough(size_t i) const {
+    return material[i] < seeThroughMaterial.size() && seeThroughMaterial[material[i]] != 0;
+  }
   size_t size() const { return elements.size(); }
 };
+
+/// ElementSet::seeThroughMaterial for `scene`: empty when every material stops light.
+std::vector<uint8_t> seeThroughMaterials(const Scene& scene);
 
 /// Bary corners of child k (0..3) of a sub-triangle: three corner children and the centre one.
 std::array<glm::vec2, 3> childBary(const std::array<glm::vec2, 3>& b, int k);
@@ -45,7 +55,8 @@ glm::vec3 baryToWorld(const PreparedMesh& mesh, uint32_t t, glm::vec2 b);
 
 // ------------------------------------------------------------------ Embree
 
-/// Embree 3 scene whose primitive i is element i (same ids as the hemicube item buffer).
+/// Embree 3 scene over the elements that stop light (ElementSet::seeThrough ones are left out, so
+/// rays pass them); ids are element ids (the same as the hemicube item buffer).
 class RayScene {
  public:
   explicit RayScene(const ElementSet& set);

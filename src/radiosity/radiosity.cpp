@@ -338,6 +338,28 @@ struct Solver {
     return r;
   }
 
+  // Which materials let light through and on how many triangles: a model whose exporter wrote
+  // "d 0" for opaque (or an alpha it did not mean) would otherwise leak light without a word.
+  std::string seeThroughWarning() const {
+    std::vector<size_t> tris(scene.materials.size(), 0);
+    for (uint32_t m : mesh.triangleMaterial)
+      if (m < tris.size()) ++tris[m];
+    std::string names;
+    size_t count = 0, listed = 0, total = 0;
+    for (size_t m = 0; m < tris.size(); ++m) {
+      if (!set.seeThroughMaterial[m] || tris[m] == 0) continue;
+      ++count;
+      total += tris[m];
+      if (listed < 5) names += (listed++ ? ", '" : "'") + scene.materials[m].name + "'";
+    }
+    if (total == 0) return "";
+    if (count > listed) names += " and " + std::to_string(count - listed) + " more";
+    return "radiosity: " + std::to_string(total) + " triangles of " + std::to_string(count) + " material" +
+           (count == 1 ? " " : "s ") + names + " let light through (opacity under " +
+           std::to_string(kSeeThroughOpacity).substr(0, 3) +
+           ": MTL d, glTF alpha under alphaMode BLEND or transmission); set their opacity to 1 where they are not glass";
+  }
+
   void rebuildRays() {
     const auto t0 = Clock::now();
     rays = std::make_unique<RayScene>(set);
@@ -454,6 +476,9 @@ struct Solver {
     // ---- elements, then hard-shadow refinement (punctual lights only: they are known exactly).
     auto t0 = Clock::now();
     set = buildElements(mesh, maxEdge);
+    set.seeThroughMaterial = seeThroughMaterials(scene);
+    if (!set.seeThroughMaterial.empty())
+      if (std::string w = seeThroughWarning(); !w.empty()) rep.warnings.push_back(w);
     units = buildUnits(set, maxEdge, bmin);
     if (units.size() > o.elementBudget)
       throw Error("radiosity: " + std::to_string(units.size()) + " elements before refinement exceed RadiosityOptions::elementBudget " +

@@ -27,6 +27,8 @@ struct RayScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<glm::vec3> normal;
+  std::vector<uint32_t> elementOf;  // primitive -> element when see-through elements are left out
+  uint32_t element(uint32_t prim) const { return elementOf.empty() ? prim : elementOf[prim]; }
 };
 
 RayScene::RayScene(const ElementSet& set) : impl_(std::make_unique<Impl>()) {
@@ -34,24 +36,30 @@ RayScene::RayScene(const ElementSet& set) : impl_(std::make_unique<Impl>()) {
   if (!impl_->device) throw Error("radiosity: Embree device creation failed", Error::System);
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
-  RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  const size_t n = set.size();
-  // Embree reads vertex buffers 16 bytes at a time: one extra vertex of padding.
-  float* v = static_cast<float*>(
-      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n + 1));
-  unsigned* idx = static_cast<unsigned*>(
-      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
-  for (size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      v[9 * i + 3 * k + 0] = set.corners[i][k].x;
-      v[9 * i + 3 * k + 1] = set.corners[i][k].y;
-      v[9 * i + 3 * k + 2] = set.corners[i][k].z;
-      idx[3 * i + k] = unsigned(3 * i + k);
-    }
-  v[9 * n] = v[9 * n + 1] = v[9 * n + 2] = 0;
-  rtcCommitGeometry(g);
-  rtcAttachGeometry(impl_->scene, g);
-  rtcReleaseGeometry(g);
+  if (!set.seeThroughMaterial.empty())
+    for (uint32_t i = 0; i < set.size(); ++i)
+      if (!set.seeThrough(i)) impl_->elementOf.push_back(i);
+  const size_t n = set.seeThroughMaterial.empty() ? set.size() : impl_->elementOf.size();
+  if (n > 0) {  // nothing stops light (no element, or only see-through ones): an empty scene
+    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree reads vertex buffers 16 bytes at a time: one extra vertex of padding.
+    float* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n + 1));
+    unsigned* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3 c = set.corners[impl_->element(uint32_t(i))][k];
+        v[9 * i + 3 * k + 0] = c.x;
+        v[9 * i + 3 * k + 1] = c.y;
+        v[9 * i + 3 * k + 2] = c.z;
+        idx[3 * i + k] = unsigned(3 * i + k);
+      }
+    v[9 * n] = v[9 * n + 1] = v[9 * n + 2] = 0;
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(impl_->scene, g);
+    rtcReleaseGeometry(g);
+  }
   rtcCommitScene(impl_->scene);
   impl_->normal = set.normal;
 }
@@ -75,7 +83,8 @@ RayScene::Hit RayScene::intersectHit(glm::vec3 o, glm::vec3 d, float tnear, floa
   Hit h;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
   // Same rule as the raster back end: a surface seen from behind occludes but is not seen.
-  h.id = glm::dot(impl_->normal[rh.hit.primID], d) < 0 ? rh.hit.primID : kBack;
+  const uint32_t id = impl_->element(rh.hit.primID);
+  h.id = glm::dot(impl_->normal[id], d) < 0 ? id : kBack;
   h.u = rh.hit.u;
   h.v = rh.hit.v;
   h.t = rh.ray.tfar;
@@ -114,7 +123,7 @@ void RayScene::intersectMany(const glm::vec3& o, const glm::vec3* dirs, size_t c
         out[base + k] = kMiss;
         continue;
       }
-      const uint32_t id = rh.hit.primID[k];
+      const uint32_t id = impl_->element(rh.hit.primID[k]);
       out[base + k] = glm::dot(impl_->normal[id], dirs[base + k]) < 0 ? id : kBack;
     }
   }
