@@ -312,10 +312,12 @@ TEST(RadiosityDirect, PointSpotAndDirectionalOnAPlaneAreExactAtCorners) {
 
 TEST(RadiosityDirect, HardShadowIsSharpAndRefined) {
   // A floor, a black occluder square above it facing up (it reflects nothing), a point light
-  // straight above: the shadow is the occluder's projection, scaled 2x.
+  // straight above: the shadow is the occluder's projection, scaled 2x. Its border (+-0.54) lies
+  // off the elements' dyadic lattice: a border exactly on element edges (+-0.5, with a 0.25
+  // occluder) needs no refinement once corners are lit from inside their element.
   Builder b;
   b.quad({-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}, b.material(glm::vec3(0.5f)));
-  b.quad({-0.25f, -0.25f, 1}, {0.25f, -0.25f, 1}, {0.25f, 0.25f, 1}, {-0.25f, 0.25f, 1}, b.material(glm::vec3(0.0f)));
+  b.quad({-0.27f, -0.27f, 1}, {0.27f, -0.27f, 1}, {0.27f, 0.27f, 1}, {-0.27f, 0.27f, 1}, b.material(glm::vec3(0.0f)));
   Light p;
   p.position = {0, 0, 2};
   p.intensity = 4.0f;
@@ -337,10 +339,10 @@ TEST(RadiosityDirect, HardShadowIsSharpAndRefined) {
     for (int k = 0; k < 3; ++k) {
       const glm::vec3 P = baryToWorld(b.mesh, el.triangle, el.bary[k]);
       const float H = r.groups[0].cornerIrradiance[3 * e + k].x;
-      if (std::max(std::abs(P.x), std::abs(P.y)) < 0.48f) {
+      if (std::max(std::abs(P.x), std::abs(P.y)) < 0.52f) {
         EXPECT_EQ(H, 0.0f) << P.x << "," << P.y;   // umbra: no light at all (the occluder is black)
         ++inside;
-      } else if (std::max(std::abs(P.x), std::abs(P.y)) > 0.52f && !insideAnEdge(b.mesh, r, floor, glm::dvec3(P))) {
+      } else if (std::max(std::abs(P.x), std::abs(P.y)) > 0.56f && !insideAnEdge(b.mesh, r, floor, glm::dvec3(P))) {
         // Exact where the corner is a true vertex; a hanging vertex takes its coarse
         // neighbour's edge interpolation instead (RadiosityContinuity checks that).
         const glm::vec3 L = p.position - P;

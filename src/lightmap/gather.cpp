@@ -337,7 +337,7 @@ struct Gather {
   // unknown (the GPU back end: never interpolated by Ward's rule).
   std::vector<std::vector<float>> reach;
   uint32_t stride = 1;                         // lattice stride of the batch being evaluated
-  std::vector<float> floorLum;                 // per page: mean brightness of the pass's first level
+  std::vector<std::vector<float>> floorLum;    // per page, per group: mean brightness of the pass's first level
 
   glm::vec3 position(uint32_t t, glm::vec2 b) const { return rad::baryToWorld(mesh, t, b); }
 
@@ -371,9 +371,11 @@ struct Gather {
     emitters.assign(G, {});
     albedo.resize(mesh.triangles.size());
     tris = rad::buildElements(mesh, std::numeric_limits<float>::infinity());
+    // The same reflectance as the solver's: the colour times the base-colour texture's mean.
+    const std::vector<glm::vec3> rho = rad::reflectance(scene, rad::textureMeans(scene));
     for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
       const Material& m = scene.materials[mesh.triangleMaterial[t]];
-      albedo[t] = glm::clamp(m.albedo, 0.0f, 1.0f);
+      albedo[t] = rho[mesh.triangleMaterial[t]];
       if (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0) {
         const int g = groupIndex(m.lightGroup);
         if (g < 0 || !(tris.area[t] > 0)) continue;
@@ -473,18 +475,23 @@ struct Gather {
     for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
   }
 
-  // The neighbours agree: their spread is at most interpolationThreshold of the larger of their
-  // brightest value and the page's mean brightness (floorLum), so noise in dim places, small
-  // next to what the page shows, does not force a gather.
+  // The neighbours agree: in every light group, their spread is at most interpolationThreshold
+  // of the larger of their brightest value and the group's mean brightness on the page
+  // (floorLum), so noise in dim places, small next to what the page shows, does not force a
+  // gather. Per group, since each group's lightmap is used on its own (render --weights): judged
+  // on the sum, a spot's cone edge beside a bright sun was interpolated across, +46% there.
   bool spreadSmall(uint32_t page, const std::vector<std::vector<glm::vec3>>& v, const uint32_t* par, int n) const {
-    float lo = 1e30f, hi = -1e30f;
-    for (int k = 0; k < n; ++k) {
-      float s = 0;
-      for (size_t g = 0; g < G; ++g) s += luminance(v[g][par[k]]);
-      lo = std::min(lo, s);
-      hi = std::max(hi, s);
+    for (size_t g = 0; g < G; ++g) {
+      float lo = 1e30f, hi = -1e30f;
+      for (int k = 0; k < n; ++k) {
+        const float s = luminance(v[g][par[k]]);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+      if (!(hi - lo <= o.interpolationThreshold * std::max({hi, kFloorShare * floorLum[page][g], 1e-20f}) || hi <= 0))
+        return false;
     }
-    return hi - lo <= o.interpolationThreshold * std::max({hi, kFloorShare * floorLum[page], 1e-20f}) || hi <= 0;
+    return true;
   }
 
   // The neighbours on the texel's own facet: those whose normal is within kSmoothNormalCos of
@@ -628,16 +635,18 @@ struct Gather {
     return true;
   }
 
-  // Mean luminance (summed over groups) of direct + indirect over the given texels.
-  float meanLevel(uint32_t page, const std::vector<uint32_t>& list) const {
-    double s = 0;
+  // Mean luminance per group of direct + indirect over the given texels.
+  std::vector<float> meanLevel(uint32_t page, const std::vector<uint32_t>& list) const {
+    std::vector<double> s(G, 0.0);
     size_t n = 0;
     for (uint32_t i : list) {
       if (!valid[page][i]) continue;
-      for (size_t g = 0; g < G; ++g) s += luminance(direct[page][g][i] + indirect[page][g][i]);
+      for (size_t g = 0; g < G; ++g) s[g] += luminance(direct[page][g][i] + indirect[page][g][i]);
       ++n;
     }
-    return n ? float(s / double(n)) : 0.0f;
+    std::vector<float> m(G, 0.0f);
+    for (size_t g = 0; g < G; ++g) m[g] = n ? float(s[g] / double(n)) : 0.0f;
+    return m;
   }
 
   // Runs one adaptive pass over every page, level by level. Per level, first the CPU decides
@@ -791,7 +800,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   g.signature.resize(P);
   g.done.resize(P);
   g.reach.resize(P);
-  g.floorLum.assign(P, 0.0f);
+  g.floorLum.assign(P, std::vector<float>(g.G, 0.0f));
   // The per-texel arrays, each allocated and zeroed by its own task: first touches of fresh
   // memory cost about 2.5 s per GiB on the 2-core machine of the benchmarks (page faults).
   for (uint32_t p = 0; p < P; ++p) {

@@ -74,6 +74,13 @@ class RayScene {
 };
 
 /// Sets flush-to-zero / denormals-are-zero for the calling thread (Embree's advice).
+/// Per texture: the mean of its pixels in linear RGB (sRGB decoded), or -1 where it is not a
+/// material's base-colour texture or cannot be read or decoded (src/radiosity/albedo.cpp).
+std::vector<glm::vec3> textureMeans(const Scene& scene);
+/// Per material: the reflectance light bounces with, albedo x its texture's mean (textureMeans;
+/// the albedo alone where there is none), clamped to [0, 1].
+std::vector<glm::vec3> reflectance(const Scene& scene, const std::vector<glm::vec3>& textureMeans);
+
 void enableFlushToZero();
 
 /// core/parallel.h's parallelFor with flush-to-zero set in every thread (Embree's advice): fn(i)

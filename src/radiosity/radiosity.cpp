@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <unordered_map>
 
@@ -98,7 +99,17 @@ DirectLight computeDirect(const ElementSet& set, const Punctual& P, unsigned thr
   parallelFor(n, threads, [&](size_t i) {
     std::vector<glm::vec3> v(4 * G);
     uint64_t visible = 0, blocked = 0;
-    for (int k = 0; k < 3; ++k) P.at(set.corners[i][k], set.normal[i], &v[k * G], &visible, &blocked);
+    // A corner on a border of its surface may lie in another surface's plane (the floor's corner
+    // at a wall, the wall's top edge at the ceiling): a shadow ray from there, lifted along the
+    // normal only, starts on that wall and leaves through it (a closed room was lit by the sun
+    // outside, and its reflection spread the light over every wall). The corner is evaluated a
+    // shadow offset inside its element instead.
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 c = set.corners[i][k], toCentre = set.centroid[i] - c;
+      const float l = glm::length(toCentre);
+      const glm::vec3 q = l > 2.0f * P.eps ? c + toCentre * (P.eps / l) : c;
+      P.at(q, set.normal[i], &v[k * G], &visible, &blocked);
+    }
     P.at(set.centroid[i], set.normal[i], &v[3 * G], &visible, &blocked);
     d.shadowBorder[i] = (visible & blocked) != 0;
     for (size_t g = 0; g < G; ++g) {
@@ -308,6 +319,7 @@ struct Solver {
   Units units;                      // what the solve works on (units.cpp)
   float unitSize = 0;
   std::unique_ptr<RayScene> rays;
+  std::vector<glm::vec3> rhoOfMaterial;   // albedo x texture mean (albedo.cpp)
 
   Solver(gpu::Context& g, const Scene& s, const PreparedMesh& m, const RadiosityOptions& opt, const Progress& p)
       : gpu(g), scene(s), mesh(m), o(opt), progress(p) {}
@@ -449,6 +461,16 @@ struct Solver {
         throw Error("radiosity: about " + std::to_string(count) + " elements at RadiosityOptions::maxElementSize " +
                     std::to_string(maxEdge) + " exceed RadiosityOptions::elementBudget " + std::to_string(o.elementBudget) +
                     " (raise RadiosityOptions::maxElementSize or RadiosityOptions::elementBudget)");
+    }
+
+    // The reflectance light bounces with: each material's colour times its texture's mean.
+    {
+      const std::vector<glm::vec3> means = textureMeans(scene);
+      rhoOfMaterial = reflectance(scene, means);
+      for (const Material& m : scene.materials)
+        if (m.albedoTexture >= 0 && size_t(m.albedoTexture) < means.size() && means[size_t(m.albedoTexture)].x < 0)
+          rep.warnings.push_back("radiosity: material '" + m.name + "': its base-colour texture cannot be read or "
+                                 "decoded; light bounces off it with the material's colour alone");
     }
 
     // ---- elements, then hard-shadow refinement (punctual lights only: they are known exactly).
@@ -593,6 +615,18 @@ struct Solver {
     rep.units = units.size();
     rep.iterations = J.iterations;
     rep.residuals = J.residuals;
+    // Stopped by maxIterations short of the tolerance: the light still bouncing is missing from
+    // every lightmap. A closed room whose albedo is 1 (or near it) never converges: 10,000
+    // iterations of a white box ended at a residual of 0.043 without a word.
+    if (o.bounces == 0 && !J.residuals.empty() && !(J.residuals.back() < o.tolerance)) {
+      char b[400];
+      std::snprintf(b, sizeof b,
+                    "radiosity: not converged after %u iterations (residual %.3g, tolerance %.3g): the light "
+                    "still bouncing is missing from the lightmaps; reflectance near 1 in a closed space "
+                    "converges slowly or never (lower the albedo, or set --bounces)",
+                    J.iterations, J.residuals.back(), double(o.tolerance));
+      rep.warnings.push_back(b);
+    }
     rep.formFactorEntries = F.col.size();
     rep.peakMemoryBytes = std::max(rep.peakMemoryBytes, double(F.col.size()) * 8.0 + double(set.size()) * 200.0);
     rep.secondsElements += since(t0);
@@ -648,7 +682,7 @@ struct Solver {
       }
     }
     std::vector<glm::vec3> rho(n);
-    for (size_t i = 0; i < n; ++i) rho[i] = glm::clamp(scene.materials[units.material[i]].albedo, 0.0f, 1.0f);
+    for (size_t i = 0; i < n; ++i) rho[i] = rhoOfMaterial[units.material[i]];
     JacobiResult J = solveJacobi(gpuSolver ? &gpu : nullptr, F, rho, units.area, in, o.tolerance, o.bounces,
                                  o.maxIterations, o.threads);
     if (o.ambient > 0) addAmbient(J, in, rho, F);

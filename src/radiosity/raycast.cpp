@@ -34,6 +34,10 @@ RayScene::RayScene(const ElementSet& set) : impl_(std::make_unique<Impl>()) {
   if (!impl_->device) throw Error("radiosity: Embree device creation failed", Error::System);
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  // Watertight: without it a ray through the shared edge or vertex of two triangles can pass
+  // between them (a shadow ray from inside a closed room through a wall's tessellation lit the
+  // texel with the sun outside; the reference in tools/reference sets the same flag).
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   const size_t n = set.size();
   // Embree reads vertex buffers 16 bytes at a time: one extra vertex of padding.

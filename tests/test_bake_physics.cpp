@@ -1,0 +1,257 @@
+// Lit scenes checked against what physics says by hand: no light through closed walls, a light
+// group's lightmap that does not depend on the other groups, textured albedo in the bounce, and
+// a solve that stops short of its tolerance says so.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/png.h"
+#include "radatlas/bake.h"
+#include "support/test_support.h"
+
+using namespace radatlas;
+
+namespace {
+
+// A quad a-b-c-d cut into an n x n grid of quads (two triangles each), wound as a-b-c.
+void addGrid(Object& o, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, int n, uint32_t mat) {
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      auto at = [&](float u, float v) { return a + (b - a) * u + (d - a) * v + (c - b - d + a) * (u * v); };
+      const float u0 = float(i) / n, u1 = float(i + 1) / n, v0 = float(j) / n, v1 = float(j + 1) / n;
+      const uint32_t base = uint32_t(o.positions.size());
+      for (const glm::vec3& p : {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}) o.positions.push_back(p);
+      o.triangles.push_back({base, base + 1, base + 2});
+      o.triangles.push_back({base, base + 2, base + 3});
+      for (int k = 0; k < 2; ++k) {
+        o.triangleMaterial.push_back(mat);
+        o.triangleFace.push_back(uint32_t(o.triangleFace.size()));
+      }
+    }
+}
+
+Material material(const char* name, glm::vec3 albedo) {
+  Material m;
+  m.name = name;
+  m.albedo = albedo;
+  return m;
+}
+
+// The six walls of the box lo..hi facing inwards, each an n x n grid; material of the floor
+// (y = lo.y) `floorMat`, of the others `wallMat`.
+Object closedBox(glm::vec3 lo, glm::vec3 hi, int n, uint32_t floorMat, uint32_t wallMat) {
+  Object o;
+  o.name = "box";
+  const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
+                          {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  addGrid(o, p[0], p[4], p[5], p[1], n, floorMat);   // floor, normal +y
+  addGrid(o, p[3], p[2], p[6], p[7], n, wallMat);    // ceiling, -y
+  addGrid(o, p[0], p[1], p[2], p[3], n, wallMat);    // z = lo, +z
+  addGrid(o, p[4], p[7], p[6], p[5], n, wallMat);    // z = hi, -z
+  addGrid(o, p[0], p[3], p[7], p[4], n, wallMat);    // x = lo, +x
+  addGrid(o, p[1], p[5], p[6], p[2], n, wallMat);    // x = hi, -x
+  return o;
+}
+
+BakeOptions quick(uint32_t res) {
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = res;
+  o.radiosity.hemicubeResolution = 32;
+  return o;
+}
+
+const Lightmap& groupOf(const BakeResult& r, const std::string& name) {
+  for (const Lightmap& lm : r.lightmaps)
+    if (lm.group == name) return lm;
+  throw Error("no group " + name);
+}
+
+// World point of every texel whose centre lies well inside a prepared triangle (page 0).
+struct TexelPoint {
+  size_t texel;
+  glm::vec3 p;
+  uint32_t triangle;
+};
+std::vector<TexelPoint> texelPoints(const BakeResult& r) {
+  std::vector<TexelPoint> out;
+  const float W = float(r.atlas.width), H = float(r.atlas.height);
+  for (uint32_t t = 0; t < r.mesh.triangles.size(); ++t) {
+    if (!r.atlas.trianglePage.empty() && r.atlas.trianglePage[t] != 0) continue;
+    const glm::vec2 a = r.atlas.cornerUV[3 * t] * glm::vec2(W, H), b = r.atlas.cornerUV[3 * t + 1] * glm::vec2(W, H),
+                    c = r.atlas.cornerUV[3 * t + 2] * glm::vec2(W, H);
+    const float den = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+    if (std::abs(den) < 1e-9f) continue;
+    const glm::vec2 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    for (int y = int(lo.y); y <= int(hi.y) && y < int(H); ++y)
+      for (int x = int(lo.x); x <= int(hi.x) && x < int(W); ++x) {
+        const glm::vec2 q(float(x) + 0.5f, float(y) + 0.5f);
+        const float l0 = ((b.y - c.y) * (q.x - c.x) + (c.x - b.x) * (q.y - c.y)) / den;
+        const float l1 = ((c.y - a.y) * (q.x - c.x) + (a.x - c.x) * (q.y - c.y)) / den;
+        const float l2 = 1 - l0 - l1;
+        if (std::min({l0, l1, l2}) < 0.02f) continue;
+        const glm::uvec3 T = r.mesh.triangles[t];
+        out.push_back({size_t(y) * r.atlas.width + size_t(x),
+                       l0 * r.mesh.positions[T.x] + l1 * r.mesh.positions[T.y] + l2 * r.mesh.positions[T.z], t});
+      }
+  }
+  return out;
+}
+
+}  // namespace
+
+// A closed box (each wall a grid, so rays meet shared edges) under a sun and a point light
+// outside it is dark inside. Before, shadow rays slipped between two triangles of a wall at
+// their shared edge (Embree without RTC_SCENE_FLAG_ROBUST: texels lit at 0.23 inside a room), and
+// element corners on the room's edges, lifted along the normal only, started on the adjacent
+// wall and left through it (their light, reflected, reached every wall: mean 0.023).
+TEST(BakePhysics, ClosedBoxIsDarkUnderLightsOutsideIt) {
+  Scene scene;
+  scene.source = "test:closed-box";
+  scene.materials = {material("white", glm::vec3(0.8f))};
+  scene.objects = {closedBox({-2, 0, -2}, {2, 3, 2}, 4, 0, 0)};
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+  sun.intensity = 3.0f;
+  sun.group = "sun";
+  Light bulb;
+  bulb.type = Light::Type::Point;
+  bulb.position = {0.5f, 5.0f, 0.3f};
+  bulb.intensity = 30.0f;
+  bulb.group = "bulb";
+  scene.lights = {sun, bulb};
+  const BakeResult r = bakeScene(test::gpu(), scene, quick(96));
+  // What the sun would give a floor it reached: E cos / pi.
+  const float open = 3.0f * 0.95f / float(M_PI);
+  for (const char* g : {"sun", "bulb"}) {
+    float worst = 0;
+    size_t lit = 0;
+    for (const glm::vec4& t : groupOf(r, g).levels[0].texels) {
+      worst = std::max({worst, t.x, t.y, t.z});
+      lit += t.x > 0 || t.y > 0 || t.z > 0;
+    }
+    std::printf("%s: brightest texel inside the closed box %.3g (%zu texels lit)\n", g, worst, lit);
+    EXPECT_LT(worst, 1e-4f * open) << g;
+  }
+  for (size_t g = 0; g < r.radiosity.groups.size(); ++g) {
+    float worst = 0;
+    for (const glm::vec3& c : r.radiosity.groups[g].cornerIrradiance) worst = std::max({worst, c.x, c.y, c.z});
+    EXPECT_LT(worst, 1e-4f * open) << "element solution of " << r.radiosity.groups[g].name;
+  }
+  test::expectNoValidationMessages();
+}
+
+// A spot's lightmap is its own whatever else lights the scene: on a floor under a spot (group
+// "spot") and a sun 40 times brighter (group "sun"), the spot's texels follow I cos / d^2 x the
+// cone falloff. The interpolation used to judge the neighbours' spread on the sum of the groups,
+// so the spot's cone edge, small beside the sun, was interpolated across: +46% there.
+TEST(BakePhysics, DimGroupBesideABrightGroupKeepsItsShape) {
+  Scene scene;
+  scene.source = "test:spot-and-sun";
+  scene.materials = {material("grey", glm::vec3(0.5f))};
+  Object floor;
+  floor.name = "floor";
+  addGrid(floor, {-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, 8, 0);
+  scene.objects = {floor};
+  Light spot;
+  spot.type = Light::Type::Spot;
+  spot.position = {-1, 2, 0};
+  spot.direction = {0, -1, 0};
+  spot.intensity = 200.0f / float(4 * M_PI);
+  spot.innerConeAngle = float(10 * M_PI / 180);
+  spot.outerConeAngle = float(40 * M_PI / 180);
+  spot.group = "spot";
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = {0, -1, 0};
+  sun.intensity = 60.0f;
+  sun.group = "sun";
+  scene.lights = {spot, sun};
+  const BakeResult r = bakeScene(test::gpu(), scene, quick(256));
+  const Lightmap& lm = groupOf(r, "spot");
+  const float ci = std::cos(spot.innerConeAngle), co = std::cos(spot.outerConeAngle);
+  const float peak = spot.intensity / 4.0f / float(M_PI);
+  double worst = 0;
+  size_t n = 0;
+  for (const TexelPoint& tp : texelPoints(r)) {
+    const glm::vec3 d = spot.position - tp.p;
+    const float r2 = glm::dot(d, d), dist = std::sqrt(r2), c = d.y / dist;
+    const float t = std::clamp((c - co) / (ci - co), 0.0f, 1.0f);
+    const float want = spot.intensity * c / r2 * t * t / float(M_PI);
+    if (want < 0.05f * peak) continue;   // the cone's rim, where a texel's width is most of the value
+    const float got = lm.levels[0].texels[tp.texel].x;
+    worst = std::max(worst, std::abs(double(got) / want - 1));
+    ++n;
+  }
+  std::printf("spot beside a bright sun: %zu texels, worst %.2f%% off I cos / d^2 x cone\n", n, 100 * worst);
+  ASSERT_GT(n, 1000u);
+  EXPECT_LT(worst, 0.08);
+  test::expectNoValidationMessages();
+}
+
+// The light a textured surface reflects is its colour times its texture: a white floor colour
+// with a dark texture (sRGB 20: linear 0.007) bounces as a floor of colour 0.007 does. Before,
+// the texture was ignored: the ceiling of a room with such a floor got 62% more light.
+TEST(BakePhysics, TexturedAlbedoBouncesWithItsTexture) {
+  std::vector<uint8_t> px(8 * 8 * 4, 20);
+  for (size_t i = 3; i < px.size(); i += 4) px[i] = 255;
+  Texture dark;
+  dark.encoded = encodePngRgba(px.data(), 8, 8);
+  dark.mimeType = "image/png";
+  auto room = [&](bool textured) {
+    Scene s;
+    s.source = textured ? "test:textured-floor" : "test:dark-floor";
+    Material floorMat = material("floor", glm::vec3(textured ? 1.0f : 0.00699541f));
+    if (textured) {
+      floorMat.albedoTexture = 0;
+      s.textures = {dark};
+    }
+    s.materials = {floorMat, material("wall", glm::vec3(0.7f))};
+    s.objects = {closedBox({-2, 0, -2}, {2, 3, 2}, 2, 0, 1)};
+    Light l;
+    l.position = {0.0f, 2.5f, 0.0f};
+    l.intensity = 10.0f;
+    s.lights = {l};
+    return s;
+  };
+  auto ceilingMean = [](const BakeResult& r) {
+    double s = 0;
+    size_t n = 0;
+    for (const TexelPoint& tp : texelPoints(r))
+      if (tp.p.y > 2.999f) s += r.lightmaps[0].levels[0].texels[tp.texel].x, ++n;
+    return n ? s / double(n) : 0.0;
+  };
+  const BakeResult textured = bakeScene(test::gpu(), room(true), quick(96));
+  const BakeResult plain = bakeScene(test::gpu(), room(false), quick(96));
+  const double a = ceilingMean(textured), b = ceilingMean(plain);
+  std::printf("ceiling mean: textured floor %.4f, floor of the texture's colour %.4f\n", a, b);
+  ASSERT_GT(b, 0.0);
+  EXPECT_NEAR(a / b, 1.0, 0.02);
+  test::expectNoValidationMessages();
+}
+
+// A solve stopped by maxIterations short of its tolerance is a warning: a closed white box
+// (albedo 1) never converges, and before, 10,000 iterations ended there without a word.
+TEST(BakePhysics, UnconvergedSolveWarns) {
+  Scene scene;
+  scene.source = "test:white-box";
+  scene.materials = {material("white", glm::vec3(1.0f))};
+  scene.objects = {closedBox({-1, 0, -1}, {1, 2, 1}, 1, 0, 0)};
+  Light l;
+  l.position = {0.0f, 1.0f, 0.0f};
+  scene.lights = {l};
+  BakeOptions o = quick(32);
+  o.radiosity.maxIterations = 20;
+  const BakeResult r = bakeScene(test::gpu(), scene, o);
+  EXPECT_EQ(r.radiosity.report.iterations, 20u);
+  bool warned = false;
+  for (const std::string& w : r.radiosity.report.warnings) warned |= w.find("not converged after 20 iterations") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // A box that converges says nothing of it.
+  scene.materials[0].albedo = glm::vec3(0.5f);
+  const BakeResult ok = bakeScene(test::gpu(), scene, quick(32));
+  for (const std::string& w : ok.radiosity.report.warnings) EXPECT_EQ(w.find("not converged"), std::string::npos) << w;
+  test::expectNoValidationMessages();
+}
