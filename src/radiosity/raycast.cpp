@@ -36,6 +36,10 @@ RayScene::RayScene(const ElementSet& set) : impl_(std::make_unique<Impl>()) {
   if (!impl_->device) throw Error("radiosity: Embree device creation failed", Error::System);
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  // Watertight: without it a ray through the shared edge or vertex of two triangles can pass
+  // between them (a shadow ray from inside a closed room through a wall's tessellation lit the
+  // texel with the sun outside; the reference in tools/reference sets the same flag).
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   if (!set.seeThroughMaterial.empty())
     for (uint32_t i = 0; i < set.size(); ++i)
       if (!set.seeThrough(i)) impl_->elementOf.push_back(i);
