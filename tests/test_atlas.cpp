@@ -676,6 +676,67 @@ TEST(Atlas, EveryInputTriangleGetsUVs) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ChainWeldedCornersKeepTheirPreparedCornersUVs) {
+  // Points closer than the weld distance (1e-6 D, D = 1243 here) weld transitively to the first of
+  // their chain: x = 0.002, 0.003, 0.00405 become one point at 0.002, so the corner at 0.00405
+  // moved 2.05e-3, farther than the 1.42e-3 to its neighbour at 0.0054675 (not welded). Input
+  // corners were matched to prepared corners by nearest position, and two corners of one triangle
+  // took that neighbour's UV: a zero-area UV triangle and a chart torn at that vertex (atlas-metrics:
+  // two charts touching the same texels, 335 texel conflicts at 1024^2). The duplicate of that
+  // triangle lost its chart the same way (two corners on one twin corner).
+  Scene s;
+  Object o;
+  const float xs[4] = {0.002f, 0.003f, 0.00405f, 0.0054675f};
+  for (float y : {300.0f, 600.0f})
+    for (float x : xs) o.positions.push_back({x, y, 0.0f});
+  o.positions.push_back({661.92f, 300.0f, 0.0f});
+  o.positions.push_back({1206.35f, 300.0f, 0.0f});
+  o.positions.push_back({1206.35f, 600.0f, 0.0f});
+  o.positions.push_back({661.92f, 600.0f, 0.0f});
+  for (uint32_t c = 0; c < 3; ++c) {
+    o.triangles.push_back({c, c + 1, c + 5});
+    o.triangles.push_back({c, c + 5, c + 4});
+  }
+  o.triangles.push_back({8, 9, 10});
+  o.triangles.push_back({8, 10, 11});
+  o.triangles.push_back({2, 3, 7});  // a duplicate of triangle 4
+  const size_t n = o.triangles.size();
+  o.triangleMaterial.assign(n, 0);
+  o.triangleFace.resize(n);
+  std::iota(o.triangleFace.begin(), o.triangleFace.end(), 0u);
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 4u);  // columns 0 and 1 collapse onto the welded point
+  ASSERT_EQ(m.removed.size(), 5u);
+  for (const glm::uvec2 size : {glm::uvec2(1024, 1024), glm::uvec2(1000, 1537)}) {
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    const auto uvs = inputLightmapUVs(s, m, a);
+    ASSERT_EQ(uvs[0].size(), 3 * n);
+    auto area = [&](size_t t) {
+      const glm::dvec2 p(uvs[0][3 * t]), q(uvs[0][3 * t + 1]), r(uvs[0][3 * t + 2]);
+      return 0.5 * ((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x)) * double(size.x) * size.y;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const int32_t t = m.sourceToPrepared[0][i];
+      if (t < 0) continue;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(uvs[0][3 * i + k], a.cornerUV[3 * size_t(t) + k]) << i << " " << k;
+      EXPECT_NE(area(i), 0.0) << i;
+    }
+    // One chart over the strip: input vertex 2 has one UV in both of its kept triangles.
+    EXPECT_EQ(uvs[0][3 * 4], uvs[0][3 * 5]);
+    // The duplicate has a chart of its own over the twin's three distinct corners.
+    EXPECT_NE(area(n - 1), 0.0);
+    std::vector<glm::vec2> corners;
+    for (const glm::vec2& uv : uvs[0]) corners.push_back(uv * glm::vec2(size));
+    const auto counts = gpu::countTrianglesCpu(corners, size.x, size.y, gpu::Coverage::Centre, 16);
+    EXPECT_LE(*std::max_element(counts.begin(), counts.end()), 1u);
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
   // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart

@@ -3,6 +3,7 @@
 // segment() gives them charts like any other (docs/ATLAS.md, pipeline step 6).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "atlas/build.h"
 
@@ -14,6 +15,35 @@ bool removedCorners(const Scene& scene, const RemovedTriangle& rt, glm::vec3 (&p
   const glm::uvec3 in = obj.triangles[rt.triangle];
   if (std::max({in.x, in.y, in.z}) >= obj.positions.size()) return false;
   p[0] = obj.positions[in.x], p[1] = obj.positions[in.y], p[2] = obj.positions[in.z];
+  return true;
+}
+
+int preparedCorner(const PreparedMesh& pm, uint32_t t, int k) {
+  const bool turned = t < pm.turnedOver.size() && pm.turnedOver[t];
+  return turned ? (3 - k) % 3 : k;
+}
+
+bool duplicateCorners(const Scene& scene, const PreparedMesh& pm, const RemovedTriangle& rt, int (&corner)[3]) {
+  if (rt.reason != RemovalReason::Duplicate || rt.twin >= pm.triangles.size()) return false;
+  glm::vec3 p[3];
+  if (!removedCorners(scene, rt, p)) return false;
+  if (rt.twin >= pm.triangleObject.size() || rt.twin >= pm.triangleSource.size()) return false;
+  const RemovedTriangle twinSource{pm.triangleObject[rt.twin], pm.triangleSource[rt.twin], RemovalReason::Duplicate};
+  glm::vec3 q[3];
+  if (!removedCorners(scene, twinSource, q)) return false;
+  // The six permutations, identity first (ties keep the input order).
+  static constexpr int kPerm[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+  int best = 0;
+  double bestCost = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < 6; ++s) {
+    double cost = 0;
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3 d = glm::dvec3(p[k]) - glm::dvec3(q[kPerm[s][k]]);
+      cost += glm::dot(d, d);
+    }
+    if (cost < bestCost) bestCost = cost, best = s;
+  }
+  for (int k = 0; k < 3; ++k) corner[k] = preparedCorner(pm, rt.twin, kPerm[best][k]);
   return true;
 }
 
@@ -37,14 +67,9 @@ bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8
     const Object& obj = scene.objects[rt.object];
     if (rt.reason == RemovalReason::Duplicate && rt.twin < nt) {
       const glm::uvec3 tw = pm.triangles[rt.twin];
-      glm::uvec3 d;
-      for (int k = 0; k < 3; ++k) {
-        int best = 0;
-        float bd = glm::distance(p[k], pm.positions[tw[0]]);
-        for (int j = 1; j < 3; ++j)
-          if (float dj = glm::distance(p[k], pm.positions[tw[j]]); dj < bd) bd = dj, best = j;
-        d[k] = tw[best];
-      }
+      int corner[3];
+      if (!duplicateCorners(scene, pm, rt, corner)) continue;
+      const glm::uvec3 d(tw[corner[0]], tw[corner[1]], tw[corner[2]]);
       if (d.x == d.y || d.y == d.z || d.x == d.z) continue;
       extra.push_back(d);
       extraMaterial.push_back(rt.twin < pm.triangleMaterial.size() ? pm.triangleMaterial[rt.twin] : 0);

@@ -63,6 +63,20 @@ bool augment(const Scene& scene, const PreparedMesh& pm, const std::vector<uint8
 /// object, triangle or vertex indices are out of range. Cost: O(1).
 bool removedCorners(const Scene& scene, const RemovedTriangle& rt, glm::vec3 (&p)[3]);
 
+/// The corner of prepared triangle t that holds corner k of its input triangle: prepareMesh keeps
+/// the input order and turns a triangle over by swapping corners 1 and 2 (PreparedMesh::turnedOver).
+/// Not by nearest position: a welded point can move farther than the distance to another corner
+/// (a chain of close points welds to its first one), and two input corners then took the UV of
+/// one prepared corner (a zero-area UV triangle and a chart torn at that vertex). Cost: O(1).
+int preparedCorner(const PreparedMesh& pm, uint32_t t, int k);
+
+/// A removed duplicate's corners on its twin (PreparedMesh::triangles[rt.twin]): corner[k] is the
+/// twin's prepared corner that input corner k of `rt` duplicates. The three are distinct: the
+/// permutation of the twin's input corners nearest to rt's (least sum of squared distances; exact
+/// duplicates match at distance 0), mapped by preparedCorner. False when rt is no duplicate or an
+/// index is out of range. Cost: O(1).
+bool duplicateCorners(const Scene& scene, const PreparedMesh& pm, const RemovedTriangle& rt, int (&corner)[3]);
+
 /// A removed zero-area triangle with an edge that is also an edge of a prepared triangle (same
 /// end points, exactly): each of its corners copies the UV of prepared corner `corner[k]`
 /// (3 t + k), the third corner that of the nearer end, so that its UVs are a segment of that

@@ -10,6 +10,7 @@
 #include "core/png.h"
 
 #include "core/file.h"
+#include "atlas/build.h"
 #include "atlas/chart.h"
 #include "radatlas/atlas.h"
 
@@ -53,21 +54,11 @@ std::vector<std::vector<glm::vec2>> inputLightmap(const Scene& scene, const Prep
   std::vector<std::vector<glm::vec2>> out(scene.objects.size());
   if (pages) pages->assign(scene.objects.size(), {});
   auto pageOfPrepared = [&](uint32_t t) { return t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0u; };
-  // Corner k of prepared triangle t that sits at input position p (prepared corners keep the
-  // input order unless prepareMesh turned the triangle over, and welding may move a point, so
-  // match by nearest position).
-  auto matchCorners = [&](uint32_t t, const Object& obj, const glm::uvec3& in, glm::vec2* uv) {
-    const glm::uvec3 f = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const glm::vec3 p = obj.positions[in[k]];
-      int best = k;
-      float bd = glm::distance(p, mesh.positions[f[k]]);
-      for (int j = 0; j < 3; ++j) {
-        const float d = glm::distance(p, mesh.positions[f[j]]);
-        if (d < bd) bd = d, best = j;
-      }
-      uv[k] = atlas.cornerUV[3 * t + best];
-    }
+  // Input corner k of kept triangle t is its prepared corner preparedCorner(t, k) (never the
+  // nearest by position: welding can move a point past another corner); a duplicate's corners
+  // are those of its twin that duplicateCorners gives.
+  auto keptCorners = [&](uint32_t t, glm::vec2* uv) {
+    for (int k = 0; k < 3; ++k) uv[k] = atlas.cornerUV[3 * t + atlas::preparedCorner(mesh, t, k)];
   };
   // Prepared vertices sorted by position, and one corner of each, for removed triangles.
   std::vector<uint32_t> byPos(mesh.positions.size());
@@ -111,7 +102,7 @@ std::vector<std::vector<glm::vec2>> inputLightmap(const Scene& scene, const Prep
                                ? mesh.sourceToPrepared[o][i]
                                : std::numeric_limits<int32_t>::min();
       if (code >= 0 && size_t(code) < mesh.triangles.size() && atlas.cornerUV.size() >= 3 * mesh.triangles.size()) {
-        matchCorners(uint32_t(code), obj, obj.triangles[i], &uv[3 * i]);
+        keptCorners(uint32_t(code), &uv[3 * i]);
         setPage(i, pageOfPrepared(uint32_t(code)));
         continue;
       }
@@ -123,9 +114,10 @@ std::vector<std::vector<glm::vec2>> inputLightmap(const Scene& scene, const Prep
           setPage(i, ri < atlas.removedPage.size() ? atlas.removedPage[ri] : 0u);
           continue;
         }
+        int corner[3];
         if (r.reason == RemovalReason::Duplicate && r.twin < mesh.triangles.size() &&
-            atlas.cornerUV.size() >= 3 * mesh.triangles.size()) {
-          matchCorners(r.twin, obj, obj.triangles[i], &uv[3 * i]);
+            atlas.cornerUV.size() >= 3 * mesh.triangles.size() && atlas::duplicateCorners(scene, mesh, r, corner)) {
+          for (int k = 0; k < 3; ++k) uv[3 * i + k] = atlas.cornerUV[3 * r.twin + corner[k]];
           setPage(i, pageOfPrepared(r.twin));
           continue;
         }
