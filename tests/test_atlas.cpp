@@ -737,6 +737,36 @@ TEST(Atlas, ChainWeldedCornersKeepTheirPreparedCornersUVs) {
   test::expectNoValidationMessages();
 }
 
+TEST(Atlas, ReportCountsThinChartsAtTheEvaluatorsSnapping) {
+  // A needle 100 long and 1e-4 wide: the minimum footprint thickens it to a sliver about 0.002
+  // texel wide across a row of texel centres (512 of them at 1024^2). The report counted the page
+  // at the GPU's 1/256-texel snapping, where that sliver has zero area: utilization 0 where the
+  // evaluator (1/65536) finds 512 centres, and a fold in such a chart would not be seen either.
+  Scene s;
+  Object o;
+  o.positions = {{0, 0, 0}, {100, 0, 0.0003f}, {100, 0.0001f, 0.00015f}};
+  o.triangles = {{0, 1, 2}};
+  o.triangleMaterial = {0};
+  o.triangleFace = {0};
+  s.objects.push_back(o);
+  s.materials.push_back(Material{});
+  const PreparedMesh m = prepareMesh(s);
+  ASSERT_EQ(m.triangles.size(), 1u);
+  for (const glm::uvec2 size : {glm::uvec2(1024, 1024), glm::uvec2(1000, 1537), glm::uvec2(333, 333)}) {
+    AtlasOptions ao;
+    ao.width = size.x, ao.height = size.y;
+    const Atlas a = buildAtlas(test::gpu(), s, m, ao);
+    std::vector<glm::vec2> corners;
+    for (const glm::vec2& uv : a.cornerUV) corners.push_back(uv * glm::vec2(size));
+    const auto counts = gpu::countTrianglesCpu(corners, size.x, size.y, gpu::Coverage::Centre, 16);
+    const size_t used = size_t(std::count_if(counts.begin(), counts.end(), [](uint32_t c) { return c != 0; }));
+    EXPECT_GT(used, 0u) << size.x << "x" << size.y;
+    EXPECT_EQ(a.report.utilization, double(used) / (double(size.x) * size.y)) << size.x << "x" << size.y;
+    EXPECT_EQ(a.report.chartsWithoutCentre, 0u);
+  }
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   // At 1000 x 1537 a texel corner k / 1537 is not a float that gives k back when multiplied by 1537
   // (it lands 1e-5 texel inside a texel square and touches it: a texel conflict with the chart

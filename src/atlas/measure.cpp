@@ -16,52 +16,61 @@ double triangleArea(const PreparedMesh& m, uint32_t t) {
 
 namespace {
 
-/// Exact CPU centre counts (the same rule as the GPU raster); cheaper than a GPU pass plus
-/// readback for one image on lavapipe, and independent of the device.
-/// Exact centre counts of one chart in a window of its own (see countChartCentres).
-std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::vector<glm::vec2>& local) {
+/// Exact CPU centre counts of one chart in a window of its own, at the evaluator's 1/65536-texel
+/// snapping (at the GPU's 1/256 a sliver the packer thickened or shifted to cover a centre, by a
+/// margin of 1/1024 texel, can snap to zero area). The window's first texel is `origin`, an
+/// integer translation of the corners, which keeps the counts and is exact in float for texel
+/// coordinates under 2^24. The exact integer edge functions stay within 64 bits for windows under
+/// 4096 texels a side (larger ones use 1/256).
+std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::vector<glm::vec2>& local,
+                                  glm::ivec2* origin = nullptr, glm::uvec2* windowSize = nullptr) {
   glm::vec2 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   for (const glm::vec2& p : corners) lo = glm::min(lo, p), hi = glm::max(hi, p);
   const glm::vec2 o = glm::floor(lo);
   const glm::uvec2 size = glm::uvec2(glm::max(glm::ceil(hi - o), glm::vec2(1.0f))) + 1u;
   local.resize(corners.size());
   for (size_t i = 0; i < corners.size(); ++i) local[i] = corners[i] - o;
-  // 1/65536-texel snapping, as the evaluator's: at the GPU's 1/256 a sliver the packer thickened
-  // to cover a centre (by a margin of 1/1024 texel) can snap to zero area. The exact integer edge
-  // functions stay within 64 bits for windows under 4096 texels a side.
+  if (origin) *origin = glm::ivec2(o);
+  if (windowSize) *windowSize = size;
   const uint32_t bits = std::max(size.x, size.y) < 4096 ? 16 : 8;
   return gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre, bits);
 }
 
-/// Texel centres each chart covers (exact CPU rule), in a window of its own: an integer
-/// translation keeps the count and is exact in float for texel coordinates under 2^24.
-void countChartCentres(const std::vector<std::vector<glm::vec2>>& chartCorners, uint32_t minTexels, Atlas& atlas) {
-  std::vector<glm::vec2> local;
-  for (const std::vector<glm::vec2>& corners : chartCorners) {
-    if (corners.empty()) continue;
-    const std::vector<uint32_t> counts = chartCounts(corners, local);
-    size_t n = 0;
-    for (uint32_t c : counts) n += c != 0;
-    atlas.report.chartsWithoutCentre += n == 0;
-    atlas.report.chartsUnderMinimum += n < minTexels;
-  }
-}
-
-/// Each page's counts are the sum of its charts' (one image at a time, no copy of the corners).
-void countTexels(const Placed& placed, Atlas& atlas) {
+/// Per page, the sum of its charts' counts, each chart counted in a window of its own
+/// (chartCounts) and added at its place: the page's utilization and overlap texels at the same
+/// snapping as the evaluator's (a whole 32768-texel page cannot be rasterised at 1/65536 in 64
+/// bits; at 1/256 the report counted 0.010 of a page of needles the evaluator found 0.132 of).
+/// The same windows give each chart's own centre count (chartsWithoutCentre, chartsUnderMinimum).
+void countTexels(const Placed& placed, uint32_t minTexels, Atlas& atlas) {
   size_t usedTexels = 0;
   std::vector<uint32_t> counts;
+  std::vector<glm::vec2> local;
+  const int64_t W = atlas.width, H = atlas.height;
   for (uint32_t p = 0; p < atlas.pages; ++p) {
     bool any = false;
     for (size_t c = 0; c < placed.chartCorners.size(); ++c) {
-      if (placed.chartPage[c] != p || placed.chartCorners[c].empty()) continue;
-      if (!any) counts.assign(size_t(atlas.width) * atlas.height, 0), any = true;
-      gpu::addTrianglesCpu(placed.chartCorners[c], atlas.width, atlas.height, gpu::Coverage::Centre, counts);
+      const std::vector<glm::vec2>& corners = placed.chartCorners[c];
+      if (placed.chartPage[c] != p || corners.empty()) continue;
+      if (!any) counts.assign(size_t(W) * size_t(H), 0), any = true;
+      glm::ivec2 o;
+      glm::uvec2 size;
+      const std::vector<uint32_t> own = chartCounts(corners, local, &o, &size);
+      size_t n = 0;
+      for (int64_t j = 0; j < int64_t(size.y); ++j)
+        for (int64_t i = 0; i < int64_t(size.x); ++i) {
+          const uint32_t v = own[size_t(j) * size.x + size_t(i)];
+          if (v == 0) continue;
+          ++n;
+          const int64_t x = o.x + i, y = o.y + j;
+          if (x >= 0 && x < W && y >= 0 && y < H) counts[size_t(y) * size_t(W) + size_t(x)] += v;
+        }
+      atlas.report.chartsWithoutCentre += n == 0;
+      atlas.report.chartsUnderMinimum += n < minTexels;
     }
     if (!any) continue;
     for (uint32_t c : counts) usedTexels += c != 0, atlas.report.overlapTexels += c > 1;
   }
-  atlas.report.utilization = double(usedTexels) / (double(atlas.width) * double(atlas.height) * double(atlas.pages));
+  atlas.report.utilization = double(usedTexels) / (double(W) * double(H) * double(atlas.pages));
 }
 
 /// L2 and Linf stretch of the final UVs, normalised so that the UV area equals the 3D area.
@@ -109,8 +118,7 @@ std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& char
 
 void measure(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, const Placed& placed, uint32_t minTexels,
              Atlas& atlas) {
-  countTexels(placed, atlas);
-  countChartCentres(placed.chartCorners, minTexels, atlas);
+  countTexels(placed, minTexels, atlas);
   stretch(mesh, allUV, atlas);
 }
 
