@@ -677,7 +677,7 @@ TEST(Atlas, EveryInputTriangleGetsUVs) {
 }
 
 TEST(Atlas, ChainWeldedCornersKeepTheirPreparedCornersUVs) {
-  // Points closer than the weld distance (1e-6 D, D = 1243 here) weld transitively to the first of
+  // Points closer than the weld distance (here 1e-6 D, D = 1243) weld transitively to the first of
   // their chain: x = 0.002, 0.003, 0.00405 become one point at 0.002, so the corner at 0.00405
   // moved 2.05e-3, farther than the 1.42e-3 to its neighbour at 0.0054675 (not welded). Input
   // corners were matched to prepared corners by nearest position, and two corners of one triangle
@@ -706,7 +706,9 @@ TEST(Atlas, ChainWeldedCornersKeepTheirPreparedCornersUVs) {
   std::iota(o.triangleFace.begin(), o.triangleFace.end(), 0u);
   s.objects.push_back(o);
   s.materials.push_back(Material{});
-  const PreparedMesh m = prepareMesh(s);
+  PrepareOptions po;
+  po.weldTolerance = 1e-6;
+  const PreparedMesh m = prepareMesh(s, po);
   ASSERT_EQ(m.triangles.size(), 4u);  // columns 0 and 1 collapse onto the welded point
   ASSERT_EQ(m.removed.size(), 5u);
   for (const glm::uvec2 size : {glm::uvec2(1024, 1024), glm::uvec2(1000, 1537)}) {

@@ -24,7 +24,7 @@ struct PrepareOptions {
   /// positions only (-0 equals 0). A welded point takes the position of its lowest-numbered
   /// input vertex (objects in order, then vertices in order). Must be finite and in [0, 0.1];
   /// otherwise Error.
-  double weldTolerance = 1e-6;
+  double weldTolerance = 1e-7;
   /// Drop zero-area triangles. Zero area means: two corners have the same welded point, or
   /// the triangle's smallest height (2 * area / longest edge, in double on welded positions)
   /// is at most weldDistance (exactly 0 when weldTolerance is 0). A sliver taller than that
