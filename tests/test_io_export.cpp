@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -395,4 +396,36 @@ TEST(IoExport, MultiPageLightmapsPerPrimitive) {
   bad[0].pop_back();
   EXPECT_THROW(writeGltf(dir + "/bad.glb", f.scene, eo), Error);
   EXPECT_FALSE(fs::exists(dir + "/bad.glb"));
+}
+
+TEST(IoExport, EmissionTextureWithoutEmissionColourStaysDark) {
+  // An emissive texture on a material whose emission colour is 0 (glTF emissiveTexture with the
+  // default emissiveFactor, MTL map_Ke without Ke) emits nothing in the bake; the export wrote
+  // emissiveFactor [1, 1, 1] for it, so scene.glb glowed where the lightmap is dark and, read
+  // again, had one more light source. A material that emits keeps its factor and texture.
+  Fixture f;
+  ASSERT_EQ(f.scene.materials.size(), 2u);
+  Material& dark = f.scene.materials[0];
+  Material& lamp = f.scene.materials[1];
+  ASSERT_GE(dark.albedoTexture, 0);
+  ASSERT_EQ(dark.emission, glm::vec3(0.0f));
+  ASSERT_GT(lamp.emission.x, 1.0f);
+  dark.emissionTexture = lamp.emissionTexture = dark.albedoTexture;
+  const std::string dir = test::tempDir();
+  writeGltf(dir + "/e.glb", f.scene, f.options);
+  const Scene back = importScene(dir + "/e.glb");
+  std::set<std::string> emitting;  // names: a material may be written once per UV variant and page
+  for (const Material& m : back.materials) {
+    if (m.name == dark.name) {
+      EXPECT_EQ(m.emission, glm::vec3(0.0f));
+      EXPECT_EQ(m.emissionTexture, -1);
+    }
+    if (m.name == lamp.name) {
+      EXPECT_LT(glm::length(m.emission - lamp.emission), 1e-4f);
+      EXPECT_GE(m.emissionTexture, 0);
+    }
+    if (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0) emitting.insert(m.name);
+  }
+  EXPECT_EQ(emitting, std::set<std::string>{lamp.name});
+  validate(dir + "/e.glb");
 }

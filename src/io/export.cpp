@@ -478,11 +478,13 @@ void writeGltf(const std::string& path, const Scene& scene, const ExportOptions&
       int t = sceneTexture(m.albedoTexture);
       if (t >= 0) jm["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", t}, {"texCoord", 0}};
     }
+    // Emission as the bake has it: the texture multiplies the colour, so a material whose emission
+    // colour is zero emits nothing, texture or not (writing factor 1 for it made a surface the bake
+    // left dark glow in viewers, and a light source when the file was read again).
     const float strength = std::max({m.emission.x, m.emission.y, m.emission.z});
-    int et = hasUV0 ? sceneTexture(m.emissionTexture) : -1;
-    if (strength > 0.0f || et >= 0) {
-      glm::vec3 f = strength > 1.0f ? m.emission / strength : m.emission;
-      if (strength <= 0.0f) f = glm::vec3(1.0f);  // a texture alone defines the emission
+    const int et = hasUV0 && strength > 0.0f ? sceneTexture(m.emissionTexture) : -1;
+    if (strength > 0.0f) {
+      const glm::vec3 f = strength > 1.0f ? m.emission / strength : m.emission;
       jm["emissiveFactor"] = {f.x, f.y, f.z};
       if (strength > 1.0f) {
         jm["extensions"]["KHR_materials_emissive_strength"] = {{"emissiveStrength", strength}};
