@@ -282,10 +282,12 @@ TEST(IoObj, MapScaleAndOffsetPlaceTheTexture) {
   ASSERT_EQ(s.objects.size(), 1u);
   const auto& uv = s.objects[0].cornerUVs;
   ASSERT_EQ(uv.size(), 9u);
+  // In the file's upward v, then turned to Object::cornerUVs' downward v (1 - v): render and the
+  // glTF export showed OBJ textures upside down before.
   const glm::vec2 want[9] = {{0.5f, 0.25f}, {2.5f, 0.25f}, {0.5f, 4.25f},  // -s 2 4 -o 0.5 0.25
                              {0, 0},        {1, 0},        {0, 1},         // no map
                              {0, 0},        {3, 0},        {0, 3}};        // -s 3: v scaled as u
-  for (int k = 0; k < 9; ++k) EXPECT_EQ(uv[k], want[k]) << k;
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(uv[k], glm::vec2(want[k].x, 1.0f - want[k].y)) << k;
 }
 
 TEST(IoOff, QuadCommentsAndVariants) {

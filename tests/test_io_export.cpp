@@ -249,7 +249,8 @@ TEST(IoExport, ObjUvTextIsPreciseWhenReadAsDouble) {
     l >> u >> v;
     ASSERT_LT(k + 1, std::size(corners));
     EXPECT_NEAR(u, double(corners[k]), 1e-9 * std::max(1.0, std::abs(double(corners[k])))) << line;
-    EXPECT_NEAR(v, double(corners[k + 1]), 1e-9 * std::max(1.0, std::abs(double(corners[k + 1])))) << line;
+    // vt holds OBJ's upward v: 1 - v, exact in double.
+    EXPECT_EQ(v, 1.0 - double(corners[k + 1])) << line;
     k += 2;
   }
   EXPECT_EQ(k, std::size(corners));

@@ -70,7 +70,10 @@ struct Object {
   std::vector<glm::vec3> positions;
   std::vector<glm::uvec3> triangles;       // indices into positions
   std::vector<glm::vec3> cornerNormals;    // 3 per triangle, or empty
-  std::vector<glm::vec2> cornerUVs;        // material UVs (TEXCOORD_0 / OBJ vt), 3 per triangle, or empty
+  // Material UVs, 3 per triangle, or empty: glTF's convention (v = 0 on the image's top row), so
+  // TEXCOORD_0 as stored and OBJ vt as (u, 1 - v); texture placement (KHR_texture_transform,
+  // MTL -s/-o) already applied.
+  std::vector<glm::vec2> cornerUVs;
   /// Lightmap UVs a file already carries (glTF TEXCOORD_1, as radatlas writes them), 3 per
   /// triangle; empty unless every primitive of the object has them. Not used by the pipeline
   /// (it makes its own atlas); loadBake reads a bake's scene.glb through them.

@@ -235,9 +235,19 @@ void writeObj(const std::string& path, const Scene& scene, const ExportOptions& 
         piece();
       }
       const std::vector<glm::vec2>* uv = lm ? &(*lm)[oi] : (o.cornerUVs.empty() ? nullptr : &o.cornerUVs);
+      // OBJ's v runs up from the image's bottom row; radatlas's UVs (material and lightmap alike)
+      // run down from the top row, as glTF's and the lightmap images' rows do.
       if (uv)
         for (const glm::vec2& t : *uv) {
-          appendLine(out, "vt", {t.x, t.y});
+          // 1 - v is exact in double; its shortest double text reads back (as double, or through
+          // the importer's 1 - v) to the float v exactly.
+          char buf[40];
+          out += "vt ";
+          appendFloat(out, t.x);
+          const auto r = std::to_chars(buf, buf + sizeof buf, 1.0 - double(t.y));
+          out += ' ';
+          out.append(buf, r.ptr);
+          out += '\n';
           piece();
         }
       // Normals (the file's vn, kept through import): one vn per distinct value, in order of first

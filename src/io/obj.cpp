@@ -296,13 +296,15 @@ Scene importObj(const Input& in) {
       }
       pos.emplace_back(x[0], x[1], x[2]);
     } else if (key == "vt") {
-      float t[2] = {0.0f, 0.0f};
+      // OBJ's v runs up from the image's bottom row, Object::cornerUVs' down from its top row:
+      // 1 - v in double, so that the exporter's 1 - v (written in double) reads back exact.
+      double t[2] = {0.0, 0.0};
       for (int k = 0; k < 2; ++k) {
-        NumberResult r = parseFloat(c, t[k]);
+        NumberResult r = parseReal(c, t[k]);
         if (r == NumberResult::Missing && k == 1) break;
-        if (r != NumberResult::Ok) failLine(in, ln, "bad texture coordinate");
+        if (r != NumberResult::Ok || !(std::fabs(t[k]) <= 3.4e38)) failLine(in, ln, "bad texture coordinate");
       }
-      uv.emplace_back(t[0], t[1]);
+      uv.emplace_back(float(t[0]), float(1.0 - t[1]));
     } else if (key == "vn") {
       float x[3];
       for (float& f : x)
@@ -451,11 +453,12 @@ Scene importObj(const Input& in) {
     if (g.cornersWithUV == nc) {
       o.cornerUVs.resize(nc);
       for (size_t k = 0; k < nc; ++k) {
-        glm::vec2 q = uv[g.vt[k]];
+        glm::vec2 q = uv[g.vt[k]];  // v already turned down (the "vt" statement)
         const uint32_t mi = g.material[k / 3];
         if (mi < placement.size() && !placement[mi].identity()) {
+          // -s and -o act on the file's upward v: 1 - ((1 - v) s + o).
           const MapPlacement& pl = placement[mi];
-          q = glm::vec2(float(q.x * pl.su + pl.ou), float(q.y * pl.sv + pl.ov));
+          q = glm::vec2(float(q.x * pl.su + pl.ou), float(1.0 - ((1.0 - q.y) * pl.sv + pl.ov)));
           if (!std::isfinite(q.x) || !std::isfinite(q.y))
             fail(in, "object '" + g.name + "': a texture coordinate is out of the float range after map -s/-o");
         }
