@@ -13,6 +13,7 @@
 
 #include "atlas/pack.h"
 #include "radatlas/common.h"
+#include "support/test_support.h"
 
 using radatlas::atlas::PackChart;
 using radatlas::atlas::PackOptions;
@@ -412,6 +413,25 @@ TEST(AtlasPack, ScaledUsesSeveralPagesWhenNeeded) {
   EXPECT_EQ(cr.conflicts, 0);
   EXPECT_EQ(cr.chartsWithoutTexel, 0);
   for (const auto& p : r.placements) EXPECT_LT(p.page, r.pages);
+}
+
+TEST(AtlasPack, ScaledRefusalSaysTheChartsSizeAndTheDensityThatFits) {
+  // A triangle 10 units long at 60 texels per unit on 128^2 pages: 600 texels, no page holds it.
+  // The refusal named an internal chart number; it now gives the chart's size and a density that
+  // fits, and that density packs.
+  std::vector<PackChart> charts(1);
+  charts[0].uv = {{0, 0}, {10, 0}, {0, 0.5f}};
+  PackOptions o;
+  o.width = o.height = 128;
+  o.padding = 2;
+  const std::string e = radatlas::test::errorOf([&] { radatlas::atlas::packScaled(charts, 60.0f, o); });
+  EXPECT_EQ(e.rfind("atlas packing: a chart of 1 triangle (", 0), 0u) << e;
+  EXPECT_NE(e.find(") is larger than a 128x128 page at 60 texels per unit; it fits at "), std::string::npos) << e;
+  const size_t at = e.find("it fits at ") + 11;
+  const float fit = std::stof(e.substr(at));
+  EXPECT_GT(fit, 10.0f);
+  const PackResult r = radatlas::atlas::packScaled(charts, fit, o);
+  EXPECT_EQ(r.pages, 1u);
 }
 
 TEST(AtlasPack, ScaledPagesOfOddNonSquareShape) {

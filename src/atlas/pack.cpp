@@ -347,13 +347,27 @@ PackResult packScaled(const std::vector<PackChart>& charts, float scale, const P
     pages.back().init(W, H, pk.pad);
     pages.back().exhaustive = options.exhaustiveSearch;
     ++res.trials;
-    if (pk.tooBig)
-      throw Error("atlas packing: chart " + std::to_string(i) + " is larger than a " + std::to_string(W) + "x" +
-                  std::to_string(H) + " page at " + densityText(scale) +
-                  " texels per unit, or its UVs lie over 16M texels from the origin");
+    if (pk.tooBig) {
+      // Say which chart in the user's terms (its size) and the density at which it would fit:
+      // its aligned box, in its better quarter turn, within the page less a texel of raster.
+      const Prepared& p = pk.prep[i];
+      const double lo = std::min(p.box.x, p.box.y), hi = std::max(p.box.x, p.box.y);
+      const double fit = std::min(hi > 0 ? (std::max(W, H) - 2.0 - 2.0 * pk.pad) / hi : 1e30,
+                                  lo > 0 ? (std::min(W, H) - 2.0 - 2.0 * pk.pad) / lo : 1e30);
+      const size_t tris = charts[i].uv.size() / 3;
+      char b[160];
+      std::snprintf(b, sizeof b, "%.4g x %.4g texels", hi * double(scale), lo * double(scale));
+      std::string msg = "atlas packing: a chart of " + std::to_string(tris) + (tris == 1 ? " triangle (" : " triangles (") +
+                        b + ") is larger than a " + std::to_string(W) + "x" + std::to_string(H) + " page at " +
+                        densityText(scale) + " texels per unit";
+      if (fit > 0 && fit < double(scale)) msg += "; it fits at " + densityText(float(fit)) + " texels per unit or less";
+      else msg += ", or its UVs lie over 16M texels from the origin";
+      throw Error(msg);
+    }
     if (!pk.placeOn(pages.back(), i, n, res.placements[i]))
-      throw Error("atlas packing: chart " + std::to_string(i) + " (" + std::to_string(pk.shapes[0].w) + "x" +
-                  std::to_string(pk.shapes[0].h) + " texels) does not fit a " + std::to_string(W) + "x" +
+      throw Error("atlas packing: a chart of " + std::to_string(charts[i].uv.size() / 3) + " triangles (" +
+                  std::to_string(pk.shapes[0].w) + "x" + std::to_string(pk.shapes[0].h) +
+                  " texels with its margin) does not fit a " + std::to_string(W) + "x" +
                   std::to_string(H) + " page at " + densityText(scale) + " texels per unit");
     res.placements[i].page = uint32_t(pages.size() - 1);
     if (pages.size() - firstOpen > kOpenPages) {
