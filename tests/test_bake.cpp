@@ -338,6 +338,31 @@ TEST(FinalGather, GlassPaneLetsTheSkyThrough) {
   test::expectNoValidationMessages();
 }
 
+TEST(FinalGather, TexelsPastTheHalfRangeAreClampedAndSaid) {
+  // A sky of 1e5 W/(sr m^2) (irradiance ~3e5 on the floor) is past the half-float EXR's range:
+  // such texels read back as inf before. Now they are written as 65504 and the bake says so.
+  Scene scene = floorWithCube();
+  scene.sky = glm::vec3(1e5f);
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = 64;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.indirectRays = 16;
+  const BakeResult r = bakeScene(test::gpu(), scene, o);
+  bool said = false;
+  for (const std::string& w : r.warnings) said |= w.find("past the half-float EXR's largest value 65504") != std::string::npos;
+  EXPECT_TRUE(said);
+  const std::string exr = test::tempDir() + "/lightmap_sky.exr";
+  writeLightmapExr(exr, r.lightmaps[0]);
+  const Lightmap back = readLightmapExr(exr);
+  float top = 0;
+  for (const glm::vec4& v : back.levels[0].texels) {
+    ASSERT_TRUE(std::isfinite(v.x + v.y + v.z + v.w));
+    top = std::max(top, v.y);
+  }
+  EXPECT_EQ(top, kLightmapExrMax);
+  test::expectNoValidationMessages();
+}
+
 TEST(FinalGather, SameBytesEveryRunAndWithAnyThreadCount) {
   const Scene scene = cornellBox();
   BakeOptions o;

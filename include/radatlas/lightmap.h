@@ -134,8 +134,13 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const Scene& scene, const
                                     const LightmapOptions& options = {}, const Progress& progress = {},
                                     LightmapReport* report = nullptr);
 
+/// The largest value a half float holds: writeLightmapExr writes larger texel values (and +inf) as
+/// this, NaN and negative ones as 0, rather than as inf; bakeScene warns when a lightmap has any.
+constexpr float kLightmapExrMax = 65504.0f;
+
 /// Writes linear half-float RGBA EXR (tiled 64x64, ZIP, all mip levels when present, which must
-/// then be the full chain; half floats: 11 significant bits, at most 65504). Deterministic bytes.
+/// then be the full chain; half floats: 11 significant bits, values clamped to [0, kLightmapExrMax]).
+/// Deterministic bytes.
 /// Throws Error: an empty lightmap or levels of wrong sizes (Input), I/O (System); never leaves a
 /// partial file under `path` (writes to a temporary and renames). Cost: O(texels), ~0.2 s for
 /// 1024 x 1024 with mips.

@@ -53,6 +53,24 @@ BakeResult bakeScene(gpu::Context& gpu, const Scene& scene, const BakeOptions& o
   r.lightmapPages = inputLightmapPages(scene, r.mesh, r.atlas);
   r.vertexValues = inputVertexValues(scene, r.mesh, r.radiosity);
   r.timings.lightmap = since(t);
+  // The EXRs hold half floats: a texel past their range is written as the largest one (files.cpp).
+  for (const Lightmap& lm : r.lightmaps) {
+    size_t over = 0;
+    float top = 0;
+    for (const LightmapLevel& l : lm.levels)
+      for (const glm::vec4& v : l.texels) {
+        const float m = std::max({v.x, v.y, v.z});
+        if (m > kLightmapExrMax) ++over, top = std::max(top, m);
+      }
+    if (over > 0) {
+      char b[320];
+      std::snprintf(b, sizeof b, "lightmap group '%s' page %u: %zu texels reach %g, past the half-float EXR's largest value %g; "
+                    "the EXR holds %g there (the PNG and scene.glb are normalised, unaffected): lower the lights' "
+                    "intensities or express them in smaller units",
+                    lm.group.c_str(), unsigned(lm.page), over, double(top), double(kLightmapExrMax), double(kLightmapExrMax));
+      r.warnings.push_back(b);
+    }
+  }
   r.timings.total = since(start);
   return r;
 }

@@ -51,7 +51,9 @@ void fill(Imf::Array2D<Imf::Rgba>& px, const LightmapLevel& l) {
   for (uint32_t j = 0; j < l.height; ++j)
     for (uint32_t i = 0; i < l.width; ++i) {
       const glm::vec4& v = l.texels[size_t(j) * l.width + i];
-      px[j][i] = Imf::Rgba(v.x, v.y, v.z, v.w);
+      // Past the half range a texel would read as inf: the largest half instead (and 0 for NaN).
+      auto c = [](float x) { return x > 0.0f ? std::min(x, kLightmapExrMax) : 0.0f; };
+      px[j][i] = Imf::Rgba(c(v.x), c(v.y), c(v.z), c(v.w));
     }
 }
 
