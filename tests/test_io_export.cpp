@@ -311,6 +311,12 @@ TEST(IoExport, FailuresLeaveNoFile) {
   ExportOptions noUV = f.options;
   noUV.lightmapUVs = nullptr;
   EXPECT_THROW(writeGltf(dir + "/x.glb", f.scene, noUV), Error);  // lightmaps need lightmap UVs
+  // A NaN position (a scene edited in code) was written: "nan" in the OBJ, an invalid glTF accessor.
+  Scene nan = f.scene;
+  nan.objects[0].positions[1].y = std::nanf("");
+  EXPECT_EQ(test::errorOf([&] { writeGltf(dir + "/nan.glb", nan, f.options); }),
+            dir + "/nan.glb: object '" + nan.objects[0].name + "' vertex 1 has a non-finite position");
+  EXPECT_THROW(writeObj(dir + "/nan.obj", nan, f.options), Error);
   EXPECT_TRUE(fs::is_empty(dir)) << "a failed export left files behind";
 }
 

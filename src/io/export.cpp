@@ -141,6 +141,12 @@ void checkScene(const std::string& path, const Scene& scene) {
     for (const glm::uvec3& t : o.triangles)
       if (t.x >= o.positions.size() || t.y >= o.positions.size() || t.z >= o.positions.size())
         throw Error(path + ": object '" + o.name + "' has a vertex index out of range");
+    // A NaN or inf would be written as text no reader takes (OBJ) or as an invalid accessor (glTF).
+    for (size_t v = 0; v < o.positions.size(); ++v)
+      if (!std::isfinite(o.positions[v].x + o.positions[v].y + o.positions[v].z))
+        throw Error(path + ": object '" + o.name + "' vertex " + std::to_string(v) + " has a non-finite position");
+    for (const glm::vec2& q : o.cornerUVs)
+      if (!std::isfinite(q.x + q.y)) throw Error(path + ": object '" + o.name + "' has a non-finite material UV");
     if (!o.cornerUVs.empty() && o.cornerUVs.size() != 3 * o.triangles.size())
       throw Error(path + ": object '" + o.name + "' has a wrong number of corner UVs");
     if (!o.cornerNormals.empty() && o.cornerNormals.size() != 3 * o.triangles.size())
