@@ -684,28 +684,21 @@ TEST(Atlas, ChainWeldedCornersKeepTheirPreparedCornersUVs) {
   // took that neighbour's UV: a zero-area UV triangle and a chart torn at that vertex (atlas-metrics:
   // two charts touching the same texels, 335 texel conflicts at 1024^2). The duplicate of that
   // triangle lost its chart the same way (two corners on one twin corner).
-  Scene s;
-  Object o;
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
   const float xs[4] = {0.002f, 0.003f, 0.00405f, 0.0054675f};
   for (float y : {300.0f, 600.0f})
-    for (float x : xs) o.positions.push_back({x, y, 0.0f});
-  o.positions.push_back({661.92f, 300.0f, 0.0f});
-  o.positions.push_back({1206.35f, 300.0f, 0.0f});
-  o.positions.push_back({1206.35f, 600.0f, 0.0f});
-  o.positions.push_back({661.92f, 600.0f, 0.0f});
+    for (float x : xs) pos.push_back({x, y, 0.0f});
+  pos.insert(pos.end(), {{661.92f, 300.0f, 0.0f}, {1206.35f, 300.0f, 0.0f}, {1206.35f, 600.0f, 0.0f}, {661.92f, 600.0f, 0.0f}});
   for (uint32_t c = 0; c < 3; ++c) {
-    o.triangles.push_back({c, c + 1, c + 5});
-    o.triangles.push_back({c, c + 5, c + 4});
+    tris.push_back({c, c + 1, c + 5});
+    tris.push_back({c, c + 5, c + 4});
   }
-  o.triangles.push_back({8, 9, 10});
-  o.triangles.push_back({8, 10, 11});
-  o.triangles.push_back({2, 3, 7});  // a duplicate of triangle 4
-  const size_t n = o.triangles.size();
-  o.triangleMaterial.assign(n, 0);
-  o.triangleFace.resize(n);
-  std::iota(o.triangleFace.begin(), o.triangleFace.end(), 0u);
-  s.objects.push_back(o);
-  s.materials.push_back(Material{});
+  tris.push_back({8, 9, 10});
+  tris.push_back({8, 10, 11});
+  tris.push_back({2, 3, 7});  // a duplicate of triangle 4
+  const size_t n = tris.size();
+  const Scene s = test::oneObjectScene(pos, tris);
   PrepareOptions po;
   po.weldTolerance = 1e-6;
   const PreparedMesh m = prepareMesh(s, po);
@@ -744,14 +737,7 @@ TEST(Atlas, ReportCountsThinChartsAtTheEvaluatorsSnapping) {
   // texel wide across a row of texel centres (512 of them at 1024^2). The report counted the page
   // at the GPU's 1/256-texel snapping, where that sliver has zero area: utilization 0 where the
   // evaluator (1/65536) finds 512 centres, and a fold in such a chart would not be seen either.
-  Scene s;
-  Object o;
-  o.positions = {{0, 0, 0}, {100, 0, 0.0003f}, {100, 0.0001f, 0.00015f}};
-  o.triangles = {{0, 1, 2}};
-  o.triangleMaterial = {0};
-  o.triangleFace = {0};
-  s.objects.push_back(o);
-  s.materials.push_back(Material{});
+  const Scene s = test::oneObjectScene({{0, 0, 0}, {100, 0, 0.0003f}, {100, 0.0001f, 0.00015f}}, {{0, 1, 2}});
   const PreparedMesh m = prepareMesh(s);
   ASSERT_EQ(m.triangles.size(), 1u);
   for (const glm::uvec2 size : {glm::uvec2(1024, 1024), glm::uvec2(1000, 1537), glm::uvec2(333, 333)}) {
@@ -775,15 +761,9 @@ TEST(Atlas, ZeroAreaPointsSitOnExactTexelCornersAtOddPageSizes) {
   // there). The point of a removed zero-area triangle must be a corner exact in float. These two
   // touch the quad at one corner only (no edge of theirs is the quad's): with the minimum
   // footprint off they stay points (with it they get charts of their own, see below).
-  Scene s;
-  Object o;
-  o.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-0.5f, -0.5f, 0}, {-0.5f, -0.5f, 0},
-                 {1.5f, -0.5f, 0}, {1.5f, -0.5f, 0}};
-  o.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 5}, {1, 6, 7}};
-  o.triangleMaterial.assign(4, 0);
-  o.triangleFace = {0, 1, 2, 3};
-  s.objects.push_back(o);
-  s.materials.push_back(Material{});
+  const Scene s = test::oneObjectScene({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-0.5f, -0.5f, 0}, {-0.5f, -0.5f, 0},
+                                  {1.5f, -0.5f, 0}, {1.5f, -0.5f, 0}},
+                                 {{0, 1, 2}, {0, 2, 3}, {0, 4, 5}, {1, 6, 7}});
   const PreparedMesh m = prepareMesh(s);
   ASSERT_EQ(m.triangles.size(), 2u);
   for (const glm::uvec2 size : {glm::uvec2(1000, 1537), glm::uvec2(1537, 1000), glm::uvec2(999, 1001)}) {

@@ -46,21 +46,24 @@ inline PreparedMesh makePrepared(const std::vector<glm::vec3>& pos, const std::v
   return m;
 }
 
-/// The same geometry as a one-object Scene (for export tests).
-inline Scene makeScene(const PreparedMesh& m) {
+/// A one-object Scene of these triangles: the default material, one face per triangle.
+inline Scene oneObjectScene(const std::vector<glm::vec3>& pos, const std::vector<glm::uvec3>& tris) {
   Scene s;
   s.source = "test";
   Object o;
   o.name = "test";
-  o.positions = m.positions;
-  o.triangles = m.triangles;
-  o.triangleMaterial.assign(m.triangles.size(), 0);
-  o.triangleFace.resize(m.triangles.size());
-  for (size_t t = 0; t < m.triangles.size(); ++t) o.triangleFace[t] = uint32_t(t);
+  o.positions = pos;
+  o.triangles = tris;
+  o.triangleMaterial.assign(tris.size(), 0);
+  o.triangleFace.resize(tris.size());
+  for (size_t t = 0; t < tris.size(); ++t) o.triangleFace[t] = uint32_t(t);
   s.objects.push_back(o);
   s.materials.push_back(Material{});
   return s;
 }
+
+/// The same geometry as a one-object Scene (for export tests).
+inline Scene makeScene(const PreparedMesh& m) { return oneObjectScene(m.positions, m.triangles); }
 
 /// A (nu x nv)-quad grid over f(u, v), u, v in [0,1], each quad split along a diagonal
 /// (alternating when `alternate`). periodicU wraps u (a tube).

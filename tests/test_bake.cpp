@@ -30,6 +30,15 @@ BakeOptions smallBake() {
   return o;
 }
 
+// The final-gather tests' bake: a side x side page, hemicubes of 32, `rays` indirect rays a texel.
+BakeOptions gatherBake(uint32_t side, uint32_t rays) {
+  BakeOptions o;
+  o.atlas.width = o.atlas.height = side;
+  o.radiosity.hemicubeResolution = 32;
+  o.lightmap.gather.indirectRays = rays;
+  return o;
+}
+
 double meanAbsDiff(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
   double s = 0;
   for (size_t i = 0; i < a.size(); ++i)
@@ -257,10 +266,7 @@ TEST(BakeDirectory, SceneGlbCarriesEveryLightGroupWithItsRange) {
 
 TEST(FinalGather, TexelsUnderGeometryAreInvalidAndFilledFromTheirChart) {
   const Scene scene = floorWithCube();
-  BakeOptions o;
-  o.atlas.width = o.atlas.height = 128;
-  o.radiosity.hemicubeResolution = 32;
-  o.lightmap.gather.indirectRays = 32;
+  BakeOptions o = gatherBake(128, 32);
   BakeResult r = bakeScene(test::gpu(), scene, o);
   const LightmapReport& lr = r.lightmapReport;
   EXPECT_EQ(lr.method, "final gather");
@@ -311,10 +317,7 @@ TEST(FinalGather, GlassPaneLetsTheSkyThrough) {
     }
     return sum / n;
   };
-  BakeOptions o;
-  o.atlas.width = o.atlas.height = 128;
-  o.radiosity.hemicubeResolution = 32;
-  o.lightmap.gather.indirectRays = 64;
+  BakeOptions o = gatherBake(128, 64);
   const double open = floorMean(bakeScene(test::gpu(), floorWithCube(), o));
   double withPane[2];
   for (int glass = 0; glass < 2; ++glass) {
@@ -343,10 +346,7 @@ TEST(FinalGather, TexelsPastTheHalfRangeAreClampedAndSaid) {
   // such texels read back as inf before. Now they are written as 65504 and the bake says so.
   Scene scene = floorWithCube();
   scene.sky = glm::vec3(1e5f);
-  BakeOptions o;
-  o.atlas.width = o.atlas.height = 64;
-  o.radiosity.hemicubeResolution = 32;
-  o.lightmap.gather.indirectRays = 16;
+  BakeOptions o = gatherBake(64, 16);
   const BakeResult r = bakeScene(test::gpu(), scene, o);
   bool said = false;
   for (const std::string& w : r.warnings) said |= w.find("past the half-float EXR's largest value 65504") != std::string::npos;
@@ -365,10 +365,7 @@ TEST(FinalGather, TexelsPastTheHalfRangeAreClampedAndSaid) {
 
 TEST(FinalGather, SameBytesEveryRunAndWithAnyThreadCount) {
   const Scene scene = cornellBox();
-  BakeOptions o;
-  o.atlas.width = o.atlas.height = 96;
-  o.radiosity.hemicubeResolution = 32;
-  o.lightmap.gather.indirectRays = 16;
+  BakeOptions o = gatherBake(96, 16);
   o.lightmap.gather.threads = 1;
   BakeResult a = bakeScene(test::gpu(), scene, o);
   o.lightmap.gather.threads = 3;
