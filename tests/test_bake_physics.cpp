@@ -143,6 +143,86 @@ TEST(BakePhysics, ClosedBoxIsDarkUnderLightsOutsideIt) {
   test::expectNoValidationMessages();
 }
 
+// A closed box [lo, hi] facing outwards, as an architectural exporter writes a wall or a slab.
+Object solidBox(const char* name, glm::vec3 lo, glm::vec3 hi, uint32_t mat) {
+  Object o;
+  o.name = name;
+  const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
+                          {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  addGrid(o, p[0], p[1], p[5], p[4], 1, mat);   // y = lo, -y
+  addGrid(o, p[3], p[7], p[6], p[2], 1, mat);   // y = hi, +y
+  addGrid(o, p[0], p[3], p[2], p[1], 1, mat);   // z = lo, -z
+  addGrid(o, p[4], p[5], p[6], p[7], 1, mat);   // z = hi, +z
+  addGrid(o, p[0], p[4], p[7], p[3], 1, mat);   // x = lo, -x
+  addGrid(o, p[1], p[2], p[6], p[5], 1, mat);   // x = hi, +x
+  return o;
+}
+
+// A room as architecture exporters model it: a floor slab and a ceiling slab that reach past the
+// walls, and four walls, each a separate box standing through both slabs and overlapping at the
+// corners; no window, a sky and a sun outside. Inside it must be dark. The floor's and ceiling's
+// elements (about 0.4 units here, 1.1 in a 6 x 4 m room) straddled the walls: seen from a
+// centroid outside, an element took the sky and carried it to its corners inside the room, where
+// the final gather's rays read it (here: interior mean 0.0167 of L_sky, 0.0072 of the sun's open
+// value). Elements that geometry cuts are now split (RadiosityOptions::occluderRefineLevels) and a
+// corner averages only elements on its side; the bake without the splits (the corner rule alone)
+// is printed for comparison: 0.0099 and 0.0061.
+TEST(BakePhysics, RoomOfSeparateWallBoxesIsDarkInside) {
+  Scene scene;
+  scene.source = "test:room-of-boxes";
+  scene.materials = {material("wall", glm::vec3(0.7f))};
+  const float W = 4, D = 3, H = 2.5f, T = 0.2f;
+  scene.objects = {solidBox("slab", {-0.4f, -0.25f, -0.4f}, {W + 0.4f, 0, D + 0.4f}, 0),
+                   solidBox("ceiling", {-0.4f, H, -0.4f}, {W + 0.4f, H + 0.25f, D + 0.4f}, 0),
+                   solidBox("west", {-T, -0.1f, -T}, {0, H + 0.1f, D + T}, 0),
+                   solidBox("east", {W, -0.1f, -T}, {W + T, H + 0.1f, D + T}, 0),
+                   solidBox("north", {-T, -0.1f, -T}, {W + T, H + 0.1f, 0}, 0),
+                   solidBox("south", {-T, -0.1f, D}, {W + T, H + 0.1f, D + T}, 0)};
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.3f, -0.6f, -1.0f));
+  sun.intensity = 10.0f;
+  sun.group = "sun";
+  scene.lights = {sun};
+  scene.sky = glm::vec3(1.0f);
+  // Texel value of an open floor: L_sky under the sky, E cos / pi under the sun.
+  const float open[2] = {1.0f, 10.0f * 0.6f / glm::length(glm::vec3(0.3f, -0.6f, -1.0f)) / float(M_PI)};
+  const char* groups[2] = {"sky", "sun"};
+  auto inside = [&](glm::vec3 p) {
+    const float e = 1e-3f;
+    return p.x > e && p.x < W - e && p.y > -e && p.y < H + e && p.z > e && p.z < D - e;
+  };
+  float mean[2][2] = {}, worst[2][2] = {};
+  for (int pass = 0; pass < 2; ++pass) {
+    BakeOptions o = quick(128);
+    if (pass == 0) o.radiosity.occluderRefineLevels = 0;
+    const BakeResult r = bakeScene(test::gpu(), scene, o);
+    for (int g = 0; g < 2; ++g) {
+      const Lightmap& lm = groupOf(r, groups[g]);
+      double sum = 0;
+      size_t n = 0;
+      for (const TexelPoint& tp : texelPoints(r)) {
+        if (!inside(tp.p)) continue;
+        const glm::vec4 t = lm.levels[0].texels[tp.texel];
+        const float v = (t.x + t.y + t.z) / 3.0f / open[g];
+        sum += v;
+        ++n;
+        worst[pass][g] = std::max(worst[pass][g], v);
+      }
+      ASSERT_GT(n, 1000u);
+      mean[pass][g] = float(sum / double(n));
+      std::printf("%s %s: interior texels (%zu) mean %.3g, brightest %.3g of the open floor's\n",
+                  pass ? "now" : "without splits", groups[g], n, mean[pass][g], worst[pass][g]);
+    }
+  }
+  for (int g = 0; g < 2; ++g) {
+    EXPECT_LT(mean[1][g], 1e-3f) << groups[g];
+    EXPECT_LT(worst[1][g], 0.02f) << groups[g];
+    EXPECT_LT(mean[1][g], 0.2f * mean[0][g]) << groups[g];
+  }
+  test::expectNoValidationMessages();
+}
+
 // A spot's lightmap is its own whatever else lights the scene: on a floor under a spot (group
 // "spot") and a sun 40 times brighter (group "sun"), the spot's texels follow I cos / d^2 x the
 // cone falloff. The interpolation used to judge the neighbours' spread on the sum of the groups,

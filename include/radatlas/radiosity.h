@@ -74,6 +74,15 @@ struct RadiosityOptions {
   /// Extra quadtree levels allowed where direct light from punctual lights changes fast across
   /// an element (hard shadow borders), before the solve.
   uint32_t shadowRefineLevels = 3;
+  /// Extra quadtree levels allowed where geometry cuts through an element: a wall standing on
+  /// (or modelled through) a floor slab, a wall's end inside another wall, a leg on a floor. Such
+  /// an element's one value, seen from its centroid, is that of one side (outside a room: the sky)
+  /// and its corners carry it to the other side. An element is split when a segment between two
+  /// of its sample points (corners a shadow offset inside, centroid; lifted a shadow offset along
+  /// the normal), both in the open, is blocked; a level is split whole, within elementBudget *
+  /// uniformBudgetShare units more than the uniform level (and elementBudget), or not at all.
+  /// Whatever this is, a corner averages only the elements at it whose centroids see each other.
+  uint32_t occluderRefineLevels = 4;
   /// Many lights (docs/LIGHTS.md, "Many lights"): with at most this many lit punctual lights every
   /// one is evaluated exactly at every element sample point (one shadow ray each); with more, a
   /// point evaluates exactly the lights whose unshadowed contribution there is at least
@@ -86,7 +95,8 @@ struct RadiosityOptions {
 };
 
 /// RadiosityOptions for a bake whose lightmaps come from the per-texel final gather (what
-/// BakeOptions uses): no shadow-border refinement and no refinement passes, since the gather
+/// BakeOptions uses): no shadow-border refinement and no refinement passes (elements cut by
+/// geometry are still split: occluderRefineLevels), since the gather
 /// evaluates direct light and indirect detail at every texel itself; the element solution only
 /// carries light between surfaces (docs/RADIOSITY.md, "Final gather"), so a quarter of the budget
 /// goes to its uniform level (Cornell box: 3,296 units of diag/16 instead of 824 of diag/8; the

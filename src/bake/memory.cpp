@@ -83,11 +83,13 @@ MemoryEstimate estimateBakeMemory(gpu::Context& gpu, const Scene& scene, const P
   const double mip = o.lightmap.mipmaps ? 4.0 / 3.0 : 1.0;
 
   // Radiosity: at most elementBudget units, uniformBudgetShare of it when the element size is
-  // derived and nothing refines (bakeScene's defaults); one row of at most min(units, hemicube
-  // pixels) 8-byte entries per unit.
+  // derived and nothing refines (bakeScene's defaults), twice that when elements cut by geometry
+  // are split; one row of at most min(units, hemicube pixels) 8-byte entries per unit.
   const RadiosityOptions& ro = o.radiosity;
   const bool capped = ro.maxElementSize <= 0 && ro.refinePasses == 0 && ro.shadowRefineLevels == 0;
-  const double units = std::max(1.0, capped ? std::max(1.0, double(ro.elementBudget) * ro.uniformBudgetShare)
+  // Elements cut by geometry add at most as many units again (occluderRefineLevels).
+  const double share = ro.uniformBudgetShare * (ro.occluderRefineLevels > 0 ? 2.0 : 1.0);
+  const double units = std::max(1.0, capped ? std::clamp(double(ro.elementBudget) * share, 1.0, double(ro.elementBudget))
                                             : double(ro.elementBudget));
   const double pixels = 3.0 * double(ro.hemicubeResolution) * double(ro.hemicubeResolution);
   const double rows = units * std::min(units, pixels) * 8.0 + units * G * 16.0 * 6.0;

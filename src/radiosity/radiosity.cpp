@@ -122,12 +122,52 @@ DirectLight computeDirect(const ElementSet& set, const Punctual& P, unsigned thr
   return d;
 }
 
+// Per element: geometry cuts through it (a wall standing on or through a floor, a leg on it): a
+// segment between two of its sample points (the corners a shadow offset inside the element, and
+// the centroid, each lifted a shadow offset along the normal), both in the open, is blocked. One
+// value per element, seen from its centroid, cannot stand for both sides of such a cut: a floor
+// element under an outer wall carried the sky it sees outside into the room.
+std::vector<uint8_t> occluderBorders(const ElementSet& set, const RayScene& rays, float eps, unsigned threads) {
+  const size_t n = set.size();
+  std::vector<uint8_t> out(n, 0);
+  parallelFor(n, threads, [&](size_t i) {
+    if (!(set.area[i] > 0)) return;
+    glm::vec3 p[4];
+    const glm::vec3 lift = eps * set.normal[i];
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 c = set.corners[i][k], toCentre = set.centroid[i] - c;
+      const float l = glm::length(toCentre);
+      p[k] = (l > 2.0f * eps ? c + toCentre * (eps / l) : c) + lift;
+    }
+    p[3] = set.centroid[i] + lift;
+    static constexpr int kPairs[6][2] = {{3, 0}, {3, 1}, {3, 2}, {0, 1}, {1, 2}, {2, 0}};
+    for (const auto& pr : kPairs) {
+      const glm::vec3 d = p[pr[1]] - p[pr[0]];
+      const float l = glm::length(d);
+      if (!(l > 0)) continue;
+      // Both ends must be in the open: a segment that first meets a back face starts inside a
+      // solid (a wall's face below the floor, inside the slab), where no light is to carry.
+      const RayScene::Hit a = rays.intersectHit(p[pr[0]], d / l, 0.0f, l);
+      if (a.id == RayScene::kMiss || a.id == RayScene::kBack) continue;
+      const RayScene::Hit b = rays.intersectHit(p[pr[1]], -d / l, 0.0f, l);
+      if (b.id == RayScene::kMiss || b.id == RayScene::kBack) continue;
+      out[i] = 1;
+      return;
+    }
+  });
+  return out;
+}
+
 // Corner clusters: element corners at the same 3D point (within tol), found by a grid hash.
 // Returns per corner (3i+k) the sorted list index range into `members`.
 struct CornerClusters {
   std::vector<uint32_t> members;          // corner ids grouped by cluster, ascending within
   std::vector<uint32_t> clusterStart{0};  // per cluster
   std::vector<uint32_t> clusterOf;        // per corner
+  // Per cluster k, size s: s x s flags from pairOffset[k], row a (member a), column b: 1 when the
+  // elements of members a and b lie on two sides of geometry (separatedCorners); empty: none.
+  std::vector<uint8_t> apart;
+  std::vector<size_t> pairOffset;
 };
 
 CornerClusters clusterCorners(const ElementSet& set, float tol, glm::vec3 bmin) {
@@ -185,6 +225,34 @@ CornerClusters clusterCorners(const ElementSet& set, float tol, glm::vec3 bmin) 
   return out;
 }
 
+// Marks the pairs of elements at one corner whose centroids, lifted a shadow offset along their
+// normals, do not see each other: a wall standing through a floor slab has floor elements on both
+// sides of it whose corners meet under the wall, and averaging them there carried the light of
+// one side into the other (closed room under a sky: the floor inside at 0.17 x L_sky by the wall).
+void separatedCorners(const ElementSet& set, CornerClusters& cl, const RayScene& rays, float eps, unsigned threads) {
+  const size_t K = cl.clusterStart.size() - 1;
+  cl.pairOffset.assign(K + 1, 0);
+  for (size_t k = 0; k < K; ++k) {
+    const size_t n = cl.clusterStart[k + 1] - cl.clusterStart[k];
+    cl.pairOffset[k + 1] = cl.pairOffset[k] + n * n;
+  }
+  cl.apart.assign(cl.pairOffset[K], 0);
+  parallelFor(K, threads, [&](size_t k) {
+    const uint32_t s0 = cl.clusterStart[k], n = cl.clusterStart[k + 1] - s0;
+    if (n < 2) return;
+    for (uint32_t a = 0; a < n; ++a)
+      for (uint32_t b = a + 1; b < n; ++b) {
+        const uint32_t ea = cl.members[s0 + a] / 3, eb = cl.members[s0 + b] / 3;
+        if (ea == eb) continue;
+        const glm::vec3 pa = set.centroid[ea] + eps * set.normal[ea], pb = set.centroid[eb] + eps * set.normal[eb];
+        const glm::vec3 d = pb - pa;
+        const float l = glm::length(d);
+        if (!(l > 0) || !rays.occluded(pa, d / l, 0.0f, l)) continue;
+        cl.apart[cl.pairOffset[k] + size_t(a) * n + b] = cl.apart[cl.pairOffset[k] + size_t(b) * n + a] = 1;
+      }
+  });
+}
+
 // Per corner: the area-weighted average of `elementValue` over the elements at the same point
 // with the same material and a normal within the crease angle, plus the corner's own `cornerExtra`.
 std::vector<glm::vec3> averageCorners(const ElementSet& set, const CornerClusters& cl, float cosCrease,
@@ -197,9 +265,13 @@ std::vector<glm::vec3> averageCorners(const ElementSet& set, const CornerCluster
       const uint32_t c = cl.members[a], ec = c / 3;
       glm::dvec3 sum(0);
       double w = 0;
+      const size_t n = cl.clusterStart[k + 1] - cl.clusterStart[k];
       for (uint32_t b = cl.clusterStart[k]; b < cl.clusterStart[k + 1]; ++b) {
         const uint32_t o = cl.members[b], eo = o / 3;
         if (set.material[eo] != set.material[ec] || glm::dot(set.normal[eo], set.normal[ec]) < cosCrease) continue;
+        if (!cl.apart.empty() &&
+            cl.apart[cl.pairOffset[k] + size_t(a - cl.clusterStart[k]) * n + (b - cl.clusterStart[k])])
+          continue;
         const double wa = std::max(double(set.area[eo]), 1e-30);
         glm::vec3 v = elementValue[eo];
         if (cornerExtra) v += (*cornerExtra)[o];
@@ -509,6 +581,22 @@ struct Solver {
     rep.secondsElements += since(t0);
     rebuildRays();
     report(progress, "radiosity: elements", 0.05);
+    // ---- elements cut by geometry (walls through slabs, legs on floors): split first, so that
+    // neither side's light is carried to the other by one element (occluderRefineLevels).
+    if (!dark) {
+      const size_t budget = std::min<size_t>(o.elementBudget, units.size() + size_t(double(o.elementBudget) * o.uniformBudgetShare));
+      for (uint32_t level = 0; level < o.occluderRefineLevels; ++level) {
+        t0 = Clock::now();
+        const std::vector<uint8_t> cut = occluderBorders(set, *rays, eps, o.threads);
+        rep.secondsElements += since(t0);
+        // A level is split whole or not at all: a part of it, in triangle order, refined the
+        // first objects of the file and left the others as they were.
+        const size_t count = size_t(std::count(cut.begin(), cut.end(), 1));
+        if (count == 0 || units.size() + 4 * count > budget) break;
+        split(cut);
+        units = buildUnits(set, maxEdge, bmin);
+      }
+    }
     DirectLight direct;
     for (uint32_t level = 0;; ++level) {
       t0 = Clock::now();
@@ -608,7 +696,8 @@ struct Solver {
     t0 = Clock::now();
     RadiosityResult res;
     res.elements = set.elements;
-    const CornerClusters cl = clusterCorners(set, 1e-6f * diag, bmin);
+    CornerClusters cl = clusterCorners(set, 1e-6f * diag, bmin);
+    separatedCorners(set, cl, *rays, eps, o.threads);
     const float cosCrease = std::cos(o.creaseAngleDegrees * float(M_PI) / 180.0f);
     const std::vector<std::vector<glm::vec3>> unitPunct = unitDirect(direct);
     for (size_t g = 0; g < groups(); ++g) {
