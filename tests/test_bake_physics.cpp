@@ -223,6 +223,62 @@ TEST(BakePhysics, RoomOfSeparateWallBoxesIsDarkInside) {
   test::expectNoValidationMessages();
 }
 
+// Under a point light and a spot, with nothing in the way, every texel of a floor is I cos / (pi d^2)
+// (times the cone falloff), interpolated or not. The direct pass interpolated its lattice's texels
+// when the neighbours agreed within 10%, the falloff with the visibility: straight under the point
+// light neighbours on both sides agree and the peak between them was cut, -3.6% at 256^2 (1% of
+// the floor's texels over 1% off). Interpolated texels now take their neighbours' visibility and
+// their own unshadowed falloff.
+TEST(BakePhysics, PointAndSpotLightOnAFloorAreExactAtEveryTexel) {
+  Scene scene;
+  scene.source = "test:lit-floor";
+  scene.materials = {material("floor", glm::vec3(0.5f))};
+  Object floor;
+  floor.name = "floor";
+  addGrid(floor, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, 1, 0);
+  scene.objects = {floor};
+  Light bulb;
+  bulb.type = Light::Type::Point;
+  bulb.position = {0.3f, 2.0f, -0.7f};
+  bulb.intensity = 10.0f;
+  bulb.group = "bulb";
+  Light spot;
+  spot.type = Light::Type::Spot;
+  spot.position = {-2.0f, 1.5f, 2.0f};
+  spot.direction = {0, -1, 0};
+  spot.intensity = 30.0f;
+  spot.innerConeAngle = 20.0f * float(M_PI) / 180.0f;
+  spot.outerConeAngle = 40.0f * float(M_PI) / 180.0f;
+  spot.group = "spot";
+  scene.lights = {bulb, spot};
+  const BakeResult r = bakeScene(test::gpu(), scene, quick(256));
+  EXPECT_LT(4 * r.lightmapReport.directEvaluated, r.lightmapReport.texels);   // most texels were interpolated
+  for (const Light& l : scene.lights) {
+    const Lightmap& lm = groupOf(r, l.group);
+    float worst = 0, peak = 0;
+    size_t n = 0;
+    for (const TexelPoint& tp : texelPoints(r)) {
+      const glm::vec3 L = l.position - tp.p;
+      const float d = glm::length(L), c = L.y / d;
+      float att = 1.0f;
+      if (l.type == Light::Type::Spot) {
+        const float co = std::cos(l.outerConeAngle), ci = std::cos(l.innerConeAngle);
+        const float t = std::clamp((c - co) / (ci - co), 0.0f, 1.0f);
+        att = t * t;
+      }
+      const float want = l.intensity * att * c / (d * d) / float(M_PI);
+      peak = std::max(peak, want);
+      const float got = lm.levels[0].texels[tp.texel].x;
+      worst = std::max(worst, std::abs(got - want) / std::max(want, 1e-3f * l.intensity));
+      ++n;
+    }
+    std::printf("%s: %zu texels, worst error %.3g%% (peak %.3g)\n", l.group.c_str(), n, 100.0 * worst, peak);
+    ASSERT_GT(n, 30000u);
+    EXPECT_LT(worst, 0.004f) << l.group;
+  }
+  test::expectNoValidationMessages();
+}
+
 // A spot's lightmap is its own whatever else lights the scene: on a floor under a spot (group
 // "spot") and a sun 40 times brighter (group "sun"), the spot's texels follow I cos / d^2 x the
 // cone falloff. The interpolation used to judge the neighbours' spread on the sum of the groups,

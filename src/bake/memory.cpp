@@ -28,8 +28,8 @@ constexpr double kBaseBytes = 90e6;
 constexpr double kBytesPerTriangle = 2000;
 // Per texel of the page, whatever the groups: chart id, dilation seed, coverage (PageSplat), the
 // gather's sample point (triangle + barycentrics, and the nearest distance while it is found),
-// validity, visibility signature, Ward's reach (float), lattice lists and flags.
-constexpr double kTexelFixedBytes = 45;
+// validity, visibility signature and lights seen (uint64), Ward's reach (float), lattice lists and flags.
+constexpr double kTexelFixedBytes = 53;
 // Per texel and light group: the splatted coarse indirect, the gather's direct and indirect, all
 // float3, plus the lightmap's RGBA float levels (x 4/3 with the mip chain).
 constexpr double kTexelGroupBytes = 36;

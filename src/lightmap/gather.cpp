@@ -330,6 +330,12 @@ struct Gather {
   // Per page, per texel: light visibility class (a 32-bit hash: two classes alike by chance
   // only interpolate when their spread is small anyway).
   std::vector<std::vector<uint32_t>> signature;
+  // Per page, per texel: the punctual lights seen (bit l: light l, Punctual::at's `visible`), when
+  // every light is evaluated exactly (exactPunctual). An interpolated texel then takes its
+  // neighbours' visibility but its own unshadowed falloff: the falloff is known everywhere without
+  // a ray, and interpolating it flattened the peak under a point light (-3.6% straight below).
+  std::vector<std::vector<uint64_t>> lightMask;
+  bool exactPunctual = false;
   std::vector<std::vector<uint8_t>> done;      // per page, per texel (per pass)
   // Per page, per texel, pass 2: harmonic mean distance of the hemisphere's hits (Ward's R_i,
   // over the rays that hit: counting escaped rays as infinitely far made an open scene's reach
@@ -368,6 +374,11 @@ struct Gather {
       if (L.intensity > 0 && (L.color.x > 0 || L.color.y > 0 || L.color.z > 0)) lightGroup[l] = groupIndex(L.group);
     }
     if (scene.sky.x > 0 || scene.sky.y > 0 || scene.sky.z > 0) skyGroup = groupIndex("sky");
+    // Punctual::at's rule for evaluating every light exactly; with at most 64 lights the bits of
+    // its `visible` are the lights themselves.
+    size_t lit = 0;
+    for (int lg : lightGroup) lit += lg >= 0;
+    exactPunctual = lit > 0 && scene.lights.size() <= 64 && (lit <= o.exactLights || o.lightSamples == 0);
     emitters.assign(G, {});
     albedo.resize(mesh.triangles.size());
     tris = rad::buildElements(mesh, std::numeric_limits<float>::infinity());
@@ -473,7 +484,22 @@ struct Gather {
     // Neighbours in the same penumbra class interpolate only when their spread is small
     // (interpDirect): across a penumbra the values change and the spread test sends it to rays.
     signature[page][i] = (uint32_t(sig ^ (sig >> 32)) & ~1u) | uint32_t(penumbra);
+    if (exactPunctual) lightMask[page][i] = visible;
     for (size_t g = 0; g < G; ++g) direct[page][g][i] = out[g];
+  }
+
+  // Unshadowed irradiance per group of the lights in `mask` at texel i's point (no ray).
+  void unshadowed(uint32_t page, size_t i, uint64_t mask, glm::vec3* out) const {
+    for (size_t g = 0; g < G; ++g) out[g] = glm::vec3(0);
+    const rad::Punctual P{scene, *rays, lightGroup, G, eps, o.exactLights, o.lightSamples};
+    const uint32_t t = points[page].triangle[i];
+    const glm::vec3 p = position(t, points[page].bary[i]), n = tris.normal[t];
+    for (size_t li = 0; li < scene.lights.size(); ++li) {
+      if (lightGroup[li] < 0 || !((mask >> li) & 1u)) continue;
+      glm::vec3 H, dir;
+      float tmax;
+      if (P.reach(li, p, n, H, dir, tmax)) out[lightGroup[li]] += H;
+    }
   }
 
   // The neighbours agree: in every light group, their spread is at most interpolationThreshold
@@ -515,20 +541,38 @@ struct Gather {
     for (int k = 0; k < n; ++k) {
       const uint32_t j = par[k];
       if (!done[page][j] || !valid[page][j] || pg.chart[j] != pg.chart[i] ||
-          signature[page][j] != signature[page][par[0]])
+          signature[page][j] != signature[page][par[0]] ||
+          (exactPunctual && lightMask[page][j] != lightMask[page][par[0]]))
         return false;
     }
     uint32_t use[4];
     const int m = sameFacet(page, i, par, n, use);
     if (m == 0 || (m == 1 && n > 1 && stride > kExtrapolateStride)) return false;
     if (!spreadSmall(page, direct[page], use, m)) return false;
-    for (size_t g = 0; g < G; ++g) {
-      glm::vec3 s(0);
-      for (int k = 0; k < m; ++k) s += direct[page][g][use[k]];
-      direct[page][g][i] = s / float(m);
+    const uint64_t mask = exactPunctual ? lightMask[page][par[0]] : 0;
+    if (mask) {
+      // The neighbours' light other than the punctual lights, interpolated, plus the punctual
+      // lights they see at the texel's own point.
+      thread_local std::vector<glm::vec3> own, other;
+      own.resize(G);
+      other.resize(G);
+      std::vector<glm::vec3> rest(G, glm::vec3(0));
+      for (int k = 0; k < m; ++k) {
+        unshadowed(page, use[k], mask, other.data());
+        for (size_t g = 0; g < G; ++g) rest[g] += direct[page][g][use[k]] - other[g];
+      }
+      unshadowed(page, i, mask, own.data());
+      for (size_t g = 0; g < G; ++g) direct[page][g][i] = own[g] + glm::max(rest[g] / float(m), glm::vec3(0));
+    } else {
+      for (size_t g = 0; g < G; ++g) {
+        glm::vec3 s(0);
+        for (int k = 0; k < m; ++k) s += direct[page][g][use[k]];
+        direct[page][g][i] = s / float(m);
+      }
     }
     valid[page][i] = 1;
     signature[page][i] = signature[page][par[0]];
+    if (exactPunctual) lightMask[page][i] = mask;
     return true;
   }
 
@@ -799,6 +843,7 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
   g.indirect.resize(P);
   g.valid.resize(P);
   g.signature.resize(P);
+  g.lightMask.resize(P);
   g.done.resize(P);
   g.reach.resize(P);
   g.floorLum.assign(P, std::vector<float>(g.G, 0.0f));
@@ -811,7 +856,10 @@ std::vector<std::vector<std::vector<glm::vec3>>> finalGather(gpu::Context& gpu, 
         case 0: g.points[p] = texelPoints(mesh, atlas, pages[p], p, options.threads); break;
         case 1: g.direct[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0))); break;
         case 2: g.indirect[p].assign(G, std::vector<glm::vec3>(texels, glm::vec3(0))); break;
-        case 3: g.signature[p].assign(texels, 0); break;
+        case 3:
+          g.signature[p].assign(texels, 0);
+          if (g.exactPunctual) g.lightMask[p].assign(texels, 0);
+          break;
         case 4: g.reach[p].assign(texels, 0.0f); break;
         default: g.valid[p].assign(texels, 0); break;
       }
