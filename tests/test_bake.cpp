@@ -341,6 +341,93 @@ TEST(FinalGather, GlassPaneLetsTheSkyThrough) {
   test::expectNoValidationMessages();
 }
 
+TEST(FinalGather, CabinOfOneSidedPanelsSeenThroughGlassIsGatheredNotFilled) {
+  // A car's cabin as CAD exports it: single-sided panels facing out (a 2 x 1 x 2 box: roof, two
+  // opaque side walls, glass front and back of opacity 0.2) on a 6 x 6 floor under a sky of 1,
+  // and a floor mat 1 mm over the floor in one half of the cabin. Inside, a point sees the
+  // panels' backs (which occlude and reflect nothing) and the sky through the glass: its texel is
+  // the share of its cosine-weighted hemisphere that leaves through the glass, computed here
+  // exactly from the box. Before, 25% of validity rays on back faces made such texels invalid:
+  // the floor's inside took the outside's values from its chart (0.68 against 0.27) and the mat,
+  // a chart with no valid texel, was set to 0 (now 0.270 and 0.263 against 0.270 and 0.267).
+  // Found baking a car cabin of one-sided panels behind glass: seat tops black, the floor around
+  // them lit as outdoors.
+  Scene s;
+  s.source = "test:glass-cabin";
+  Material grey, glass;
+  grey.name = "grey";
+  grey.albedo = glm::vec3(0.5f);
+  glass.name = "glass";
+  glass.albedo = glm::vec3(0.5f);
+  glass.opacity = 0.2f;
+  s.materials = {grey, glass};
+  s.sky = glm::vec3(1.0f);
+  auto quad = [&](const char* name, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, uint32_t material) {
+    Object q;
+    q.name = name;
+    q.positions = {a, b, c, d};   // counter-clockwise seen from the front
+    q.triangles = {{0, 1, 2}, {0, 2, 3}};
+    q.triangleMaterial = {material, material};
+    q.triangleFace = {0, 1};
+    s.objects.push_back(q);
+  };
+  quad("floor", {-3, 0, -3}, {-3, 0, 3}, {3, 0, 3}, {3, 0, -3}, 0);
+  quad("mat", {-0.8f, 0.001f, -0.8f}, {-0.8f, 0.001f, 0.8f}, {0, 0.001f, 0.8f}, {0, 0.001f, -0.8f}, 0);
+  quad("roof", {-1, 1, -1}, {-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, 0);
+  quad("wall+x", {1, 0, -1}, {1, 1, -1}, {1, 1, 1}, {1, 0, 1}, 0);
+  quad("wall-x", {-1, 0, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, 0, -1}, 0);
+  quad("glass+z", {1, 0, 1}, {1, 1, 1}, {-1, 1, 1}, {-1, 0, 1}, 1);
+  quad("glass-z", {-1, 0, -1}, {-1, 1, -1}, {1, 1, -1}, {1, 0, -1}, 1);
+  // The share of p's hemisphere (cosine-weighted, around +y) that leaves the box through z = +-1.
+  auto throughGlass = [](glm::dvec3 p) {
+    const int N = 96;
+    int open = 0;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) {
+        const double u = (i + 0.5) / N, phi = 2 * 3.14159265358979 * (j + 0.5) / N, r = std::sqrt(u);
+        const glm::dvec3 d(r * std::cos(phi), std::sqrt(1 - u), r * std::sin(phi));
+        const double tx = d.x > 0 ? (1 - p.x) / d.x : d.x < 0 ? (-1 - p.x) / d.x : 1e30;
+        const double ty = (1 - p.y) / d.y;
+        const double tz = d.z > 0 ? (1 - p.z) / d.z : d.z < 0 ? (-1 - p.z) / d.z : 1e30;
+        open += tz < tx && tz < ty;
+      }
+    return double(open) / (N * N);
+  };
+  BakeOptions o = gatherBake(128, 64);
+  const BakeResult r = bakeScene(test::gpu(), s, o);
+  ASSERT_EQ(r.lightmaps.size(), 1u);
+  const LightmapLevel& l0 = r.lightmaps[0].levels[0];
+  // Texel and exact value at interior points of an object's triangles inside the region.
+  auto compare = [&](uint32_t object, glm::vec2 xlo, glm::vec2 xhi, double& baked, double& exact) {
+    baked = exact = 0;
+    int n = 0;
+    for (uint32_t t = 0; t < r.mesh.triangles.size(); ++t) {
+      if (r.mesh.triangleObject[t] != object) continue;
+      const glm::uvec3 tri = r.mesh.triangles[t];
+      for (float a = 0.02f; a < 1.0f; a += 0.04f)
+        for (float b = 0.02f; a + b < 1.0f; b += 0.04f) {
+          const glm::vec3 p = r.mesh.positions[tri.x] * (1 - a - b) + r.mesh.positions[tri.y] * a + r.mesh.positions[tri.z] * b;
+          if (p.x < xlo.x || p.x > xhi.x || p.z < xlo.y || p.z > xhi.y) continue;
+          const glm::vec2 uv = r.atlas.cornerUV[3 * t] * (1 - a - b) + r.atlas.cornerUV[3 * t + 1] * a + r.atlas.cornerUV[3 * t + 2] * b;
+          baked += l0.texels[size_t(uv.y * l0.height) * l0.width + size_t(uv.x * l0.width)].y;
+          exact += throughGlass(glm::dvec3(p));
+          ++n;
+        }
+    }
+    ASSERT_GT(n, 20) << "object " << object;
+    baked /= n;
+    exact /= n;
+  };
+  double floorBaked, floorExact, matBaked, matExact;
+  compare(0, {0.15f, -0.85f}, {0.85f, 0.85f}, floorBaked, floorExact);   // the cabin's floor beside the mat
+  compare(1, {-0.8f, -0.8f}, {0.0f, 0.8f}, matBaked, matExact);
+  EXPECT_GT(floorExact, 0.15);
+  EXPECT_NEAR(floorBaked, floorExact, 0.1 * floorExact) << "the floor inside the cabin";
+  EXPECT_NEAR(matBaked, matExact, 0.1 * matExact) << "the floor mat";
+  EXPECT_EQ(r.lightmapReport.unfilled, 0u);
+  test::expectNoValidationMessages();
+}
+
 TEST(FinalGather, TexelsPastTheHalfRangeAreClampedAndSaid) {
   // A sky of 1e5 W/(sr m^2) (irradiance ~3e5 on the floor) is past the half-float EXR's range:
   // such texels read back as inf before. Now they are written as 65504 and the bake says so.

@@ -85,10 +85,10 @@ TEST(ManyLights, TenThousandLightsCastRaysBoundedByTheSampleCount) {
   const BakeResult r = bakeScene(test::gpu(), scene, o);
   const LightmapReport& lr = r.lightmapReport;
   const GatherOptions& g = o.lightmap.gather;
-  // Per evaluated texel: validity rays, at most 2 * lightSamples shadow rays for the lights (the
+  // Per evaluated texel: validity rays (and the confirmation rays of a suspect), at most 2 * lightSamples shadow rays for the lights (the
   // significant ones and the picks), the area-light samples of the emitter; per gathered texel
   // the hemisphere (at most the coarsest lattice's count). One ray per light would be 10,000 per texel.
-  const double bound = double(lr.directEvaluated) * (g.validityRays + 2.0 * g.lightSamples + g.areaLightSamples) +
+  const double bound = double(lr.directEvaluated) * (g.validityRays + g.validityConfirmRays + 2.0 * g.lightSamples + g.areaLightSamples) +
                        double(lr.gathered) * std::max(g.indirectRays, g.indirectRays * g.interpolationStep /
                                                                           std::max(1u, g.indirectRaysStride));
   EXPECT_LE(lr.rays, bound);

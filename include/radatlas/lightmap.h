@@ -57,7 +57,18 @@ struct GatherOptions {
   /// surfaces in the gather (the indirect pass then reads only the element solution's indirect).
   uint32_t areaLightSamples = 16;
   uint32_t validityRays = 16;        // rays per texel that decide whether its point is inside geometry
-  float invalidBackFraction = 0.25f; // a texel whose validity rays see back faces more often is invalid
+  float invalidBackFraction = 0.25f; // a texel whose validity rays see back faces more often is a suspect
+  /// A suspect casts this many more validity rays, and is invalid only when enclosed (at most
+  /// `validityOpenings` of all its rays escape or reach a front face: inside a solid) or covered
+  /// (more than invalidBackFraction of them meet a back face nearer than the texel is wide: under
+  /// a decal, the ceiling behind a light hung just below it, a point a hair behind the wall its
+  /// floor meets). A point behind one-sided panels that has an
+  /// opening (a cabin of single-sided body panels seen through glass, a floor under a carport
+  /// roof) sees the scene through it and is gathered like any other texel, the panels' backs
+  /// occluding. validityOpenings >= validityRays + validityConfirmRays: every suspect is invalid
+  /// (the rule before: more than 25% of 16 rays on back faces was inside).
+  uint32_t validityConfirmRays = 48;
+  uint32_t validityOpenings = 1;
   uint32_t interpolationStep = 16;   // coarsest lattice stride in texels (a power of two; 1 = gather every texel)
   float interpolationThreshold = 0.1f;   // largest relative spread of the neighbours that interpolate
   /// Indirect pass, Embree back end: neighbours within this Ward error of the texel interpolate
@@ -124,7 +135,7 @@ std::vector<Lightmap> bakeLightmaps(gpu::Context& gpu, const PreparedMesh& mesh,
 /// texel a chart touches gets the irradiance gathered at its own point (GatherOptions), then
 /// dilation and mips as above. `scene` is the scene `mesh` was prepared from (lights, materials,
 /// sky). With options.gather.enabled == false it is the splat above. Deterministic.
-/// Cost: the splat plus, per gathered texel, validityRays + lights + areaLightSamples * groups rays
+/// Cost: the splat plus, per gathered texel, validityRays (+ validityConfirmRays for a suspect) + lights + areaLightSamples * groups rays
 /// (Embree, CPU threads) and, for the indirect pass, indirectRays rays (Cpu back end) or one
 /// hemicube of 5 draws of every prepared triangle (Gpu back end); report (optional) says how many.
 /// Throws Error (Input, naming GatherOptions::hemicubeResolution) for a bad resolution, and

@@ -319,6 +319,7 @@ struct Gather {
   std::vector<int> lightGroup;            // per light
   std::vector<Emitters> emitters;         // per group
   std::vector<glm::vec3> albedo;          // per prepared triangle (clamped)
+  std::vector<float> texelWidth;          // per prepared triangle: a texel's side on it, scene units (0: no UV area)
   rad::ElementSet tris;                   // one element per prepared triangle (ids = triangles)
   std::unique_ptr<rad::RayScene> rays;
   float eps = 1e-5f;
@@ -386,11 +387,21 @@ struct Gather {
         e.cdf.push_back(e.area);
       }
     }
+    texelWidth.assign(mesh.triangles.size(), 0.0f);
+    for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      const uint32_t page = t < atlas.trianglePage.size() ? atlas.trianglePage[t] : 0;
+      if (page >= pages.size() || 3 * size_t(t) + 2 >= atlas.cornerUV.size()) continue;
+      const glm::vec2 size(float(pages[page].width), float(pages[page].height));
+      const glm::vec2 a = atlas.cornerUV[3 * size_t(t)] * size, b = atlas.cornerUV[3 * size_t(t) + 1] * size,
+                      c = atlas.cornerUV[3 * size_t(t) + 2] * size;
+      const float uvArea = 0.5f * std::abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+      if (uvArea > 0 && tris.area[t] > 0) texelWidth[t] = std::sqrt(tris.area[t] / uvArea);
+    }
     const double diag = mesh.boundsDiagonal > 0 ? mesh.boundsDiagonal : 1.0;
     eps = float(1e-5 * diag);
     rays = std::make_unique<rad::RayScene>(tris);
     // indirectRaysAt grows with the stride: the coarsest lattice casts the most rays.
-    azimuths = azimuthTable(std::max(o.validityRays, indirectRaysAt(o, latticeStep(o))));
+    azimuths = azimuthTable(std::max({o.validityRays, o.validityConfirmRays, indirectRaysAt(o, latticeStep(o))}));
   }
 
   uint64_t rng(uint32_t page, size_t texel, uint32_t pass) const {
@@ -410,12 +421,38 @@ struct Gather {
     uint32_t backs = 0;
     const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
     const HemisphereSet dirs(o.validityRays, r0, r1, n, tx, bx, azimuths);
+    uint32_t near = 0;   // back faces nearer than the texel is wide
     for (uint32_t k = 0; k < o.validityRays; ++k) {
-      const glm::vec3 d = dirs[k];
-      if (rays->intersectHit(org, d, 0.0f, 1e30f).id == rad::RayScene::kBack) ++backs;
+      const rad::RayScene::Hit hit = rays->intersectHit(org, dirs[k], 0.0f, 1e30f);
+      if (hit.id != rad::RayScene::kBack) continue;
+      ++backs;
+      near += hit.t < texelWidth[t];
     }
     rayCount += o.validityRays;
     valid[page][i] = float(backs) <= o.invalidBackFraction * float(o.validityRays) ? 1 : 0;
+    if (!valid[page][i]) {
+      // A suspect: enclosed (inside a solid: every ray meets a back face), covered (its back
+      // faces are nearer than the texel is wide: under a decal, the ceiling behind the Cornell
+      // light 0.1 mm below it, a floor texel whose point lies a hair behind the wall it meets;
+      // hidden or leaking, and filled so that neither bilinear filtering nor light from behind
+      // the wall reaches the visible texels beside it), or behind one-sided panels with an
+      // opening it sees the scene through (a cabin of single-sided panels behind glass: 78%
+      // backs at the centre of its floor, which took the outside's values from its chart). More
+      // rays, on their own stream so that the light samples below stay as they were, tell them
+      // apart.
+      uint64_t hc = rng(page, i, 3);
+      const float c0 = unitFloat(hc = mix64(hc)), c1 = unitFloat(hc = mix64(hc));
+      const HemisphereSet more(o.validityConfirmRays, c0, c1, n, tx, bx, azimuths);
+      for (uint32_t k = 0; k < o.validityConfirmRays; ++k) {
+        const rad::RayScene::Hit hit = rays->intersectHit(org, more[k], 0.0f, 1e30f);
+        if (hit.id != rad::RayScene::kBack) continue;
+        ++backs;
+        near += hit.t < texelWidth[t];
+      }
+      rayCount += o.validityConfirmRays;
+      const uint32_t all = o.validityRays + o.validityConfirmRays, openings = all - backs;
+      valid[page][i] = openings > o.validityOpenings && float(near) <= o.invalidBackFraction * float(all) ? 1 : 0;
+    }
     // Punctual lights: exact, one shadow ray each (many lights: the significant ones exactly,
     // the rest sampled; punctual.h).
     std::vector<glm::vec3> out(G, glm::vec3(0));
