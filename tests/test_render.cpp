@@ -92,6 +92,42 @@ TEST(Render, LitQuadGivesExpectedPixels) {
   test::expectNoValidationMessages();
 }
 
+TEST(Render, DecalATenthOfAMillimetreAboveItsPanelIsDrawnWhole) {
+  // A decal 1e-4 over a panel, as CAD exports badges, seen from 1.4 units in a scene 10 units
+  // across: the preview's depth (near plane far / 1e4, the usual 0-at-near mapping) resolved
+  // about 1e-4 there and drew the two in stripes (z-fighting, found rendering a car's hood
+  // decal); reversed float depth resolves far less than that at any distance.
+  RenderInput in;
+  auto quad = [&](const char* name, float half, float y, uint32_t material) {
+    Object o;
+    o.name = name;
+    o.positions = {{-half, y, half}, {half, y, half}, {half, y, -half}, {-half, y, -half}};
+    o.triangles = {{0, 1, 2}, {0, 2, 3}};
+    o.triangleMaterial = {material, material};
+    in.scene.objects.push_back(o);
+    in.lightmapUVs.push_back({{0.1f, 0.1f}, {0.9f, 0.1f}, {0.9f, 0.9f}, {0.1f, 0.1f}, {0.9f, 0.9f}, {0.1f, 0.9f}});
+  };
+  quad("panel", 5.0f, 0.0f, 0);
+  quad("decal", 0.5f, 1e-4f, 1);
+  Material panel, decal;
+  panel.albedo = glm::vec3(0.1f);
+  decal.albedo = glm::vec3(0.8f);
+  in.scene.materials = {panel, decal};
+  in.lightmaps.push_back(constantLightmap("default", 16, 16, glm::vec3(1.0f)));
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.camera.eye = {0, 1.4f, 0.3f};
+  o.camera.target = {0, 0, 0};
+  o.camera.up = {0, 1, 0};
+  o.camera.verticalFovDegrees = 20;
+  const std::vector<uint8_t> px = renderPreview(test::gpu(), in, o);
+  int panelPixels = 0;
+  for (uint32_t y = 16; y < 48; ++y)
+    for (uint32_t x = 16; x < 48; ++x) panelPixels += pixel(px, 64, x, y).x != srgb8(0.8f);
+  EXPECT_EQ(panelPixels, 0) << "pixels of the decal's middle that show the panel";
+  test::expectNoValidationMessages();
+}
+
 TEST(Render, GroupsMixByWeightAndEmissionAdds) {
   RenderInput in = quadScene({0.5f, 0.5f, 0.5f}, {0.1f, 0.0f, 0.0f});
   in.lightmaps.push_back(constantLightmap("sun", 8, 8, {0.2f, 0.2f, 0.2f}));

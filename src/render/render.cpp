@@ -207,7 +207,10 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
       !(cam.verticalFovDegrees < 180))
     throw Error("renderPreview: RenderOptions::camera is degenerate (eye = target, up parallel to the view, or fov outside (0,180))");
   glm::mat4 view = glm::lookAtRH(cam.eye, cam.target, cam.up);
-  glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(cam.verticalFovDegrees), float(W) / float(H), nearZ, farZ);
+  // Reversed depth (near -> 1, far -> 0, compare GREATER, clear 0), as the hemicubes draw: float
+  // depth then keeps about 2^-24 relative precision at every distance. With near -> 0 a decal
+  // 1e-4 over its panel, 1.4 units from the eye in a scene 10 across, z-fought in stripes.
+  glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(cam.verticalFovDegrees), float(W) / float(H), farZ, nearZ);
   proj[1][1] *= -1.0f;  // Vulkan's y points down
   const glm::mat4 viewProj = proj * view;
 
@@ -294,6 +297,7 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
   d.fragment = "render_scene.frag";
   d.colorFormats = {VK_FORMAT_R8G8B8A8_UNORM};
   d.depthFormat = VK_FORMAT_D32_SFLOAT;
+  d.depthCompare = VK_COMPARE_OP_GREATER;   // reversed depth (the projection above)
   d.bindings = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                 VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                 VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
@@ -312,6 +316,7 @@ std::vector<uint8_t> renderPreview(gpu::Context& gpu, const RenderInput& in, con
     VkClearValue clear{};
     rt.clearColors = {clear};
     rt.depth = depth.view();
+    rt.clearDepth = 0.0f;
     rt.width = W;
     rt.height = H;
     gpu::beginRendering(gpu, cmd, rt);
