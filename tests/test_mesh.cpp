@@ -668,6 +668,71 @@ TEST(MeshPrepare, InsideOutPartsTurnWhereTheirNormalsFaceOutwards) {
   }
 }
 
+TEST(MeshPrepare, BackwardSheetsTurnWhereTheirNormalsSayTheirFront) {
+  // A single-sided panel (an arched 6 x 4 grid, open, no reversed edge) wound downwards all over,
+  // as a CAD exporter writes a car's mirrored roof panel when it flips the windings and not the
+  // normals, which point up. It was kept and lit on its inside (sky 0.139 where the outside's is
+  // 0.317, found baking such a roof under sky and sun). With upward normals it is turned over and
+  // counted; with normals that follow the windings, or none, it keeps them; an upward-wound
+  // panel with upward normals is left alone.
+  std::vector<glm::vec3> p;
+  std::vector<glm::vec3> up;
+  const int nu = 6, nv = 4;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const float a = (float(j) / nv - 0.5f) * 1.2f;
+      p.push_back({float(i) / nu, std::cos(a), std::sin(a)});
+      up.push_back(glm::normalize(glm::vec3(0, std::cos(a), std::sin(a))));
+    }
+  std::vector<glm::uvec3> down, upward;
+  auto at = [&](int i, int j) { return uint32_t(j * (nu + 1) + i); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      // (x, then along the arch): cross((1,0,0), (0,-sin,cos)) faces the arch's centre (down).
+      down.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      down.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  for (glm::uvec3 t : down) upward.push_back({t.x, t.z, t.y});
+  auto sheet = [&](const std::vector<glm::uvec3>& tris, int normals) {   // normals: 1 up, -1 down, 0 none
+    Scene s = oneObject(p, tris);
+    if (normals != 0)
+      for (const glm::uvec3& t : tris)
+        for (int k = 0; k < 3; ++k) s.objects[0].cornerNormals.push_back(float(normals) * up[t[k]]);
+    return s;
+  };
+  auto facesUp = [](const PreparedMesh& m, size_t i) {
+    const glm::uvec3 t = m.triangles[i];
+    const glm::vec3 a = m.positions[t.x], b = m.positions[t.y], c = m.positions[t.z];
+    return glm::dot(glm::cross(b - a, c - a), (a + b + c) / 3.0f) > 0.0f;   // away from the arch's axis
+  };
+  {
+    const Scene s = sheet(down, 1);
+    const PreparedMesh m = prepareMesh(s);
+    checkPrepared(s, m);
+    EXPECT_EQ(m.inconsistentEdges, 0u);
+    EXPECT_EQ(m.reorientedTriangles, down.size());
+    EXPECT_EQ(m.backwardSheetsTurned, down.size());
+    EXPECT_EQ(m.backwardSheetsTurnedParts, 1u);
+    EXPECT_EQ(m.insideOutTurned, 0u);
+    for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_TRUE(facesUp(m, i)) << i;
+    EXPECT_EQ(analyzeScene(s).backwardSheetsTurnedParts, 1u);
+    // The outputs write it turned over: read again, nothing is left to turn.
+    Scene written = s;
+    turnInputTriangles(written, turnedInputTriangles(m));
+    EXPECT_EQ(analyzeScene(written).reorientedTriangles, 0u);
+  }
+  for (int normals : {0, -1}) {
+    SCOPED_TRACE(normals);
+    const PreparedMesh m = prepareMesh(sheet(down, normals));
+    EXPECT_EQ(m.reorientedTriangles, 0u);
+    EXPECT_EQ(m.backwardSheetsTurnedParts, 0u);
+    for (size_t i = 0; i < m.triangles.size(); ++i) EXPECT_FALSE(facesUp(m, i)) << i;
+  }
+  const PreparedMesh good = prepareMesh(sheet(upward, 1));
+  EXPECT_EQ(good.reorientedTriangles, 0u);
+  EXPECT_EQ(good.backwardSheetsTurnedParts, 0u);
+}
+
 TEST(MeshPrepare, WeldToleranceOption) {
   // Two unit triangles sharing an edge, the second's copy of it moved by 1e-5 (relative to a
   // diagonal of sqrt(2)).

@@ -96,6 +96,12 @@ struct PreparedMesh {
                                    // input normals mostly facing against the windings (an
                                    // exporter that flipped a mirrored part's windings only)
   size_t insideOutTurnedParts = 0; // those parts
+  size_t backwardSheetsTurned = 0; // of reorientedTriangles, those of backward sheets: open, without
+                                   // reversed edges, with input normals over at least half their
+                                   // area mostly facing against the windings (a mirrored panel whose
+                                   // exporter flipped the windings only; a single-sided car panel
+                                   // was lit on its inside)
+  size_t backwardSheetsTurnedParts = 0; // those sheets
   size_t insideOutParts = 0;       // inside-out parts left wound inwards (no normals against the
                                    // windings): a room seen from within, or a solid wound the
                                    // wrong way, which the bake lights on its inside
@@ -183,6 +189,8 @@ struct MeshInfo {
   size_t insideOutTurnedParts = 0;       // inside-out closed parts turned over by their normals
                                          // (PreparedMesh::insideOutTurnedParts)
   size_t insideOutParts = 0;             // closed parts left wound inwards (PreparedMesh::insideOutParts)
+  size_t backwardSheetsTurnedParts = 0;  // open sheets wound against their normals, turned over
+                                         // (PreparedMesh::backwardSheetsTurnedParts)
   size_t degenerateTriangles = 0;        // zero area, as PrepareOptions::removeDegenerate defines
                                          // (counted whatever that option says)
   size_t duplicateTriangles = 0;         // same welded point set as an earlier non-zero-area

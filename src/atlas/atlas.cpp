@@ -525,8 +525,17 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
                            " wound inwards (enclosing a negative volume) with normals facing outwards were turned over to "
                            "face outwards (in the outputs too); make the source model's winding match its normals");
   }
+  if (prepared.backwardSheetsTurned > 0) {
+    const size_t t = prepared.backwardSheetsTurned, k = prepared.backwardSheetsTurnedParts;
+    rep.warnings.push_back("atlas: " + std::to_string(t) + (t == 1 ? " triangle" : " triangles") + " of " + std::to_string(k) +
+                           (k == 1 ? " open sheet" : " open sheets") +
+                           " wound against their normals all over were turned over to face as the normals say (in "
+                           "the outputs too; a sheet is lit on the side it faces); make the source model's winding "
+                           "match its normals");
+  }
   if (prepared.inconsistentEdges > 0) {
-    const size_t e = prepared.inconsistentEdges, t = prepared.reorientedTriangles - prepared.insideOutTurned,
+    const size_t e = prepared.inconsistentEdges,
+                 t = prepared.reorientedTriangles - prepared.insideOutTurned - prepared.backwardSheetsTurned,
                  b = prepared.inconsistentBorders;
     std::string w = "atlas: " + std::to_string(e) + (e == 1 ? " mesh edge joins" : " mesh edges join") +
                     " two triangles wound in opposite directions (reversed faces)";

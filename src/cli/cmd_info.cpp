@@ -46,6 +46,7 @@ void registerInfo(CLI::App& app, Globals& g) {
         {"reoriented_triangles", "reversed triangles turned over", info.reorientedTriangles},
         {"inside_out_parts_turned", "inside-out parts turned over", info.insideOutTurnedParts},
         {"inside_out_parts", "closed parts wound inwards", info.insideOutParts},
+        {"backward_sheets_turned", "backward sheets turned", info.backwardSheetsTurnedParts},
         {"degenerate_triangles", "degenerate triangles", info.degenerateTriangles},
         {"duplicate_triangles", "duplicate triangles", info.duplicateTriangles},
         {"t_junctions", "T-junctions", info.tJunctions},

@@ -73,6 +73,7 @@ MeshInfo analyzeScene(const Scene& scene, const PrepareOptions& options) {
   info.reorientedTriangles = pm.reorientedTriangles;
   info.insideOutTurnedParts = pm.insideOutTurnedParts;
   info.insideOutParts = pm.insideOutParts;
+  info.backwardSheetsTurnedParts = pm.backwardSheetsTurnedParts;
   info.degenerateTriangles = size_t(std::count(w.zeroArea.begin(), w.zeroArea.end(), uint8_t(1)));
   info.duplicateTriangles = size_t(std::count_if(w.duplicateOf.begin(), w.duplicateOf.end(),
                                                  [](uint32_t d) { return d != ~0u; }));

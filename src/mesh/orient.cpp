@@ -171,8 +171,21 @@ PartTurns reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vecto
   // faces inwards. Where its input normals mostly face against those windings (an exporter
   // that reversed a mirrored part's windings but not its normals), it turns over; otherwise it
   // stays, as a room seen from within would, and is counted.
+  // Backward sheets: an open patch without conflicts has no volume to tell its front, but where
+  // its input normals cover most of it and mostly face against its windings, they are the same
+  // exporter's mirrored panel (a car's single-sided body panels, the mirrored half): it turns
+  // over, as the colour against its normals of a reversed group does. Before, such a roof panel
+  // was lit on its inside (sky 0.139 where the outside's is 0.317).
   for (uint32_t r = 0; r < n; ++r) {
-    if (patch.find(r) != r || open[r] || conflictEdges[r] > 0) continue;
+    if (patch.find(r) != r || conflictEdges[r] > 0) continue;
+    if (open[r]) {
+      if (withNormals[r] >= 0.5 * area[r] && area[r] > 0 && agree[r] < -kFacingShare * withNormals[r]) {
+        turnPatch[r] = 1, any = true;
+        out.backwardSheetsTurned += triangles[r];
+        ++out.backwardSheetsTurnedParts;
+      }
+      continue;
+    }
     if (!(volume6[r] < -1e-6 * volumeScale[r])) continue;
     if (withNormals[r] >= 0.5 * area[r] && agree[r] < -kFacingShare * withNormals[r]) {
       turnPatch[r] = 1, any = true;

@@ -237,6 +237,8 @@ PreparedMesh prepare(const Scene& scene, const PrepareOptions& options, Welded* 
   pm.insideOutTurned = parts.insideOutTurned;
   pm.insideOutTurnedParts = parts.insideOutTurnedParts;
   pm.insideOutParts = parts.insideOutParts;
+  pm.backwardSheetsTurned = parts.backwardSheetsTurned;
+  pm.backwardSheetsTurnedParts = parts.backwardSheetsTurnedParts;
   if (!turned.empty()) {
     for (uint32_t i = 0; i < nk; ++i)
       if (turned[i]) std::swap(W[i].y, W[i].z), ++pm.reorientedTriangles;

@@ -91,6 +91,8 @@ struct PartTurns {
   size_t insideOutTurned = 0;       // triangles of inside-out parts turned over by their normals
   size_t insideOutTurnedParts = 0;  // those parts
   size_t insideOutParts = 0;        // inside-out parts left as they are (no normals against them)
+  size_t backwardSheetsTurned = 0;      // triangles of open sheets wound against their normals, turned over
+  size_t backwardSheetsTurnedParts = 0; // those sheets
 };
 /// Cost: O(n log n) in triangles (union-find, the conflicts sorted).
 PartTurns reversedFaceTurns(const std::vector<glm::uvec3>& tri, const std::vector<glm::vec3>& points,
