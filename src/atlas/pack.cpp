@@ -9,8 +9,8 @@
 //   the exhaustive scan): band levels (row R of level k = OR of 2^k page rows) with their longest
 //   free runs, against the chart's "cores" (longest run common to 2^k consecutive rows): a band
 //   that cannot host its core rules out this Y and the Ys above it whose bands have cores as long;
-//   X candidates are the starts of free runs long enough for the longest core (the free row eroded
-//   by doubling shifts); a conflict skips X past the whole occupied run that the lowest
+//   X candidates are the starts of free runs long enough for the longest core (found by walking the
+//   row's free runs); a conflict skips X past the whole occupied run that the lowest
 //   conflicting chart texel hit; 64-texel words throughout; and identical small footprints resume
 //   where the last one was placed (occupancy only grows, so a first fit only moves forward).
 #include "atlas/pack.h"

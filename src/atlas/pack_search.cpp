@@ -25,42 +25,22 @@ void Page::init(int width, int height, int padding) {
   resume.clear();
 }
 
-const uint64_t* Page::freeStarts(const uint64_t* occRow, int len) const {
-  const int words = blk[0].wpr;
-  // Twice the words: the words past the row stay zero, so shifted reads need no bounds tests
-  // (only the first `words` are ever written, so the zeros are set once).
-  if (eroded.size() != size_t(2 * words)) {
-    eroded.assign(2 * words, 0);
-    erodeTmp.assign(2 * words, 0);
-  }
-  const int full = PW >> 6;
-  for (int q = 0; q < full; ++q) eroded[q] = ~occRow[q];
-  for (int q = full; q < words; ++q) eroded[q] = 0;
-  if (PW & 63) eroded[full] = ~occRow[full] & ~(~uint64_t(0) << (PW & 63));  // past PW: not free
-  if (len <= 0) {
-    // No core to place (only empty dilated rows): every X is a candidate.
-    for (int q = 0; q < full; ++q) eroded[q] = ~uint64_t(0);
-    if (PW & 63) eroded[full] = ~(~uint64_t(0) << (PW & 63));
-    return eroded.data();
-  }
-  // eroded holds "a run of >= have free texels starts here"; extend to len.
-  int have = 1;
-  while (have < len) {
-    const int sh = std::min(have, len - have);  // runs of have+sh = AND with itself shifted by sh
-    const int ws = sh >> 6, bs = sh & 63;
-    const uint64_t* e = eroded.data();
-    uint64_t* o = erodeTmp.data();
-    uint64_t any = 0;
-    if (bs == 0) {
-      for (int q = 0; q < words; ++q) any |= o[q] = e[q] & e[q + ws];
-    } else {
-      for (int q = 0; q < words; ++q) any |= o[q] = e[q] & ((e[q + ws] >> bs) | (e[q + ws + 1] << (64 - bs)));
+int Page::nextStart(const uint64_t* occRow, int len, int c, int& runStart, int& runEnd) const {
+  const int words = blk[0].wpr;  // every band level has the same row length
+  if (len <= 0) return c < PW ? c : PW;  // no core to place (only empty dilated rows): every X
+  while (c < PW) {
+    if (c < runStart || c >= runEnd) {
+      // Not in the run found last: the free run at or after c, clipped to the page (the spare
+      // word past PW is zero but not page).
+      runStart = nextClearBit(occRow, words, c);
+      if (runStart >= PW) break;
+      runEnd = std::min(PW, nextSetBit(occRow, words, runStart));
+      c = runStart;
     }
-    eroded.swap(erodeTmp);
-    if (!any) break;  // no run that long: nothing to erode further
-    have += sh;
+    if (runEnd - c >= len) return c;
+    c = runEnd;  // too short from here on: the next run
   }
-  return eroded.data();
+  return PW;
 }
 
 bool Page::rowFits(const Shape& s, int r, int X, int Y, int& nextX) const {
@@ -173,11 +153,12 @@ bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int
       continue;
     }
     // Candidates: X where the core of band rc lies in free texels of the page band at Y + rc,
-    // i.e. the set bits of the free row eroded by the core length, shifted by its start.
-    const uint64_t* starts = freeStarts(cb.row(Y + rc), lenc);
+    // i.e. the starts of free runs of at least the core's length, less the core's start.
+    const uint64_t* coreRow = cb.row(Y + rc);
     int X = Y == startY ? startX : 0, nx = 0;  // every X' < X fails at this Y
+    int runStart = 0, runEnd = 0;              // the free run of coreRow last found
     while (X <= lastX) {
-      const int c = nextSetBit(starts, cb.wpr, X + atc);
+      const int c = nextStart(coreRow, lenc, X + atc, runStart, runEnd);
       if (c >= PW) break;
       X = c - atc;
       if (X > lastX) break;

@@ -43,10 +43,10 @@ struct Page {
 
   const Bitmap& occ() const { return blk[0]; }
 
-  // Bits c of a page row such that texels c .. c+len-1 are all free (and inside the padded
-  // page): the free row eroded by doubling shifts, log2(len) word passes.
-  mutable std::vector<uint64_t> eroded, erodeTmp;
-  const uint64_t* freeStarts(const uint64_t* occRow, int len) const;
+  // The first c' >= c such that texels c' .. c'+len-1 of a page row are all free (and inside the
+  // padded page), PW when there is none: walks the row's free runs, one word scan per run, the
+  // last run found kept in runStart, runEnd (start both at 0 for a new row).
+  int nextStart(const uint64_t* occRow, int len, int c, int& runStart, int& runEnd) const;
 
   // Does row r of the dilated shape at padded (X, Y) miss every occupied texel? If not, nextX
   // is a position such that every X' in (X, nextX) fails on this row too: the lowest conflicting
