@@ -278,10 +278,13 @@ TEST(Atlas, FixedDensityTubesAreSplitAlongTheirLength) {
   // tube trial splits it along its length into two half-tubes (strips) and keeps that when it packs
   // better. The tube of long_pipe at 17 texels per unit (measured): 512 x 58 texels, 2 charts,
   // utilization 0.927, against 230 x 229, 56 charts (rings and half-rings), 0.515.
+  // This tube's quads are planar facets, which the split along creases keeps whole, so that split
+  // alone already cuts it along its length (2 charts): creases off, the tube trial is what does it.
   const PreparedMesh tube = test::tubeMesh(24, 240, 0.5, 30);
   AtlasOptions o;
   o.width = o.height = 0;
   o.texelsPerUnit = 17.0f;
+  o.creaseAngleDegrees = 180.0f;
   o.tubeTrial = false;
   const Atlas rings = buildAtlas(test::gpu(), tube, o);
   o.tubeTrial = true;

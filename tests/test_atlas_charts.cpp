@@ -205,6 +205,53 @@ TEST(AtlasCharts, SplitOfTwoTriangles) {
   EXPECT_EQ(b.size(), 1u);
 }
 
+// A strip of long quads (each two triangles), each quad turned by `bendDegrees` about its edge
+// with the previous one, like the bevels and curved panels of furniture and CAD models.
+PreparedMesh foldedQuadStrip(int quads, double bendDegrees) {
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  double y = 0, z = 0, a = 0;
+  for (int i = 0; i <= quads; ++i) {
+    pos.push_back({0.0f, float(y), float(z)});
+    pos.push_back({6.0f, float(y), float(z)});
+    y += std::cos(a), z += std::sin(a);
+    a += bendDegrees * kPi / 180.0;
+  }
+  for (int i = 0; i < quads; ++i) {
+    const uint32_t v = uint32_t(2 * i);
+    tris.push_back({v, v + 1, v + 3});
+    tris.push_back({v, v + 3, v + 2});
+  }
+  return test::makePrepared(pos, tris);
+}
+
+TEST(AtlasCharts, SplitsFollowCreasesAndKeepPlanarQuadsWhole) {
+  // Quad q is triangles 2q and 2q + 1: a split keeps it whole when both go to the same half.
+  auto quadsCut = [](const std::pair<std::vector<uint32_t>, std::vector<uint32_t>>& h) {
+    const std::set<uint32_t> first(h.first.begin(), h.first.end());
+    int cut = 0;
+    for (uint32_t t = 0; t < uint32_t(h.first.size() + h.second.size()); t += 2) cut += first.count(t) != first.count(t + 1);
+    return cut;
+  };
+  for (double bend : {40.0, 10.0}) {  // over the split crease (30 degrees), and planar quads under it
+    const PreparedMesh m = foldedQuadStrip(8, bend);
+    const ChartMesh c = extractChart(m, allTriangles(m));
+    int cutBefore = 0;
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      const auto h = splitChart(c, seed, 30.0);
+      ASSERT_FALSE(h.first.empty());
+      ASSERT_FALSE(h.second.empty());
+      EXPECT_EQ(quadsCut(h), 0) << "bend " << bend << " seed " << seed;
+      EXPECT_TRUE(edgeConnected(c, h.first));
+      EXPECT_TRUE(edgeConnected(c, h.second));
+      EXPECT_GE(std::min(h.first.size(), h.second.size()), 2u);
+      cutBefore += quadsCut(splitChart(c, seed));  // no creases: the seeds' bisector
+    }
+    // The case is one where the two-seed split alone cuts quads into triangles.
+    EXPECT_GT(cutBefore, 0) << "bend " << bend;
+  }
+}
+
 TEST(AtlasLscm, DevelopableSurfacesAreIsometric) {
   // A cylinder patch (quads between rulings are planar rectangles: exactly developable) and a
   // strip bent along a cone-free fold profile.

@@ -70,8 +70,13 @@ uint64_t mix64(uint64_t x);
 /// The paper's two-seed split of a chart with >= 2 triangles: a vertex v picked by `seed`,
 /// A = farthest from v, B = farthest from A (Dijkstra over edge lengths); two regions grown
 /// greedily from A and B in order of distance, each edge-connected, until they meet. Returns
-/// the two triangle sets (prepared ids, increasing), both non-empty. Cost: O(t log t).
-std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& chart, uint64_t seed);
+/// the two triangle sets (prepared ids, increasing), both non-empty. Where edges with a dihedral
+/// angle of at least creaseDegrees (180: none) cut the chart into zones that put A and B apart,
+/// the halves are unions of whole zones instead (each half holding at least a tenth of the area);
+/// failing that, the same with planar facets as zones (edges over half a degree) when those
+/// average two triangles or more. Cost: O(t log t).
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& chart, uint64_t seed,
+                                                                   double creaseDegrees = 180.0);
 
 /// Is the chart an annulus (a tube): edge-connected, Euler characteristic V - E + F = 0 and
 /// exactly two boundary loops? Such a chart cannot be laid flat without a fold, and the

@@ -272,9 +272,92 @@ void smoothSplit(const ChartMesh& c, std::vector<uint8_t>& region, size_t tA, si
   }
 }
 
+/// The split along creases: zones are the parts of the chart that edges with a dihedral angle of
+/// at least creaseDegrees bound (found through the other edges); two regions grow from the zones
+/// of tA and tB over zone adjacency, a zone going whole to the region that reaches it nearer its
+/// seed (keyA, keyB: per-triangle distances to the seeds). Fills region (1 = A, 2 = B) and returns
+/// true when the chart has several zones, the seeds lie in different ones, and the smaller region
+/// holds at least kCreaseSplitMinShare of the area; else leaves region alone and returns false.
+/// With averageTwo, zones must average two triangles or more (at a small angle nearly every edge
+/// of a smooth organic chart is a "crease": such a chart is left to the two-seed split).
+constexpr double kCreaseSplitMinShare = 0.1;
+/// The second level of zones: planar facets (triangulated quads and polygons of CAD and furniture
+/// models), whose diagonals a split should not cut: a curved panel of long quad strips splits into
+/// strips (rectangles), not along the seeds' bisector into long triangles.
+constexpr double kPlanarDegrees = 0.5;
+bool creaseZoneSplit(const ChartMesh& c, double creaseDegrees, bool averageTwo, size_t tA, size_t tB,
+                     const std::vector<double>& keyA, const std::vector<double>& keyB, std::vector<uint8_t>& region) {
+  if (!(creaseDegrees < 180.0)) return false;
+  const size_t nt = c.tri.size();
+  const double cosCrease = std::cos(creaseDegrees * 3.14159265358979323846 / 180.0);
+  std::vector<glm::dvec3> normal(nt);
+  std::vector<double> area(nt);
+  for (size_t t = 0; t < nt; ++t) {
+    const glm::dvec3 n = glm::cross(c.pos[c.tri[t].y] - c.pos[c.tri[t].x], c.pos[c.tri[t].z] - c.pos[c.tri[t].x]);
+    const double l = glm::length(n);
+    area[t] = 0.5 * l;
+    normal[t] = l > 0 ? n / l : glm::dvec3(0.0);
+  }
+  auto crease = [&](size_t t, size_t o) { return glm::dot(normal[t], normal[o]) < cosCrease; };
+  // Zones by flood fill over the edges that are not creases (a degenerate triangle's zero normal
+  // makes every edge of it a crease: it is a zone of its own, joined to a region below).
+  std::vector<uint32_t> zone(nt, ~0u);
+  uint32_t nz = 0;
+  std::vector<uint32_t> stack;
+  for (size_t t0 = 0; t0 < nt; ++t0) {
+    if (zone[t0] != ~0u) continue;
+    zone[t0] = nz;
+    stack.assign(1, uint32_t(t0));
+    while (!stack.empty()) {
+      const uint32_t t = stack.back();
+      stack.pop_back();
+      for (int e = 0; e < 3; ++e) {
+        const int o = c.adj[t][e];
+        if (o >= 0 && zone[size_t(o)] == ~0u && !crease(t, size_t(o))) zone[size_t(o)] = nz, stack.push_back(uint32_t(o));
+      }
+    }
+    ++nz;
+  }
+  if (nz < 2 || (averageTwo && 2 * size_t(nz) > nt) || zone[tA] == zone[tB]) return false;
+  // Per zone: its area, the nearest distance to each seed, and its neighbour zones.
+  std::vector<double> zArea(nz, 0.0), zA(nz, std::numeric_limits<double>::infinity()), zB = zA;
+  std::vector<std::vector<uint32_t>> zNbr(nz);
+  for (size_t t = 0; t < nt; ++t) {
+    const uint32_t z = zone[t];
+    zArea[z] += area[t];
+    zA[z] = std::min(zA[z], keyA[t]);
+    zB[z] = std::min(zB[z], keyB[t]);
+    for (int e = 0; e < 3; ++e)
+      if (const int o = c.adj[t][e]; o >= 0 && zone[size_t(o)] != z) zNbr[z].push_back(zone[size_t(o)]);
+  }
+  for (auto& nb : zNbr) {
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  }
+  using Item = std::tuple<double, uint8_t, uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  std::vector<uint8_t> zr(nz, 0), grown(nz, 0);  // region of each zone; its neighbours queued
+  zr[zone[tA]] = 1, zr[zone[tB]] = 2;
+  q.push({zA[zone[tA]], 1, zone[tA]});
+  q.push({zB[zone[tB]], 2, zone[tB]});
+  while (!q.empty()) {
+    const auto [k, r, z] = q.top();
+    q.pop();
+    if (grown[z] || (zr[z] && zr[z] != r)) continue;  // taken already (each zone grows once)
+    zr[z] = r, grown[z] = 1;
+    for (uint32_t o : zNbr[z])
+      if (!zr[o]) q.push({r == 1 ? zA[o] : zB[o], r, o});
+  }
+  double a1 = 0, a2 = 0;
+  for (uint32_t z = 0; z < nz; ++z) (zr[z] == 2 ? a2 : a1) += zArea[z];
+  if (!(std::min(a1, a2) >= kCreaseSplitMinShare * (a1 + a2))) return false;
+  for (size_t t = 0; t < nt; ++t) region[t] = zr[zone[t]] == 2 ? 2 : 1;
+  return true;
+}
+
 }  // namespace
 
-std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& c, uint64_t seed) {
+std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMesh& c, uint64_t seed, double creaseDegrees) {
   const size_t nt = c.tri.size();
   std::pair<std::vector<uint32_t>, std::vector<uint32_t>> out;
   if (nt < 2) {
@@ -316,9 +399,27 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   }
   if (tA == tB) tB = tFar != tA ? tFar : (tA + 1) % nt;
 
+  std::vector<uint8_t> region(nt, 0);  // 0 unassigned, 1 = A, 2 = B
+  {
+    // Where creases cut the chart into zones that put the seeds apart, whole zones go to each
+    // half: a box with bevelled edges splits into its faces and bevel strips (rectangles), not
+    // along the bisector between the seeds across its faces (triangles).
+    std::vector<double> keyA(nt), keyB(nt);
+    for (size_t t = 0; t < nt; ++t) keyA[t] = key(dA, t), keyB[t] = key(dB, t);
+    bool zoned = false;
+    if (creaseDegrees < 180.0) {
+      zoned = creaseZoneSplit(c, creaseDegrees, false, tA, tB, keyA, keyB, region) ||
+              creaseZoneSplit(c, kPlanarDegrees, true, tA, tB, keyA, keyB, region);
+    }
+    if (zoned) {
+      for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
+      std::sort(out.first.begin(), out.first.end());
+      std::sort(out.second.begin(), out.second.end());
+      return out;
+    }
+  }
   using Item = std::tuple<double, uint8_t, uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  std::vector<uint8_t> region(nt, 0);  // 0 unassigned, 1 = A, 2 = B
   // Seeds are owned from the start, so each region is non-empty whatever the distances say.
   region[tA] = 1, region[tB] = 2;
   q.push({key(dA, tA), 1, uint32_t(tA)});

@@ -12,6 +12,11 @@ namespace radatlas::atlas {
 
 namespace {
 
+/// Splits cut along edges of at least this share of Settings::crease (the initial charts' crease
+/// angle) where such edges cut the chart apart (splitChart): the furniture library's bevelled boxes
+/// (45-degree edges under the 60-degree default) split into faces and strips, not triangles.
+constexpr double kSplitCreaseShare = 0.5;
+
 struct Pending {
   std::vector<uint32_t> triangles;
   uint32_t depth = 0;
@@ -133,7 +138,7 @@ bool longAnnulus(const ChartMesh& mesh, const SegmentInput& in) {
 
 /// Splits an invalid chart in two (counted by reason); the halves go into `out`. A long chart in
 /// row-cut mode is cut across into row-length pieces instead; an annulus is split along its length.
-void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, std::vector<Pending>& out) {
+void split(Work& w, const Pending& p, const SegmentInput& in, const Settings& st, AtlasReport& rep, std::vector<Pending>& out) {
   const uint64_t seedOption = in.seed;
   switch (w.verdict) {
     case Verdict::Closed: ++rep.splitsClosed; break;
@@ -160,7 +165,9 @@ void split(Work& w, const Pending& p, const SegmentInput& in, AtlasReport& rep, 
       return;
     }
   }
-  auto halves = tube && (in.cutLength > 0 || in.tubesAlong) ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed);
+  // Splits follow creases of half the initial charts' crease angle where those cut the chart apart.
+  const double splitCrease = st.crease < 180.0f ? kSplitCreaseShare * double(st.crease) : 180.0;
+  auto halves = tube && (in.cutLength > 0 || in.tubesAlong) ? splitAnnulus(w.mesh, seed) : splitChart(w.mesh, seed, splitCrease);
   if (halves.first.empty() || halves.second.empty()) {
     // Never expected; guarantees progress: halves of the triangle list.
     std::vector<uint32_t> all = w.mesh.triangles;
@@ -217,7 +224,7 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
           work.push_back(std::move(cw[i]));
           workOf.push_back(std::move(cpu[i]));
         } else {
-          split(cw[i], cpu[i], in, rep, again);
+          split(cw[i], cpu[i], in, st, rep, again);
           ++cpuSplits;
         }
       }
@@ -236,7 +243,7 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
         acceptedTriangles += w.mesh.tri.size();
         accepted.push_back(accept(w, workOf[i]));
       } else {
-        split(w, workOf[i], in, rep, next);
+        split(w, workOf[i], in, st, rep, next);
         ++gpuSplits;
       }
     }
@@ -281,7 +288,7 @@ std::vector<Accepted> resegment(std::vector<Accepted> folded, const SegmentInput
     Work w;
     w.mesh = extractChart(*in.mesh, a.triangles);
     w.verdict = forPacking ? Verdict::Pack : Verdict::Overlap;
-    split(w, {a.triangles, a.depth}, in, rep, halves);
+    split(w, {a.triangles, a.depth}, in, st, rep, halves);
   }
   std::vector<Accepted> out = rounds(std::move(halves), in, st, gpu, rep, progress);
   for (Accepted& a : folded)
