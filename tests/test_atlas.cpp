@@ -165,12 +165,26 @@ TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   const Atlas whole = buildAtlas(test::gpu(), m, o);
   EXPECT_EQ(whole.report.charts, 1u);
   EXPECT_LT(whole.report.utilization, 0.1);
+  auto spansWarning = [](const Atlas& a) {
+    size_t n = 0;
+    for (const std::string& w : a.report.warnings) n += w.rfind("atlas: ", 0) == 0 && w.find("spans the page") != std::string::npos;
+    return n;
+  };
+  // The mostly empty page says why (the strip's length bounds the density) and what would do better.
+  EXPECT_EQ(spansWarning(whole), 1u);
   o.longChartShare = AtlasOptions{}.longChartShare;
   o.packSplits = AtlasOptions{}.packSplits;
   const Atlas split = buildAtlas(test::gpu(), m, o);
   EXPECT_GE(split.report.splitsSize, 4u);
   EXPECT_GT(split.report.utilization, 0.5);
+  EXPECT_EQ(spansWarning(split), 0u);
   expectValidAtlas(m, split);
+  // One long quad of two triangles: no cut along its edges shortens it (the broom handle's facets).
+  const PreparedMesh quad = test::makePrepared({{0, 0, 0}, {40, 0, 0}, {40, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
+  const Atlas q = buildAtlas(test::gpu(), quad, AtlasOptions{.width = 256, .height = 256});
+  EXPECT_LT(q.report.utilization, 0.5);
+  ASSERT_EQ(spansWarning(q), 1u);
+  expectValidAtlas(quad, q);
   // A page shaped like the strip: the share is of the longer side, so at most a few pieces (the
   // report's split counts include every row-cut trial, kept or not: count the charts).
   o.width = 1024, o.height = 64;

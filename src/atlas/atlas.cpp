@@ -55,6 +55,11 @@ void checkOptions(const AtlasOptions& o) {
 /// How often the per-texel fold test may split charts and pack again.
 constexpr int kFoldPasses = 3;
 
+/// A fixed page under this utilization with a chart at least kSpansPage of its longer side long
+/// gets a warning (the broom of the sweethome3d library: its handle's two-triangle facets,
+/// 1010 texels long, left 82% of a 1024^2 page empty).
+constexpr double kLowUtilization = 0.5, kSpansPage = 0.97;
+
 /// Pack-driven splits: tried up to this many charts and when the first packing used less than
 /// kPackSplitBelow of the page (each round is a repack: bear, 76 charts at 0.721, took 44% longer
 /// for two rounds that found nothing better, as did the twisted blade, rail and long box at
@@ -548,6 +553,31 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
            " left on open sheets, where charts are cut and triangles are lit on the side their winding faces; "
            "make the source model's winding consistent (`radatlas info` counts these edges)";
     rep.warnings.push_back(w);
+  }
+  if (settings.fixed && rep.utilization < kLowUtilization && !atlas.charts.empty()) {
+    // No silent limit: a page mostly empty because one chart spans it (the density is bound by
+    // that chart's length, not by the charts' area) says so, and what would use the page better.
+    // A chart's length: the diagonal of its placed box (a thin chart turned by 45 degrees spans
+    // the page along the diagonal).
+    size_t longest = 0;
+    double span = 0;
+    for (size_t c = 0; c < atlas.charts.size(); ++c) {
+      const AtlasChart& ch = atlas.charts[c];
+      const double sp = std::hypot(double(ch.size.x), double(ch.size.y)) / std::max(atlas.width, atlas.height);
+      if (sp > span) span = sp, longest = c;
+    }
+    if (span >= kSpansPage) {
+      const AtlasChart& ch = atlas.charts[longest];
+      char b[700];
+      std::snprintf(b, sizeof b,
+                    "atlas: %.0f%% of the %ux%u page is used: a chart of %zu %s spans the page (%u x %u texels at %.4g "
+                    "texels per unit), so its length bounds the density and splits along mesh edges did not "
+                    "shorten it; a page of the charts' shape (AtlasOptions::width/height) or one chosen for a "
+                    "density (AtlasOptions::texelsPerUnit) uses more of it",
+                    100.0 * rep.utilization, atlas.width, atlas.height, ch.triangles.size(),
+                    ch.triangles.size() == 1 ? "triangle" : "triangles", ch.size.x, ch.size.y, rep.texelsPerUnit);
+      rep.warnings.push_back(b);
+    }
   }
   rep.secondsTotal = since(tStart);
   report(progress, "atlas: pack", 1.0);
