@@ -735,10 +735,10 @@ struct Solver {
     if (o.bounces == 0 && !J.residuals.empty() && !(J.residuals.back() < o.tolerance)) {
       char b[400];
       std::snprintf(b, sizeof b,
-                    "radiosity: not converged after %u iterations (residual %.3g, tolerance %.3g): the light "
+                    "radiosity: not converged after %zu iterations (residual %.3g, tolerance %.3g): the light "
                     "still bouncing is missing from the lightmaps; reflectance near 1 in a closed space "
                     "converges slowly or never (lower the albedo, or set --bounces)",
-                    J.iterations, J.residuals.back(), double(o.tolerance));
+                    size_t(J.iterations), J.residuals.back(), double(o.tolerance));
       rep.warnings.push_back(b);
     }
     rep.formFactorEntries = F.col.size();
