@@ -99,6 +99,45 @@ std::vector<TexelPoint> texelPoints(const BakeResult& r) {
   return out;
 }
 
+// One floor (2 half x 2 half, n x n quads at y = 0, facing up) of one grey material.
+Scene floorScene(const char* source, float albedo, float half, int n) {
+  Scene scene;
+  scene.source = source;
+  scene.materials = {material("floor", glm::vec3(albedo))};
+  Object floor;
+  floor.name = "floor";
+  addGrid(floor, {-half, 0, -half}, {-half, 0, half}, {half, 0, half}, {half, 0, -half}, n, 0);
+  scene.objects = {floor};
+  return scene;
+}
+
+// A spot pointing straight down (cone angles in degrees).
+Light downSpot(glm::vec3 position, float intensity, float innerDegrees, float outerDegrees, const char* group) {
+  Light spot;
+  spot.type = Light::Type::Spot;
+  spot.position = position;
+  spot.direction = {0, -1, 0};
+  spot.intensity = intensity;
+  spot.innerConeAngle = innerDegrees * float(M_PI) / 180.0f;
+  spot.outerConeAngle = outerDegrees * float(M_PI) / 180.0f;
+  spot.group = group;
+  return spot;
+}
+
+// What a point light or spot with nothing in the way gives an upward-facing floor point p, in
+// the lightmap's unit (LIGHTS.md): I cos / (pi d^2), times the spot's cone falloff t^2.
+float unshadowedOnFloor(const Light& l, glm::vec3 p) {
+  const glm::vec3 L = l.position - p;
+  const float d2 = glm::dot(L, L), c = L.y / std::sqrt(d2);
+  float att = 1.0f;
+  if (l.type == Light::Type::Spot) {
+    const float co = std::cos(l.outerConeAngle), ci = std::cos(l.innerConeAngle);
+    const float t = std::clamp((c - co) / (ci - co), 0.0f, 1.0f);
+    att = t * t;
+  }
+  return l.intensity * att * c / d2 / float(M_PI);
+}
+
 }  // namespace
 
 // A closed box (each wall a grid, so rays meet shared edges) under a sun and a point light
@@ -230,27 +269,13 @@ TEST(BakePhysics, RoomOfSeparateWallBoxesIsDarkInside) {
 // the floor's texels over 1% off). Interpolated texels now take their neighbours' visibility and
 // their own unshadowed falloff.
 TEST(BakePhysics, PointAndSpotLightOnAFloorAreExactAtEveryTexel) {
-  Scene scene;
-  scene.source = "test:lit-floor";
-  scene.materials = {material("floor", glm::vec3(0.5f))};
-  Object floor;
-  floor.name = "floor";
-  addGrid(floor, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, 1, 0);
-  scene.objects = {floor};
+  Scene scene = floorScene("test:lit-floor", 0.5f, 5.0f, 1);
   Light bulb;
   bulb.type = Light::Type::Point;
   bulb.position = {0.3f, 2.0f, -0.7f};
   bulb.intensity = 10.0f;
   bulb.group = "bulb";
-  Light spot;
-  spot.type = Light::Type::Spot;
-  spot.position = {-2.0f, 1.5f, 2.0f};
-  spot.direction = {0, -1, 0};
-  spot.intensity = 30.0f;
-  spot.innerConeAngle = 20.0f * float(M_PI) / 180.0f;
-  spot.outerConeAngle = 40.0f * float(M_PI) / 180.0f;
-  spot.group = "spot";
-  scene.lights = {bulb, spot};
+  scene.lights = {bulb, downSpot({-2.0f, 1.5f, 2.0f}, 30.0f, 20.0f, 40.0f, "spot")};
   const BakeResult r = bakeScene(test::gpu(), scene, quick(256));
   EXPECT_LT(4 * r.lightmapReport.directEvaluated, r.lightmapReport.texels);   // most texels were interpolated
   for (const Light& l : scene.lights) {
@@ -258,15 +283,7 @@ TEST(BakePhysics, PointAndSpotLightOnAFloorAreExactAtEveryTexel) {
     float worst = 0, peak = 0;
     size_t n = 0;
     for (const TexelPoint& tp : texelPoints(r)) {
-      const glm::vec3 L = l.position - tp.p;
-      const float d = glm::length(L), c = L.y / d;
-      float att = 1.0f;
-      if (l.type == Light::Type::Spot) {
-        const float co = std::cos(l.outerConeAngle), ci = std::cos(l.innerConeAngle);
-        const float t = std::clamp((c - co) / (ci - co), 0.0f, 1.0f);
-        att = t * t;
-      }
-      const float want = l.intensity * att * c / (d * d) / float(M_PI);
+      const float want = unshadowedOnFloor(l, tp.p);
       peak = std::max(peak, want);
       const float got = lm.levels[0].texels[tp.texel].x;
       worst = std::max(worst, std::abs(got - want) / std::max(want, 1e-3f * l.intensity));
@@ -284,21 +301,8 @@ TEST(BakePhysics, PointAndSpotLightOnAFloorAreExactAtEveryTexel) {
 // cone falloff. The interpolation used to judge the neighbours' spread on the sum of the groups,
 // so the spot's cone edge, small beside the sun, was interpolated across: +46% there.
 TEST(BakePhysics, DimGroupBesideABrightGroupKeepsItsShape) {
-  Scene scene;
-  scene.source = "test:spot-and-sun";
-  scene.materials = {material("grey", glm::vec3(0.5f))};
-  Object floor;
-  floor.name = "floor";
-  addGrid(floor, {-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, 8, 0);
-  scene.objects = {floor};
-  Light spot;
-  spot.type = Light::Type::Spot;
-  spot.position = {-1, 2, 0};
-  spot.direction = {0, -1, 0};
-  spot.intensity = 200.0f / float(4 * M_PI);
-  spot.innerConeAngle = float(10 * M_PI / 180);
-  spot.outerConeAngle = float(40 * M_PI / 180);
-  spot.group = "spot";
+  Scene scene = floorScene("test:spot-and-sun", 0.5f, 4.0f, 8);
+  const Light spot = downSpot({-1, 2, 0}, 200.0f / float(4 * M_PI), 10.0f, 40.0f, "spot");
   Light sun;
   sun.type = Light::Type::Directional;
   sun.direction = {0, -1, 0};
@@ -307,15 +311,11 @@ TEST(BakePhysics, DimGroupBesideABrightGroupKeepsItsShape) {
   scene.lights = {spot, sun};
   const BakeResult r = bakeScene(test::gpu(), scene, quick(256));
   const Lightmap& lm = groupOf(r, "spot");
-  const float ci = std::cos(spot.innerConeAngle), co = std::cos(spot.outerConeAngle);
   const float peak = spot.intensity / 4.0f / float(M_PI);
   double worst = 0;
   size_t n = 0;
   for (const TexelPoint& tp : texelPoints(r)) {
-    const glm::vec3 d = spot.position - tp.p;
-    const float r2 = glm::dot(d, d), dist = std::sqrt(r2), c = d.y / dist;
-    const float t = std::clamp((c - co) / (ci - co), 0.0f, 1.0f);
-    const float want = spot.intensity * c / r2 * t * t / float(M_PI);
+    const float want = unshadowedOnFloor(spot, tp.p);
     if (want < 0.05f * peak) continue;   // the cone's rim, where a texel's width is most of the value
     const float got = lm.levels[0].texels[tp.texel].x;
     worst = std::max(worst, std::abs(double(got) / want - 1));

@@ -400,23 +400,22 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
   if (tA == tB) tB = tFar != tA ? tFar : (tA + 1) % nt;
 
   std::vector<uint8_t> region(nt, 0);  // 0 unassigned, 1 = A, 2 = B
-  {
+  // The halves as region says (1 = first, 2 = second), each in increasing order.
+  auto halves = [&] {
+    for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
+    std::sort(out.first.begin(), out.first.end());
+    std::sort(out.second.begin(), out.second.end());
+    return out;
+  };
+  if (creaseDegrees < 180.0) {
     // Where creases cut the chart into zones that put the seeds apart, whole zones go to each
     // half: a box with bevelled edges splits into its faces and bevel strips (rectangles), not
     // along the bisector between the seeds across its faces (triangles).
     std::vector<double> keyA(nt), keyB(nt);
     for (size_t t = 0; t < nt; ++t) keyA[t] = key(dA, t), keyB[t] = key(dB, t);
-    bool zoned = false;
-    if (creaseDegrees < 180.0) {
-      zoned = creaseZoneSplit(c, creaseDegrees, false, tA, tB, keyA, keyB, region) ||
-              creaseZoneSplit(c, kPlanarDegrees, true, tA, tB, keyA, keyB, region);
-    }
-    if (zoned) {
-      for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
-      std::sort(out.first.begin(), out.first.end());
-      std::sort(out.second.begin(), out.second.end());
-      return out;
-    }
+    if (creaseZoneSplit(c, creaseDegrees, false, tA, tB, keyA, keyB, region) ||
+        creaseZoneSplit(c, kPlanarDegrees, true, tA, tB, keyA, keyB, region))
+      return halves();
   }
   using Item = std::tuple<double, uint8_t, uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
@@ -437,10 +436,7 @@ std::pair<std::vector<uint32_t>, std::vector<uint32_t>> splitChart(const ChartMe
     }
   }
   smoothSplit(c, region, tA, tB);
-  for (size_t t = 0; t < nt; ++t) (region[t] == 2 ? out.second : out.first).push_back(c.triangles[t]);
-  std::sort(out.first.begin(), out.first.end());
-  std::sort(out.second.begin(), out.second.end());
-  return out;
+  return halves();
 }
 
 bool isAnnulus(const ChartMesh& c) {

@@ -433,13 +433,16 @@ struct Gather {
     const float r0 = unitFloat(h = mix64(h)), r1 = unitFloat(h = mix64(h));
     const HemisphereSet dirs(o.validityRays, r0, r1, n, tx, bx, azimuths);
     uint32_t near = 0;   // back faces nearer than the texel is wide
-    for (uint32_t k = 0; k < o.validityRays; ++k) {
-      const rad::RayScene::Hit hit = rays->intersectHit(org, dirs[k], 0.0f, 1e30f);
-      if (hit.id != rad::RayScene::kBack) continue;
-      ++backs;
-      near += hit.t < texelWidth[t];
-    }
-    rayCount += o.validityRays;
+    auto castValidity = [&](const HemisphereSet& d, uint32_t count) {
+      for (uint32_t k = 0; k < count; ++k) {
+        const rad::RayScene::Hit hit = rays->intersectHit(org, d[k], 0.0f, 1e30f);
+        if (hit.id != rad::RayScene::kBack) continue;
+        ++backs;
+        near += hit.t < texelWidth[t];
+      }
+      rayCount += count;
+    };
+    castValidity(dirs, o.validityRays);
     valid[page][i] = float(backs) <= o.invalidBackFraction * float(o.validityRays) ? 1 : 0;
     if (!valid[page][i]) {
       // A suspect: enclosed (inside a solid: every ray meets a back face), covered (its back
@@ -453,14 +456,7 @@ struct Gather {
       // apart.
       uint64_t hc = rng(page, i, 3);
       const float c0 = unitFloat(hc = mix64(hc)), c1 = unitFloat(hc = mix64(hc));
-      const HemisphereSet more(o.validityConfirmRays, c0, c1, n, tx, bx, azimuths);
-      for (uint32_t k = 0; k < o.validityConfirmRays; ++k) {
-        const rad::RayScene::Hit hit = rays->intersectHit(org, more[k], 0.0f, 1e30f);
-        if (hit.id != rad::RayScene::kBack) continue;
-        ++backs;
-        near += hit.t < texelWidth[t];
-      }
-      rayCount += o.validityConfirmRays;
+      castValidity(HemisphereSet(o.validityConfirmRays, c0, c1, n, tx, bx, azimuths), o.validityConfirmRays);
       const uint32_t all = o.validityRays + o.validityConfirmRays, openings = all - backs;
       valid[page][i] = openings > o.validityOpenings && float(near) <= o.invalidBackFraction * float(all) ? 1 : 0;
     }
