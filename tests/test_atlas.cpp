@@ -2,9 +2,11 @@
 // GPU counts against the exact CPU count, determinism, options, input-triangle UVs.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -154,6 +156,83 @@ static PreparedMesh strip40x1() {
   return test::makePrepared(pos, tris);
 }
 
+/// A box with rounded edges (every dihedral angle under the 60-degree crease: one initial chart),
+/// sx x sy x sz with edge radius r, n x n quads per face (a cube grid pushed onto the rounded box).
+PreparedMesh roundedBox(int n, float r, glm::vec3 size) {
+  std::vector<glm::vec3> pos;
+  std::vector<glm::uvec3> tris;
+  std::map<std::array<long long, 3>, uint32_t> ids;
+  const glm::vec3 half = 0.5f * size, inner = half - glm::vec3(r);
+  auto vertex = [&](glm::vec3 c) {  // c on the surface of the cube [-1, 1]^3
+    const glm::vec3 q = c * half, cl = glm::clamp(q, -inner, inner);
+    const glm::vec3 d = q - cl;
+    const glm::vec3 p = cl + (glm::length(d) > 0 ? r * glm::normalize(d) : glm::vec3(0));
+    const std::array<long long, 3> k{std::llround(p.x * 1e6), std::llround(p.y * 1e6), std::llround(p.z * 1e6)};
+    auto [it, fresh] = ids.emplace(k, uint32_t(pos.size()));
+    if (fresh) pos.push_back(p);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (float side : {1.0f, -1.0f}) {
+      std::vector<uint32_t> g((n + 1) * (n + 1));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          glm::vec3 c(0);
+          c[axis] = side;
+          c[(axis + 1) % 3] = -1.0f + 2.0f * float(i) / float(n);
+          c[(axis + 2) % 3] = -1.0f + 2.0f * float(j) / float(n);
+          g[i * (n + 1) + j] = vertex(c);
+        }
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          uint32_t a = g[i * (n + 1) + j], b = g[(i + 1) * (n + 1) + j], c = g[(i + 1) * (n + 1) + j + 1],
+                   d = g[i * (n + 1) + j + 1];
+          if (side < 0) std::swap(b, d);  // outward winding on both sides
+          tris.push_back({a, b, c});
+          tris.push_back({a, c, d});
+        }
+    }
+  return test::makePrepared(pos, tris);
+}
+
+TEST(Atlas, MergesJoinNeighboursThatPassTogether) {
+  // The rounded box fails as one chart (closed) and its pieces fail on distortion; the two-seed
+  // splits leave neighbours from different halves that together pass every check and fit a box
+  // no larger than their two: merged, they save the gutter between them.
+  const PreparedMesh m = roundedBox(12, 0.3f, {1, 2, 3});
+  AtlasOptions o;
+  o.width = o.height = 256;
+  o.mergeCharts = false;
+  const Atlas split = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(split.report.chartMerges, 0u);
+  EXPECT_FALSE(split.report.unmergedKept);
+  EXPECT_EQ(split.report.initialCharts, 1u);
+  o.mergeCharts = true;
+  const Atlas merged = buildAtlas(test::gpu(), m, o);
+  EXPECT_GT(merged.report.chartMerges, 0u);
+  EXPECT_FALSE(merged.report.unmergedKept);
+  EXPECT_EQ(merged.report.charts + merged.report.chartMerges, split.report.charts);
+  EXPECT_GT(merged.report.utilization, split.report.utilization);
+  expectValidAtlas(m, merged);
+  EXPECT_EQ(merged.report.chartsWithoutCentre, 0u);
+  // Every merged chart still meets the bounds each chart is split to meet.
+  EXPECT_LE(merged.report.l2Stretch, 1.01);
+  // Same input, same atlas.
+  const Atlas again = buildAtlas(test::gpu(), m, o);
+  EXPECT_EQ(0, std::memcmp(again.cornerUV.data(), merged.cornerUV.data(), merged.cornerUV.size() * sizeof(glm::vec2)));
+  // Merges stay inside initial charts: with one face of another material, no chart holds both.
+  PreparedMesh two = m;
+  for (size_t t = 0; t < 2 * 12 * 12; ++t) two.triangleMaterial[t] = 1;
+  const Atlas mat = buildAtlas(test::gpu(), two, o);
+  for (const AtlasChart& c : mat.charts) {
+    std::set<uint32_t> materials;
+    for (uint32_t t : c.triangles) materials.insert(two.triangleMaterial[t]);
+    EXPECT_EQ(materials.size(), 1u);
+  }
+  expectValidAtlas(two, mat);
+  test::expectNoValidationMessages();
+}
+
 TEST(Atlas, LongChartsAreSplitToFillASquarePage) {
   // A 40 x 1 strip: as one chart its length fixes the scale and it fills a twentieth of a square
   // page; split into pieces at most half the page long, it fills most of it.
@@ -255,8 +334,9 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   // Halved, a long strip gives pieces whose lengths do not add up to the page side; cut into
   // pieces of one page row, it fills the rows. Measured (lavapipe): the 40 x 1 strip at 256^2
   // 0.7058 without row cuts (9 charts), 0.8761 with them (6); the tube (radius 0.5, 30 long, the
-  // long_pipe of the stress set) at 512^2 0.5843 (74 charts: rings and half-rings) and 0.9357 (6:
-  // two half-tubes, each cut into rows).
+  // long_pipe of the stress set) at 512^2 0.5843 (74 charts: rings and half-rings; 0.8017 with
+  // 8 charts when the merges join the half-rings back into strips) and 0.9357 (6: two half-tubes,
+  // each cut into rows).
   AtlasOptions o;
   o.width = o.height = 256;
   const PreparedMesh strip = strip40x1();
@@ -276,7 +356,7 @@ TEST(Atlas, RowCutsFillASquarePageWithLongStripsAndTubes) {
   o.rowCuts = true;
   const Atlas tubeCut = buildAtlas(test::gpu(), tube, o);
   EXPECT_GT(tubeCut.report.utilization, 0.9);
-  EXPECT_GT(tubeCut.report.utilization, tubeHalved.report.utilization + 0.25);
+  EXPECT_GT(tubeCut.report.utilization, tubeHalved.report.utilization + 0.1);
   EXPECT_LT(tubeCut.report.charts, 10u);
   expectValidAtlas(tube, tubeCut);
   EXPECT_EQ(tubeCut.report.chartsWithoutCentre, 0u);

@@ -94,6 +94,12 @@ struct AtlasOptions {
   /// the better utilization (AtlasReport::tubesAlong; docs/ATLAS.md, "Tube trial"). Costs one more
   /// segmentation of the tubes and one more packing, only when there is such a tube.
   bool tubeTrial = true;
+  /// After the splits, merge adjacent charts of one initial chart whose union passes every check
+  /// and whose minimal rectangle with the gutter is no larger than theirs together (a split through
+  /// the middle of a chart that failed near one end leaves neighbours that pass together; see
+  /// docs/ATLAS.md, "Merges"). The merged charts are packed first and the unmerged ones once more
+  /// (from the scale to beat), the better utilization kept (AtlasReport::chartMerges, unmergedKept).
+  bool mergeCharts = true;
   /// Validation raster back end (see Validation; the atlas is the same with either).
   Validation validation = Validation::Auto;
 };
@@ -110,6 +116,10 @@ struct AtlasReport {
   size_t splitsOverlap = 0, splitsDistortion = 0, splitsFill = 0, splitsClosed = 0;
   size_t splitsSize = 0;             // fixed-density mode: chart larger than a page
   size_t splitsPack = 0;             // fixed-size mode: the longest charts split to pack better (packSplits)
+  /// Merges of adjacent charts after the splits in the delivered atlas (AtlasOptions::mergeCharts);
+  /// 0 when the unmerged charts packed better and were kept (then unmergedKept).
+  size_t chartMerges = 0;
+  bool unmergedKept = false;
   double utilization = 0;            // texels with a covered centre / (width*height*pages)
   /// Texels whose centre two triangles of the final atlas cover: sub-texel fold-overs of a chart's
   /// boundary that validation (at its own density, before packing) could not see. Usually 0.

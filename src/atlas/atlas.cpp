@@ -238,13 +238,24 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     in.longChartTexels = double(options.longChartShare) * double(std::max(options.width, options.height));
   in.seed = options.seed;
   in.splitMaterials = options.splitMaterials;
+  in.padding = options.padding;
   std::vector<std::vector<uint32_t>> longCharts;
   in.fixedDensity = !settings.fixed;
   if ((settings.fixed && options.rowCuts) || (!settings.fixed && options.tubeTrial)) in.longCharts = &longCharts;
   std::vector<atlas::Accepted> accepted = atlas::segment(in, settings, gpu, rep, progress, tStart);
+  // ---- merge: the merged charts are packed first; the unmerged ones are a second opinion below.
+  std::vector<atlas::Accepted> unmerged;
+  if (options.mergeCharts) {
+    unmerged = accepted;
+    accepted = atlas::mergeCharts(std::move(accepted), in, settings, gpu, rep, rep.chartMerges);
+    if (rep.chartMerges == 0) unmerged.clear();
+  }
   in.longCharts = nullptr;
   // After every segmented chart (they are ordered by smallest triangle, and these come last).
-  for (size_t i = 0; i < nFootprints; ++i) accepted.push_back(atlas::footprintChart(uint32_t(nt + i), in.density));
+  for (size_t i = 0; i < nFootprints; ++i) {
+    accepted.push_back(atlas::footprintChart(uint32_t(nt + i), in.density));
+    if (!unmerged.empty()) unmerged.push_back(accepted.back());
+  }
   rep.charts = 0;
   for (const atlas::Accepted& a : accepted) rep.charts += a.triangles.front() < ntPrepared;
 
@@ -327,6 +338,25 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     r.secondsParam = seconds[0], r.secondsValidate = seconds[1], r.secondsPack = seconds[2];
     return better;
   };
+
+  // ---- unmerged charts (some merged): merges save gutters and join pieces of rectangles, but take
+  // away the small charts that fill the gaps between organic ones (refined_elephant at 2048^2:
+  // 0.7715 unmerged, 0.7466 merged), so the unmerged charts are packed too. A full search, not one
+  // from the scale to beat: a floored search ends elsewhere (bunny00 0.7381 -> 0.7324), and the
+  // merged charts' packing was the cheaper one (fewer charts).
+  if (!unmerged.empty()) {
+    Atlas curAtlas = atlas;
+    std::vector<glm::vec2> curUV = allUV;
+    curAtlas.report.chartMerges = 0;
+    curAtlas.report.unmergedKept = true;
+    curAtlas.report.charts = countCharts(unmerged, ntPrepared);
+    packAll(unmerged, curAtlas, curUV);
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "unmerged: %zu charts, utilization %.4f (merged %.4f)\n", unmerged.size(), curAtlas.report.utilization,
+                   atlas.report.utilization);
+    keepIfBetter(unmerged, curAtlas, curUV);
+    unmerged = {};
+  }
 
   // ---- row cuts (fixed page, some long chart split): halving a strip gives pieces whose lengths
   // do not add up to the page side. Cut the long charts again across their length into pieces of

@@ -158,6 +158,7 @@ struct SegmentInput {
   bool tubesAlong = false;
   uint64_t seed = 1;
   bool splitMaterials = true;
+  double padding = 2;                   // texels between charts (AtlasOptions::padding): mergeCharts' gutter
 };
 
 /// Initial charts, then rounds of parameterisation, CPU checks and one GPU validation each, with
@@ -166,6 +167,17 @@ struct SegmentInput {
 /// chart counts, split counts, validation submits and the charts / parameterise / validate seconds.
 std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, GpuSetup& gpu,
                               AtlasReport& report, const Progress& progress, Clock::time_point start);
+
+/// The merge step (AtlasOptions::mergeCharts): adjacent charts of `charts` (the result of
+/// segment()) that lie in one initial chart, and in no chart of SegmentInput::longCharts, are merged
+/// where their union passes every check of segment() (parameterised, CPU checks, validation) and its
+/// minimal rectangle grown by the gutter (padding + 1 texels at the validation density) has no more
+/// area than the two parts' together. In rounds (at most 6), each chart in at most one trial per
+/// round, pairs by decreasing shared border over the shorter perimeter; a failed pair is not tried
+/// again. Returns the charts ordered by smallest triangle; `merges` counts the merges made. Cost per
+/// round: one parameterisation and validation of the charts in trials (at most every triangle).
+std::vector<Accepted> mergeCharts(std::vector<Accepted> charts, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                                  AtlasReport& rep, size_t& merges);
 
 /// Splits each chart of `folded` once ("overlap") and runs the rounds on the halves: for charts
 /// that the final atlas shows covering a texel centre twice (a fold the CPU and GPU checks missed).

@@ -190,6 +190,8 @@ std::string atlasReportJson(const Atlas& atlas) {
   num("size", double(r.splitsSize));
   num("pack", double(r.splitsPack), true);
   s += "}, ";
+  num("merges", double(r.chartMerges));
+  s += std::string("\"unmerged_kept\": ") + (r.unmergedKept ? "true" : "false") + ", ";
   num("utilization", r.utilization);
   num("overlap_texels", double(r.overlapTexels));
   num("fold_repacks", double(r.foldRepacks));

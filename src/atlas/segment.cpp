@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
+#include <tuple>
 
 #include "atlas/build.h"
 #include "core/parallel.h"
@@ -16,6 +18,8 @@ namespace {
 /// angle) where such edges cut the chart apart (splitChart): the furniture library's bevelled boxes
 /// (45-degree edges under the 60-degree default) split into faces and strips, not triangles.
 constexpr double kSplitCreaseShare = 0.5;
+/// Rounds of merge(): each merges disjoint pairs, so chains of up to 2^rounds charts can join.
+constexpr int kMergeRounds = 6;
 
 struct Pending {
   std::vector<uint32_t> triangles;
@@ -257,6 +261,126 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
   return accepted;
 }
 
+/// Merges (after the rounds): the two-seed split halves a chart where it failed, and the halves
+/// are split again where they fail, so neighbours from different halves may together pass every
+/// check that their common ancestor failed (a fold near one end of a chart split it through the
+/// middle). Adjacent accepted charts of one initial chart are merged when their union passes every
+/// check (CPU and validation) and its box with the gutter is no larger than theirs together: a
+/// merge never costs the packer area, and saves the gutter between the two. Rounds: each chart
+/// takes part in at most one trial per round (its neighbour of the longest shared border relative
+/// to the shorter perimeter); a pair that failed is not tried again.
+std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                            AtlasReport& rep, size_t& merges) {
+  const PreparedMesh& mesh = *in.mesh;
+  const size_t nt = mesh.triangles.size();
+  std::vector<uint32_t> initialOf(nt, 0);
+  {
+    uint32_t k = 0;
+    for (const std::vector<uint32_t>& c : initialCharts(mesh, st.crease, in.splitMaterials)) {
+      for (uint32_t t : c) initialOf[t] = k;
+      ++k;
+    }
+  }
+  uint32_t counterSize = 0;
+  std::vector<uint8_t> frozen(nt, 0);  // triangles of long charts: the row-cut trials cut them again
+  if (in.longCharts)
+    for (const std::vector<uint32_t>& c : *in.longCharts)
+      for (uint32_t t : c) frozen[t] = 1;
+  const double g = std::ceil(std::max(0.0, in.padding)) + 1.0;
+  auto boxCost = [&](const std::vector<glm::dvec2>& uv) {
+    glm::dvec2 hi(0.0);
+    for (const glm::dvec2& q : uv) hi = glm::max(hi, q);  // accepted charts start at (0, 0)
+    return (hi.x * in.density + g) * (hi.y * in.density + g);
+  };
+  auto edgeLength = [&](uint32_t t, int e) {
+    const glm::uvec3 f = mesh.triangles[t];
+    return double(glm::length(mesh.positions[f[(e + 1) % 3]] - mesh.positions[f[e]]));
+  };
+  using Key = std::tuple<uint32_t, size_t, uint32_t, size_t>;
+  std::set<Key> tried;
+  std::vector<uint32_t> chartOf(nt, ~0u);
+  for (int round = 0; round < kMergeRounds; ++round) {
+    for (size_t c = 0; c < acc.size(); ++c)
+      for (uint32_t t : acc[c].triangles) chartOf[t] = uint32_t(c);
+    // Shared border length of each adjacent pair, and each chart's perimeter.
+    std::vector<double> perim(acc.size(), 0.0);
+    std::vector<std::tuple<uint32_t, uint32_t, double>> shared;  // (a < b, length)
+    for (size_t c = 0; c < acc.size(); ++c)
+      for (uint32_t t : acc[c].triangles) {
+        if (t >= nt) continue;
+        for (int e = 0; e < 3; ++e) {
+          const int o = mesh.neighbours[t][e];
+          const uint32_t oc = o >= 0 ? chartOf[size_t(o)] : ~0u;
+          if (oc == uint32_t(c)) continue;
+          const double l = edgeLength(t, e);
+          perim[c] += l;
+          if (oc != ~0u && oc > c && initialOf[t] == initialOf[size_t(o)] && !frozen[t] && !frozen[size_t(o)])
+            shared.push_back({uint32_t(c), oc, l});
+        }
+      }
+    std::sort(shared.begin(), shared.end());
+    struct Pair {
+      double score;
+      uint32_t a, b;
+    };
+    std::vector<Pair> pairs;
+    for (size_t i = 0; i < shared.size();) {
+      const auto [a, b, l0] = shared[i];
+      double l = 0;
+      for (; i < shared.size() && std::get<0>(shared[i]) == a && std::get<1>(shared[i]) == b; ++i) l += std::get<2>(shared[i]);
+      const Key k{acc[a].triangles.front(), acc[a].triangles.size(), acc[b].triangles.front(), acc[b].triangles.size()};
+      if (tried.count(k)) continue;
+      pairs.push_back({l / std::max(1e-300, std::min(perim[a], perim[b])), a, b});
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+      return x.score != y.score ? x.score > y.score : std::tie(x.a, x.b) < std::tie(y.a, y.b);
+    });
+    std::vector<uint8_t> busy(acc.size(), 0);
+    std::vector<Pair> trial;
+    for (const Pair& p : pairs)
+      if (!busy[p.a] && !busy[p.b]) busy[p.a] = busy[p.b] = 1, trial.push_back(p);
+    if (trial.empty()) break;
+    std::vector<Pending> pend(trial.size());
+    for (size_t i = 0; i < trial.size(); ++i) {
+      const Accepted &A = acc[trial[i].a], &B = acc[trial[i].b];
+      pend[i].triangles = A.triangles;
+      pend[i].triangles.insert(pend[i].triangles.end(), B.triangles.begin(), B.triangles.end());
+      std::sort(pend[i].triangles.begin(), pend[i].triangles.end());
+      pend[i].depth = std::min(A.depth, B.depth);
+      tried.insert({A.triangles.front(), A.triangles.size(), B.triangles.front(), B.triangles.size()});
+    }
+    std::vector<Work> work(trial.size());
+    const auto tParam = Clock::now();
+    parallelFor(trial.size(), st.threads, [&](size_t i) { parameteriseAndCheck(in, st, pend[i], work[i]); });
+    rep.secondsParam += since(tParam);
+    const auto tVal = Clock::now();
+    validate(work, in, st, gpu, counterSize, rep);
+    rep.secondsValidate += since(tVal);
+    std::vector<uint8_t> gone(acc.size(), 0);
+    std::vector<Accepted> merged;
+    for (size_t i = 0; i < trial.size(); ++i) {
+      Work& w = work[i];
+      if (w.verdict != Verdict::Accept) continue;
+      if (boxCost(w.uv) > boxCost(acc[trial[i].a].uv) + boxCost(acc[trial[i].b].uv)) continue;
+      gone[trial[i].a] = gone[trial[i].b] = 1;
+      merged.push_back(accept(w, pend[i]));
+    }
+    if (std::getenv("RADATLAS_ATLAS_TRACE"))
+      std::fprintf(stderr, "merge round %d: %zu pairs tried, %zu merged\n", round, trial.size(), merged.size());
+    if (merged.empty()) break;
+    merges += merged.size();
+    size_t k = 0;
+    for (size_t c = 0; c < acc.size(); ++c)
+      if (!gone[c]) {
+        if (k != c) acc[k] = std::move(acc[c]);
+        ++k;
+      }
+    acc.resize(k);
+    for (Accepted& m : merged) acc.push_back(std::move(m));
+  }
+  return acc;
+}
+
 }  // namespace
 
 std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
@@ -271,6 +395,14 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSet
   std::sort(accepted.begin(), accepted.end(),
             [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
   return accepted;
+}
+
+std::vector<Accepted> mergeCharts(std::vector<Accepted> charts, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                                  AtlasReport& rep, size_t& merges) {
+  merges = 0;
+  std::vector<Accepted> out = merge(std::move(charts), in, st, gpu, rep, merges);
+  std::sort(out.begin(), out.end(), [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
+  return out;
 }
 
 std::vector<Accepted> segmentCharts(std::vector<std::vector<uint32_t>> charts, const SegmentInput& in,

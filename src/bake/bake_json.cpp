@@ -54,6 +54,7 @@ std::string bakeJson(const Scene& scene, const BakeResult& r, const BakeOptions&
                 {"splits", {{"overlap", a.splitsOverlap}, {"distortion", a.splitsDistortion},
                             {"fill", a.splitsFill}, {"closed", a.splitsClosed}, {"size", a.splitsSize},
                             {"pack", a.splitsPack}}},
+                {"merges", a.chartMerges},        {"unmergedKept", a.unmergedKept},
                 {"utilization", r6(a.utilization)}, {"l2Stretch", r6(a.l2Stretch)},
                 {"linfStretch", r6(a.linfStretch)}, {"texelsPerUnit", r6(a.texelsPerUnit)},
                 {"padding", r6(o.atlas.padding)},  {"seed", o.atlas.seed}};

@@ -20,6 +20,7 @@ struct AtlasArgs {
   double crease = -1, maxDistortion = -1, minFill = -1, maxStretch = -1;
   bool noMaterialCuts = false;
   bool noPackSplits = false;
+  bool noMerges = false;
   bool noRowCuts = false;
   bool noEighthTurns = false;
   bool noTubeTrial = false;
@@ -62,6 +63,8 @@ void registerAtlas(CLI::App& app, Globals& g) {
                   "With --res: split charts over 2:1 longer than this share of the page's longer side (0 = off)")
       ->capture_default_str();
   cmd->add_flag("--no-material-cuts", a->noMaterialCuts, "Do not cut charts at material borders");
+  cmd->add_flag("--no-merges", a->noMerges,
+                "Do not merge adjacent charts whose union passes every check after the splits");
   cmd->add_flag("--no-pack-splits", a->noPackSplits,
                 "With --res: do not split the longest charts and pack again when few charts fill the page poorly");
   cmd->add_flag("--no-row-cuts", a->noRowCuts,
@@ -114,6 +117,7 @@ void registerAtlas(CLI::App& app, Globals& g) {
     optional(a->maxStretch, "--max-stretch", o.maxStretch);
     o.splitMaterials = !a->noMaterialCuts;
     o.packSplits = !a->noPackSplits;
+    o.mergeCharts = !a->noMerges;
     o.rowCuts = !a->noRowCuts;
     o.eighthTurns = !a->noEighthTurns;
     o.tubeTrial = !a->noTubeTrial;
@@ -228,6 +232,9 @@ void registerAtlas(CLI::App& app, Globals& g) {
     row("splits", std::to_string(r.splitsOverlap) + " overlap, " + std::to_string(r.splitsDistortion) + " distortion, " +
                       std::to_string(r.splitsFill) + " fill, " + std::to_string(r.splitsClosed) + " closed, " +
                       std::to_string(r.splitsSize) + " size, " + std::to_string(r.splitsPack) + " pack");
+    if (r.chartMerges || r.unmergedKept)
+      row("merges", r.unmergedKept ? std::string("none kept (the unmerged charts packed better)")
+                                   : std::to_string(r.chartMerges) + " of adjacent charts that pass together");
     row("utilization", num("%.4f", r.utilization));
     if (r.overlapTexels) row("overlap texels", std::to_string(r.overlapTexels) + " (sub-texel folds inside charts)");
     row("stretch", "L2 " + num("%.5f", r.l2Stretch) + ", Linf " + num("%.4f", r.linfStretch));
