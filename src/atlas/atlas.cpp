@@ -342,8 +342,8 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
   // ---- unmerged charts (some merged): merges save gutters and join pieces of rectangles, but take
   // away the small charts that fill the gaps between organic ones (refined_elephant at 2048^2:
   // 0.7715 unmerged, 0.7466 merged), so the unmerged charts are packed too. A full search, not one
-  // from the scale to beat: a floored search ends elsewhere (bunny00 0.7381 -> 0.7324), and the
-  // merged charts' packing was the cheaper one (fewer charts).
+  // from the scale to beat: a floored search ends elsewhere (bunny00 0.7381 -> 0.7324; on the 60
+  // meshes of docs/ATLAS.md sum -0.015 for 0.4 s saved on b9_mesh, nothing measurable elsewhere).
   if (!unmerged.empty()) {
     Atlas curAtlas = atlas;
     std::vector<glm::vec2> curUV = allUV;

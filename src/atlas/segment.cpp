@@ -19,6 +19,8 @@ namespace {
 /// (45-degree edges under the 60-degree default) split into faces and strips, not triangles.
 constexpr double kSplitCreaseShare = 0.5;
 /// Rounds of merge(): each merges disjoint pairs, so chains of up to 2^rounds charts can join.
+/// 3 rounds: utilization sum -0.11 on the 60 meshes of docs/ATLAS.md (ceilingFan 0.769 -> 0.726,
+/// bookcase 0.839 -> 0.794), for 10-20% less merge time.
 constexpr int kMergeRounds = 6;
 
 struct Pending {
