@@ -217,9 +217,15 @@ TEST(Atlas, MergesJoinNeighboursThatPassTogether) {
   EXPECT_EQ(merged.report.chartsWithoutCentre, 0u);
   // Every merged chart still meets the bounds each chart is split to meet.
   EXPECT_LE(merged.report.l2Stretch, 1.01);
-  // Same input, same atlas.
-  const Atlas again = buildAtlas(test::gpu(), m, o);
-  EXPECT_EQ(0, std::memcmp(again.cornerUV.data(), merged.cornerUV.data(), merged.cornerUV.size() * sizeof(glm::vec2)));
+  // Same input, same atlas, on any number of threads (trials are parameterised in parallel).
+  for (unsigned threads : {1u, 3u}) {
+    AtlasOptions ot = o;
+    ot.threads = threads;
+    const Atlas again = buildAtlas(test::gpu(), m, ot);
+    ASSERT_EQ(again.cornerUV.size(), merged.cornerUV.size());
+    EXPECT_EQ(0, std::memcmp(again.cornerUV.data(), merged.cornerUV.data(), merged.cornerUV.size() * sizeof(glm::vec2)))
+        << threads << " threads";
+  }
   // Merges stay inside initial charts: with one face of another material, no chart holds both.
   PreparedMesh two = m;
   for (size_t t = 0; t < 2 * 12 * 12; ++t) two.triangleMaterial[t] = 1;
