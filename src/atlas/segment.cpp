@@ -298,6 +298,22 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     const glm::uvec3 f = mesh.triangles[t];
     return double(glm::length(mesh.positions[f[(e + 1) % 3]] - mesh.positions[f[e]]));
   };
+  // Per chart: 3D area and L2 excess (l2Sum - area: the chart's share of the mesh's L2^2 - 1).
+  auto stretchOf = [&](const Accepted& a, double& area, double& excess) {
+    double l2 = 0;
+    area = 0;
+    for (size_t i = 0; i < a.triangles.size(); ++i) {
+      const glm::uvec3 f = mesh.triangles[a.triangles[i]], l = a.tri[i];
+      const glm::dvec3 p0(mesh.positions[f.x]), p1(mesh.positions[f.y]), p2(mesh.positions[f.z]);
+      const double a3 = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
+      if (!(a3 > 0)) continue;
+      double s1, s2, det;
+      triangleSingularValues(p0, p1, p2, a.uv[l.x], a.uv[l.y], a.uv[l.z], s1, s2, det);
+      area += a3;
+      l2 += a3 * 0.5 * (s1 * s1 + s2 * s2);
+    }
+    excess = std::max(0.0, l2 - area);
+  };
   using Key = std::tuple<uint32_t, size_t, uint32_t, size_t>;
   std::set<Key> tried;
   std::vector<uint32_t> chartOf(nt, ~0u);
@@ -325,13 +341,24 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
       double score;
       uint32_t a, b;
     };
+    // A union's L2 excess is at least the lower of the parts' excess per area times its area (the
+    // union's map restricted to each part is a map of that part, and each part's own map is about
+    // the least excess per area it can have): pairs over the stretch share cannot pass, and are not
+    // parameterised (armadillo: 45 of the about 100 trials per round that fail on distortion).
+    std::vector<double> area(acc.size()), excess(acc.size());
+    for (size_t c = 0; c < acc.size(); ++c) stretchOf(acc[c], area[c], excess[c]);
+    auto overShare = [&](uint32_t a, uint32_t b) {
+      if (acc[a].triangles.size() + acc[b].triangles.size() < kStretchShareMinTriangles) return false;
+      const double ra = area[a] > 0 ? excess[a] / area[a] : 0.0, rb = area[b] > 0 ? excess[b] / area[b] : 0.0;
+      return std::min(ra, rb) * (area[a] + area[b]) > st.stretchShare * in.totalArea;
+    };
     std::vector<Pair> pairs;
     for (size_t i = 0; i < shared.size();) {
       const auto [a, b, l0] = shared[i];
       double l = 0;
       for (; i < shared.size() && std::get<0>(shared[i]) == a && std::get<1>(shared[i]) == b; ++i) l += std::get<2>(shared[i]);
       const Key k{acc[a].triangles.front(), acc[a].triangles.size(), acc[b].triangles.front(), acc[b].triangles.size()};
-      if (tried.count(k)) continue;
+      if (tried.count(k) || overShare(a, b)) continue;
       pairs.push_back({l / std::max(1e-300, std::min(perim[a], perim[b])), a, b});
     }
     std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
@@ -355,6 +382,13 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     const auto tParam = Clock::now();
     parallelFor(trial.size(), st.threads, [&](size_t i) { parameteriseAndCheck(in, st, pend[i], work[i]); });
     rep.secondsParam += since(tParam);
+    // The box test before the validation: a union that would take the packer more box area than its
+    // parts is not merged whatever the raster says (Verdict::Pack: it would pack worse).
+    size_t boxed = 0;
+    for (size_t i = 0; i < trial.size(); ++i)
+      if (work[i].verdict == Verdict::Accept &&
+          boxCost(work[i].uv) > boxCost(acc[trial[i].a].uv) + boxCost(acc[trial[i].b].uv))
+        work[i].verdict = Verdict::Pack, ++boxed;
     const auto tVal = Clock::now();
     validate(work, in, st, gpu, counterSize, rep);
     rep.secondsValidate += since(tVal);
@@ -363,12 +397,12 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     for (size_t i = 0; i < trial.size(); ++i) {
       Work& w = work[i];
       if (w.verdict != Verdict::Accept) continue;
-      if (boxCost(w.uv) > boxCost(acc[trial[i].a].uv) + boxCost(acc[trial[i].b].uv)) continue;
       gone[trial[i].a] = gone[trial[i].b] = 1;
       merged.push_back(accept(w, pend[i]));
     }
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
-      std::fprintf(stderr, "merge round %d: %zu pairs tried, %zu merged\n", round, trial.size(), merged.size());
+      std::fprintf(stderr, "merge round %d: %zu pairs tried, %zu merged, %zu with a larger box\n", round, trial.size(),
+                   merged.size(), boxed);
     if (merged.empty()) break;
     merges += merged.size();
     size_t k = 0;
