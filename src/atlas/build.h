@@ -174,7 +174,8 @@ std::vector<Accepted> segment(const SegmentInput& in, const Settings& settings, 
 /// minimal rectangle grown by the gutter (padding + 1 texels at the validation density) has no more
 /// area than the two parts' together. In rounds (at most 6), each chart in at most one trial per
 /// round, pairs by decreasing shared border over the shorter perimeter; a failed pair is not tried
-/// again. Returns the charts ordered by smallest triangle; `merges` counts the merges made. Cost per
+/// again, nor one whose union must exceed Settings::stretchShare (the lower excess per area of its
+/// parts times its area). Returns the charts ordered by smallest triangle; `merges` counts the merges made. Cost per
 /// round: one parameterisation and validation of the charts in trials (at most every triangle).
 std::vector<Accepted> mergeCharts(std::vector<Accepted> charts, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
                                   AtlasReport& rep, size_t& merges);
