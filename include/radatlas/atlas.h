@@ -98,7 +98,9 @@ struct AtlasOptions {
   /// and whose minimal rectangle with the gutter is no larger than theirs together (a split through
   /// the middle of a chart that failed near one end leaves neighbours that pass together; see
   /// docs/ATLAS.md, "Merges"). The merged charts are packed first and the unmerged ones once more
-  /// (from the scale to beat), the better utilization kept (AtlasReport::chartMerges, unmergedKept).
+  /// (a full search of their own), the better utilization kept (AtlasReport::chartMerges,
+  /// unmergedKept). Costs that second packing and the merge trials (up to 2.4x the time of a
+  /// mid-size CAD mesh).
   bool mergeCharts = true;
   /// Validation raster back end (see Validation; the atlas is the same with either).
   Validation validation = Validation::Auto;

@@ -156,24 +156,6 @@ constexpr double kRowCutStep = 1.01;
 constexpr int kRowCutTrials = 16;
 constexpr double kRowCutReach = 1.025;
 
-/// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
-void removeMoved(std::vector<atlas::Accepted>& acc, const std::vector<uint8_t>& moved) {
-  size_t k = 0;
-  for (size_t c = 0; c < acc.size(); ++c)
-    if (!moved[c]) {
-      if (k != c) acc[k] = std::move(acc[c]);  // never a self-move: it would empty the chart
-      ++k;
-    }
-  acc.resize(k);
-}
-
-/// Deterministic chart order: by smallest triangle.
-void sortCharts(std::vector<atlas::Accepted>& acc) {
-  std::sort(acc.begin(), acc.end(), [](const atlas::Accepted& a, const atlas::Accepted& b) {
-    return a.triangles.front() < b.triangles.front();
-  });
-}
-
 /// Charts of prepared triangles (extra charts of removed triangles not counted).
 size_t countCharts(const std::vector<atlas::Accepted>& acc, size_t ntPrepared) {
   size_t n = 0;
@@ -314,9 +296,9 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
       std::vector<atlas::Accepted> redo;
       std::vector<uint8_t> isFolded(acc.size(), 0);
       for (size_t c : folded) isFolded[c] = 1, redo.push_back(std::move(acc[c]));
-      removeMoved(acc, isFolded);
+      atlas::removeMoved(acc, isFolded);
       for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, r, progress)) acc.push_back(std::move(a));
-      sortCharts(acc);
+      atlas::sortCharts(acc);
       r.charts = countCharts(acc, ntPrepared);
       ++r.foldRepacks;
     }
@@ -379,7 +361,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
       std::vector<atlas::Accepted> cur = rest;
       AtlasReport& cr = curAtlas.report;
       for (atlas::Accepted& a : atlas::segmentCharts(longCharts, cut, settings, gpu, cr, progress)) cur.push_back(std::move(a));
-      sortCharts(cur);
+      atlas::sortCharts(cur);
       // Cuts snap to mesh edges, so nearby densities often give the same pieces: the same charts
       // pack the same, and such a trial is not packed again.
       std::vector<uint32_t> signature;
@@ -450,7 +432,7 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
     along.tubesAlong = true;
     AtlasReport& cr = curAtlas.report;
     for (atlas::Accepted& a : atlas::segmentCharts(longCharts, along, settings, gpu, cr, progress)) cur.push_back(std::move(a));
-    sortCharts(cur);
+    atlas::sortCharts(cur);
     cr.charts = countCharts(cur, ntPrepared);
     packAll(cur, curAtlas, curUV);
     if (std::getenv("RADATLAS_ATLAS_TRACE"))
@@ -490,11 +472,11 @@ Atlas buildAtlasCore(const GpuSource& gpuSource, bool contextGiven, const Scene*
       std::vector<uint8_t> chosen(cur.size(), 0);
       for (size_t c = 0; c < cur.size(); ++c)
         if (len[c] > 0 && len[c] >= kPackSplitGroup * maxLen) chosen[c] = 1, redo.push_back(std::move(cur[c]));
-      removeMoved(cur, chosen);
+      atlas::removeMoved(cur, chosen);
       AtlasReport& cr = curAtlas.report;
       for (atlas::Accepted& a : atlas::resegment(std::move(redo), in, settings, gpu, cr, progress, /*forPacking=*/true))
         cur.push_back(std::move(a));
-      sortCharts(cur);
+      atlas::sortCharts(cur);
       cr.charts = countCharts(cur, ntPrepared);
       packAll(cur, curAtlas, curUV, false, 0.0, true);
       if (std::getenv("RADATLAS_ATLAS_TRACE"))

@@ -8,6 +8,7 @@
 //   measure  (measure.cpp)  utilization, overlap texels and stretch of the result.
 // Data flows one way through these structs; nothing here is public API.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <exception>
 #include <optional>
@@ -126,6 +127,22 @@ struct Accepted {
   std::vector<glm::dvec2> uv;      // per local vertex
   uint32_t depth = 0;
 };
+
+/// Deterministic chart order: by smallest triangle.
+inline void sortCharts(std::vector<Accepted>& acc) {
+  std::sort(acc.begin(), acc.end(), [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
+}
+
+/// Drops the charts flagged in `moved` (already moved out), keeping the order of the rest.
+inline void removeMoved(std::vector<Accepted>& acc, const std::vector<uint8_t>& moved) {
+  size_t k = 0;
+  for (size_t c = 0; c < acc.size(); ++c)
+    if (!moved[c]) {
+      if (k != c) acc[k] = std::move(acc[c]);  // never a self-move: it would empty the chart
+      ++k;
+    }
+  acc.resize(k);
+}
 
 /// The chart of a degenerate zero-area triangle with no kept edge (Augmented::footprints), as
 /// triangle `t` of the measured mesh: a right isosceles UV triangle with legs of one texel at the

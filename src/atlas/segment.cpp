@@ -263,6 +263,20 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
   return accepted;
 }
 
+}  // namespace
+
+std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
+                              const Progress& progress, Clock::time_point start) {
+  report(progress, "atlas: charts", 0.0);
+  std::vector<Pending> pending;
+  for (std::vector<uint32_t>& c : initialCharts(*in.mesh, st.crease, in.splitMaterials)) pending.push_back({std::move(c), 0});
+  rep.initialCharts = pending.size();
+  rep.secondsCharts = since(start);
+  std::vector<Accepted> accepted = rounds(std::move(pending), in, st, gpu, rep, progress);
+  sortCharts(accepted);
+  return accepted;
+}
+
 /// Merges (after the rounds): the two-seed split halves a chart where it failed, and the halves
 /// are split again where they fail, so neighbours from different halves may together pass every
 /// check that their common ancestor failed (a fold near one end of a chart split it through the
@@ -271,8 +285,9 @@ std::vector<Accepted> rounds(std::vector<Pending> pending, const SegmentInput& i
 /// merge never costs the packer area, and saves the gutter between the two. Rounds: each chart
 /// takes part in at most one trial per round (its neighbour of the longest shared border relative
 /// to the shorter perimeter); a pair that failed is not tried again.
-std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                            AtlasReport& rep, size_t& merges) {
+std::vector<Accepted> mergeCharts(std::vector<Accepted> acc, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
+                                  AtlasReport& rep, size_t& merges) {
+  merges = 0;
   const PreparedMesh& mesh = *in.mesh;
   const size_t nt = mesh.triangles.size();
   std::vector<uint32_t> initialOf(nt, 0);
@@ -314,7 +329,14 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     }
     excess = std::max(0.0, l2 - area);
   };
+  // Kept beside acc (charts change only by merges).
+  std::vector<double> area(acc.size()), excess(acc.size());
+  for (size_t c = 0; c < acc.size(); ++c) stretchOf(acc[c], area[c], excess[c]);
+  // A chart is known by its smallest triangle and its size (a merge changes one or the other).
   using Key = std::tuple<uint32_t, size_t, uint32_t, size_t>;
+  auto keyOf = [&](uint32_t a, uint32_t b) {
+    return Key{acc[a].triangles.front(), acc[a].triangles.size(), acc[b].triangles.front(), acc[b].triangles.size()};
+  };
   std::set<Key> tried;
   std::vector<uint32_t> chartOf(nt, ~0u);
   for (int round = 0; round < kMergeRounds; ++round) {
@@ -345,8 +367,6 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     // union's map restricted to each part is a map of that part, and each part's own map is about
     // the least excess per area it can have): pairs over the stretch share cannot pass, and are not
     // parameterised (armadillo: 45 of the about 100 trials per round that fail on distortion).
-    std::vector<double> area(acc.size()), excess(acc.size());
-    for (size_t c = 0; c < acc.size(); ++c) stretchOf(acc[c], area[c], excess[c]);
     auto overShare = [&](uint32_t a, uint32_t b) {
       if (acc[a].triangles.size() + acc[b].triangles.size() < kStretchShareMinTriangles) return false;
       const double ra = area[a] > 0 ? excess[a] / area[a] : 0.0, rb = area[b] > 0 ? excess[b] / area[b] : 0.0;
@@ -354,11 +374,10 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
     };
     std::vector<Pair> pairs;
     for (size_t i = 0; i < shared.size();) {
-      const auto [a, b, l0] = shared[i];
+      const uint32_t a = std::get<0>(shared[i]), b = std::get<1>(shared[i]);
       double l = 0;
       for (; i < shared.size() && std::get<0>(shared[i]) == a && std::get<1>(shared[i]) == b; ++i) l += std::get<2>(shared[i]);
-      const Key k{acc[a].triangles.front(), acc[a].triangles.size(), acc[b].triangles.front(), acc[b].triangles.size()};
-      if (tried.count(k) || overShare(a, b)) continue;
+      if (tried.count(keyOf(a, b)) || overShare(a, b)) continue;
       pairs.push_back({l / std::max(1e-300, std::min(perim[a], perim[b])), a, b});
     }
     std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
@@ -376,7 +395,7 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
       pend[i].triangles.insert(pend[i].triangles.end(), B.triangles.begin(), B.triangles.end());
       std::sort(pend[i].triangles.begin(), pend[i].triangles.end());
       pend[i].depth = std::min(A.depth, B.depth);
-      tried.insert({A.triangles.front(), A.triangles.size(), B.triangles.front(), B.triangles.size()});
+      tried.insert(keyOf(trial[i].a, trial[i].b));
     }
     std::vector<Work> work(trial.size());
     const auto tParam = Clock::now();
@@ -405,40 +424,19 @@ std::vector<Accepted> merge(std::vector<Accepted> acc, const SegmentInput& in, c
                    merged.size(), boxed);
     if (merged.empty()) break;
     merges += merged.size();
-    size_t k = 0;
-    for (size_t c = 0; c < acc.size(); ++c)
-      if (!gone[c]) {
-        if (k != c) acc[k] = std::move(acc[c]);
-        ++k;
-      }
-    acc.resize(k);
-    for (Accepted& m : merged) acc.push_back(std::move(m));
+    removeMoved(acc, gone);
+    size_t k = 0;  // the stretch of the charts kept, then of the merged ones
+    for (size_t c = 0; c < gone.size(); ++c)
+      if (!gone[c]) area[k] = area[c], excess[k] = excess[c], ++k;
+    area.resize(acc.size() + merged.size());
+    excess.resize(acc.size() + merged.size());
+    for (Accepted& m : merged) {
+      stretchOf(m, area[acc.size()], excess[acc.size()]);
+      acc.push_back(std::move(m));
+    }
   }
+  sortCharts(acc);
   return acc;
-}
-
-}  // namespace
-
-std::vector<Accepted> segment(const SegmentInput& in, const Settings& st, GpuSetup& gpu, AtlasReport& rep,
-                              const Progress& progress, Clock::time_point start) {
-  report(progress, "atlas: charts", 0.0);
-  std::vector<Pending> pending;
-  for (std::vector<uint32_t>& c : initialCharts(*in.mesh, st.crease, in.splitMaterials)) pending.push_back({std::move(c), 0});
-  rep.initialCharts = pending.size();
-  rep.secondsCharts = since(start);
-  std::vector<Accepted> accepted = rounds(std::move(pending), in, st, gpu, rep, progress);
-  // Deterministic chart order: by smallest triangle.
-  std::sort(accepted.begin(), accepted.end(),
-            [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
-  return accepted;
-}
-
-std::vector<Accepted> mergeCharts(std::vector<Accepted> charts, const SegmentInput& in, const Settings& st, GpuSetup& gpu,
-                                  AtlasReport& rep, size_t& merges) {
-  merges = 0;
-  std::vector<Accepted> out = merge(std::move(charts), in, st, gpu, rep, merges);
-  std::sort(out.begin(), out.end(), [](const Accepted& a, const Accepted& b) { return a.triangles.front() < b.triangles.front(); });
-  return out;
 }
 
 std::vector<Accepted> segmentCharts(std::vector<std::vector<uint32_t>> charts, const SegmentInput& in,
