@@ -11,6 +11,7 @@
 // corners of concave charts. The first fit is exact (the same as trying every position, see
 // PackOptions::exhaustiveSearch); it is found fast with band-level row filters (bands of
 // 1..16 rows: longest free run per band row vs the chart's longest run common to its rows),
+// candidates from each band row's free runs (listed once per placement that touches the row),
 // skips past occupied runs, 64-texel words, and a resume point for repeated small footprints.
 // Charts go in order of decreasing box perimeter (a second order, by area, is tried when a scale
 // fails inside the search bracket).

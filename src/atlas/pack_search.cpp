@@ -20,25 +20,37 @@ void Page::init(int width, int height, int padding) {
     blk[k].reset(PW, PH - (1 << k) + 1, 1);
     maxFree[k].assign(PH - (1 << k) + 1, PW);
     maxFreeAt[k].assign(PH - (1 << k) + 1, 0);
+    runs[k].resize(size_t(PH - (1 << k) + 1));
+    runsStale[k].assign(PH - (1 << k) + 1, 1);
   }
   usedW = usedH = 0;
   resume.clear();
 }
 
-int Page::nextStart(const uint64_t* occRow, int len, int c, int& runStart, int& runEnd) const {
-  const int words = blk[0].wpr;  // every band level has the same row length
+const std::vector<Page::Run>& Page::rowRuns(int k, int R) const {
+  std::vector<Run>& rr = runs[k][size_t(R)];
+  if (!runsStale[k][size_t(R)]) return rr;
+  runsStale[k][size_t(R)] = 0;
+  rr.clear();
+  const uint64_t* row = blk[k].row(R);
+  const int words = blk[k].wpr;
+  for (int c = 0; c < PW;) {
+    const int a = nextClearBit(row, words, c);
+    if (a >= PW) break;
+    // The spare word past PW is zero but not page.
+    const int b = std::min(PW, nextSetBit(row, words, a));
+    rr.push_back({a, b});
+    c = b;
+  }
+  return rr;
+}
+
+int Page::nextStart(const std::vector<Run>& rr, int len, int c, size_t& at) const {
   if (len <= 0) return c < PW ? c : PW;  // no core to place (only empty dilated rows): every X
-  while (c < PW) {
-    if (c < runStart || c >= runEnd) {
-      // Not in the run found last: the free run at or after c, clipped to the page (the spare
-      // word past PW is zero but not page).
-      runStart = nextClearBit(occRow, words, c);
-      if (runStart >= PW) break;
-      runEnd = std::min(PW, nextSetBit(occRow, words, runStart));
-      c = runStart;
-    }
-    if (runEnd - c >= len) return c;
-    c = runEnd;  // too short from here on: the next run
+  for (; at < rr.size(); ++at) {
+    const Run& r = rr[at];
+    const int from = std::max(c, r.start);
+    if (r.end - from >= len) return from;
   }
   return PW;
 }
@@ -129,7 +141,6 @@ bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int
     for (int r : s.ticks[k])
       if ((long(s.core[k][r]) << k) > (long(s.core[kc][rc]) << kc)) kc = k, rc = r;
   const int lenc = s.core[kc][rc], atc = s.coreAt[kc][rc];
-  const Bitmap& cb = blk[kc];
   int Y = startY, hint = s.probe[0];
   while (Y <= yMax) {
     // Filter, coarse bands first: a page band whose longest free run is shorter than the
@@ -154,11 +165,11 @@ bool Page::scan(const Shape& s, int startY, int startX, int yMax, int& outX, int
     }
     // Candidates: X where the core of band rc lies in free texels of the page band at Y + rc,
     // i.e. the starts of free runs of at least the core's length, less the core's start.
-    const uint64_t* coreRow = cb.row(Y + rc);
+    const std::vector<Run>& coreRuns = rowRuns(kc, Y + rc);
     int X = Y == startY ? startX : 0, nx = 0;  // every X' < X fails at this Y
-    int runStart = 0, runEnd = 0;              // the free run of coreRow last found
+    size_t at = 0;                             // the run of coreRuns nextStart stopped at
     while (X <= lastX) {
-      const int c = nextStart(coreRow, lenc, X + atc, runStart, runEnd);
+      const int c = nextStart(coreRuns, lenc, X + atc, at);
       if (c >= PW) break;
       X = c - atc;
       if (X > lastX) break;
@@ -194,6 +205,7 @@ void Page::place(const Shape& s, int X, int Y) {
       if (sh) a[q0 + k + 1] |= v >> (64 - sh);
     }
     updateFree(0, y0 + j, cx0, cx1);
+    runsStale[0][size_t(y0 + j)] = 1;
   }
   const int qa = q0, qb = std::min(blk[0].wpr - 1, q0 + s.fp.wpr);
   for (int k = 1; k < levels; ++k) {
@@ -203,6 +215,7 @@ void Page::place(const Shape& s, int X, int Y) {
       const uint64_t *l0 = blk[k - 1].row(R), *l1 = blk[k - 1].row(R + half);
       for (int q = qa; q <= qb; ++q) o[q] = l0[q] | l1[q];
       updateFree(k, R, cx0, cx1);
+      runsStale[k][size_t(R)] = 1;
     }
   }
   usedW = std::max(usedW, X + s.w);

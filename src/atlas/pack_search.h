@@ -27,6 +27,16 @@ struct Page {
     if (m == kStale) m = longestFreeRun(blk[k].row(R), PW, &maxFreeAt[k][size_t(R)]);
     return m;
   }
+  // Free runs [start, end) of each row of each level, in order, clipped to the padded page, listed
+  // when the search first reads the row and listed again after a placement touched it: a chart's
+  // search reads the same rows over and over (every chart's search starts at the bottom), while a
+  // placement touches the rows of one footprint. A cache, hence mutable.
+  struct Run {
+    int start, end;
+  };
+  mutable std::vector<std::vector<Run>> runs[kLevels];
+  mutable std::vector<uint8_t> runsStale[kLevels];
+  const std::vector<Run>& rowRuns(int k, int R) const;
   int usedW = 0, usedH = 0;           // box of placed footprints, page coordinates
   bool exhaustive = false;            // PackOptions::exhaustiveSearch
   // Occupancy only grows, so a shape's first fit in scanline order only moves forward: for small
@@ -43,10 +53,10 @@ struct Page {
 
   const Bitmap& occ() const { return blk[0]; }
 
-  // The first c' >= c such that texels c' .. c'+len-1 of a page row are all free (and inside the
-  // padded page), PW when there is none: walks the row's free runs, one word scan per run, the
-  // last run found kept in runStart, runEnd (start both at 0 for a new row).
-  int nextStart(const uint64_t* occRow, int len, int c, int& runStart, int& runEnd) const;
+  // The first c' >= c such that texels c' .. c'+len-1 of a row's free runs `rr` are all free,
+  // PW when there is none: walks the runs from index `at` (0 for a new row; calls on one row with
+  // growing c continue where the last one stopped).
+  int nextStart(const std::vector<Run>& rr, int len, int c, size_t& at) const;
 
   // Does row r of the dilated shape at padded (X, Y) miss every occupied texel? If not, nextX
   // is a position such that every X' in (X, nextX) fails on this row too: the lowest conflicting
