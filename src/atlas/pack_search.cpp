@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <iterator>
 
 namespace radatlas::atlas::packing {
 
@@ -21,7 +22,9 @@ void Page::init(int width, int height, int padding) {
     maxFree[k].assign(PH - (1 << k) + 1, PW);
     maxFreeAt[k].assign(PH - (1 << k) + 1, 0);
     runs[k].resize(size_t(PH - (1 << k) + 1));
-    runsStale[k].assign(PH - (1 << k) + 1, 1);
+    for (std::vector<Run>& rr : runs[k]) rr.assign(1, Run{0, PW});  // an empty page: one run per row
+    dirtyLo[k].assign(PH - (1 << k) + 1, PW);
+    dirtyHi[k].assign(PH - (1 << k) + 1, -1);
   }
   usedW = usedH = 0;
   resume.clear();
@@ -29,19 +32,29 @@ void Page::init(int width, int height, int padding) {
 
 const std::vector<Page::Run>& Page::rowRuns(int k, int R) const {
   std::vector<Run>& rr = runs[k][size_t(R)];
-  if (!runsStale[k][size_t(R)]) return rr;
-  runsStale[k][size_t(R)] = 0;
-  rr.clear();
-  const uint64_t* row = blk[k].row(R);
-  const int words = blk[k].wpr;
-  for (int c = 0; c < PW;) {
-    const int a = nextClearBit(row, words, c);
-    if (a >= PW) break;
-    // The spare word past PW is zero but not page.
-    const int b = std::min(PW, nextSetBit(row, words, a));
-    rr.push_back({a, b});
-    c = b;
+  int& lo = dirtyLo[k][size_t(R)];
+  int& hi = dirtyHi[k][size_t(R)];
+  if (lo > hi) return rr;
+  // Occupancy only grows: the runs that meet lo..hi may shrink, split or go; the others stay.
+  const auto first = std::partition_point(rr.begin(), rr.end(), [lo](const Run& r) { return r.end <= lo; });
+  const auto last = std::partition_point(first, rr.end(), [hi](const Run& r) { return r.start <= hi; });
+  if (first != last) {
+    const int from = first->start, to = std::prev(last)->end;
+    const uint64_t* row = blk[k].row(R);
+    const int words = blk[k].wpr;
+    runsTmp.clear();
+    for (int c = from; c < to;) {
+      const int a = nextClearBit(row, words, c);
+      if (a >= to) break;
+      const int b = std::min(to, nextSetBit(row, words, a));
+      runsTmp.push_back({a, b});
+      c = b;
+    }
+    const auto at = rr.erase(first, last);
+    rr.insert(at, runsTmp.begin(), runsTmp.end());
   }
+  lo = PW;
+  hi = -1;
   return rr;
 }
 
@@ -205,7 +218,7 @@ void Page::place(const Shape& s, int X, int Y) {
       if (sh) a[q0 + k + 1] |= v >> (64 - sh);
     }
     updateFree(0, y0 + j, cx0, cx1);
-    runsStale[0][size_t(y0 + j)] = 1;
+    markDirty(0, y0 + j, cx0, cx1);
   }
   const int qa = q0, qb = std::min(blk[0].wpr - 1, q0 + s.fp.wpr);
   for (int k = 1; k < levels; ++k) {
@@ -215,7 +228,7 @@ void Page::place(const Shape& s, int X, int Y) {
       const uint64_t *l0 = blk[k - 1].row(R), *l1 = blk[k - 1].row(R + half);
       for (int q = qa; q <= qb; ++q) o[q] = l0[q] | l1[q];
       updateFree(k, R, cx0, cx1);
-      runsStale[k][size_t(R)] = 1;
+      markDirty(k, R, cx0, cx1);
     }
   }
   usedW = std::max(usedW, X + s.w);

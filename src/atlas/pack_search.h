@@ -1,6 +1,7 @@
 // The packer's page: occupancy bitmap with band levels, and the exact first-fit search in
 // scanline order (bottom-left) with its accelerations (see pack.cpp's design notes).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -27,16 +28,22 @@ struct Page {
     if (m == kStale) m = longestFreeRun(blk[k].row(R), PW, &maxFreeAt[k][size_t(R)]);
     return m;
   }
-  // Free runs [start, end) of each row of each level, in order, clipped to the padded page, listed
-  // when the search first reads the row and listed again after a placement touched it: a chart's
-  // search reads the same rows over and over (every chart's search starts at the bottom), while a
-  // placement touches the rows of one footprint. A cache, hence mutable.
+  // Free runs [start, end) of each row of each level, in order, clipped to the padded page. A
+  // placement marks the columns it filled in each row it touched (dirtyLo..dirtyHi); the search
+  // lists again only the runs those columns cut, when it next reads the row (every chart's search
+  // reads the same rows over and over; tiny charts add a few texels to a row of hundreds of runs).
+  // A cache, hence mutable.
   struct Run {
     int start, end;
   };
   mutable std::vector<std::vector<Run>> runs[kLevels];
-  mutable std::vector<uint8_t> runsStale[kLevels];
+  mutable std::vector<int> dirtyLo[kLevels], dirtyHi[kLevels];  // dirtyLo > dirtyHi: up to date
+  mutable std::vector<Run> runsTmp;                             // rowRuns' scratch
   const std::vector<Run>& rowRuns(int k, int R) const;
+  void markDirty(int k, int R, int cx0, int cx1) {
+    dirtyLo[k][size_t(R)] = std::min(dirtyLo[k][size_t(R)], cx0);
+    dirtyHi[k][size_t(R)] = std::max(dirtyHi[k][size_t(R)], cx1);
+  }
   int usedW = 0, usedH = 0;           // box of placed footprints, page coordinates
   bool exhaustive = false;            // PackOptions::exhaustiveSearch
   // Occupancy only grows, so a shape's first fit in scanline order only moves forward: for small
