@@ -17,8 +17,9 @@
 // fails inside the search bracket).
 //
 // Measured (Release, one core of the shared 2-core machine, CPU time of packFixed; bench-pack):
-// 100 / 1000 synthetic charts at 1024: 40 / 270 ms, utilisation 0.84 / 0.76; at 2048: 110 /
-// 680 ms, 0.85 / 0.82. Charts of our own atlas stage repacked (bench-pack --from-obj): renault-
+// 100 / 1000 synthetic charts at 1024: 50 / 147 ms, utilisation 0.84 / 0.75; at 2048: 115 /
+// 318 ms, 0.85 / 0.82 (bench-pack --threads 1 --repeat 3, load 1.6; 49 / 188 and 123 / 463 ms
+// before the free-run lists, same run). Charts of our own atlas stage repacked (bench-pack --from-obj): renault-
 // scenic 320 charts at 1024 in 0.19 s (0.78), elephant-with-holes 177 in 0.25 s (0.61), fandisk
 // 16 in 0.09 s (0.71). Axis-projected charts (bench-pack --from-mesh): poolTable 1803 charts at
 // 2048 in 0.77 s (0.85), bathroom3 553 at 1024 in 0.12 s (0.82), bunny 318 at 2048 in 0.24 s
