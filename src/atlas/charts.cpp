@@ -84,39 +84,61 @@ ChartMesh extractChart(const PreparedMesh& mesh, std::span<const uint32_t> trian
   ChartMesh c;
   c.triangles.assign(triangles.begin(), triangles.end());
   const size_t nt = c.triangles.size();
-  c.vertices.reserve(nt * 3);
+  // Local vertex ids in the order of the global ones (the pins and every later tie-break follow
+  // that order). A per-thread map from global to local ids, all ~0u between calls, finds each
+  // vertex once instead of sorting every corner and searching for it.
+  thread_local std::vector<uint32_t> localOf;
+  if (localOf.size() < mesh.positions.size()) localOf.resize(mesh.positions.size(), ~0u);
+  struct Restore {  // the map is all ~0u again should an allocation throw
+    std::vector<uint32_t>& map;
+    const std::vector<uint32_t>* used;
+    ~Restore() {
+      if (used)
+        for (uint32_t v : *used) map[v] = ~0u;
+    }
+  } restore{localOf, &c.vertices};
+  c.vertices.reserve(nt);
   for (uint32_t t : c.triangles) {
     const glm::uvec3 f = mesh.triangles[t];
-    c.vertices.push_back(f.x), c.vertices.push_back(f.y), c.vertices.push_back(f.z);
+    for (int k = 0; k < 3; ++k)
+      if (localOf[f[k]] == ~0u) c.vertices.push_back(f[k]), localOf[f[k]] = 0;
   }
   std::sort(c.vertices.begin(), c.vertices.end());
-  c.vertices.erase(std::unique(c.vertices.begin(), c.vertices.end()), c.vertices.end());
-  auto local = [&](uint32_t v) {
-    return uint32_t(std::lower_bound(c.vertices.begin(), c.vertices.end(), v) - c.vertices.begin());
-  };
+  const size_t nv = c.vertices.size();
+  for (size_t v = 0; v < nv; ++v) localOf[c.vertices[v]] = uint32_t(v);
   c.tri.resize(nt);
   for (size_t i = 0; i < nt; ++i) {
     const glm::uvec3 f = mesh.triangles[c.triangles[i]];
-    c.tri[i] = glm::uvec3(local(f.x), local(f.y), local(f.z));
+    c.tri[i] = glm::uvec3(localOf[f.x], localOf[f.y], localOf[f.z]);
   }
-  c.pos.resize(c.vertices.size());
-  for (size_t v = 0; v < c.vertices.size(); ++v) c.pos[v] = glm::dvec3(mesh.positions[c.vertices[v]]);
+  for (uint32_t v : c.vertices) localOf[v] = ~0u;
+  restore.used = nullptr;
+  c.pos.resize(nv);
+  for (size_t v = 0; v < nv; ++v) c.pos[v] = glm::dvec3(mesh.positions[c.vertices[v]]);
 
   // Half-edges keyed by their unordered vertex pair; an edge is interior when exactly two
-  // half-edges of opposite direction share it.
+  // half-edges of opposite direction share it. Ordered by (lo, hi, tri, k): bucketed by lo
+  // (counting sort), then each bucket (the few edges of one vertex) by (hi, tri, k).
   struct HalfEdge { uint32_t lo, hi, tri; uint8_t k; bool forward; };
-  std::vector<HalfEdge> he;
-  he.reserve(nt * 3);
+  std::vector<uint32_t> first(nv + 1, 0);
   for (size_t i = 0; i < nt; ++i)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = c.tri[i][k], b = c.tri[i][(k + 1) % 3];
-      he.push_back({std::min(a, b), std::max(a, b), uint32_t(i), uint8_t(k), a < b});
-    }
-  std::sort(he.begin(), he.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return std::tie(x.lo, x.hi, x.tri, x.k) < std::tie(y.lo, y.hi, y.tri, y.k);
-  });
+    for (int k = 0; k < 3; ++k) ++first[std::min(c.tri[i][k], c.tri[i][(k + 1) % 3]) + 1];
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<HalfEdge> he(nt * 3);
+  {
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (size_t i = 0; i < nt; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = c.tri[i][k], b = c.tri[i][(k + 1) % 3];
+        he[fill[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), uint32_t(i), uint8_t(k), a < b};
+      }
+  }
+  for (size_t v = 0; v < nv; ++v)
+    std::sort(he.begin() + first[v], he.begin() + first[v + 1], [](const HalfEdge& x, const HalfEdge& y) {
+      return std::tie(x.hi, x.tri, x.k) < std::tie(y.hi, y.tri, y.k);
+    });
   c.adj.assign(nt, glm::ivec3(-1));
-  c.boundaryVertex.assign(c.vertices.size(), 0);
+  c.boundaryVertex.assign(nv, 0);
   for (size_t i = 0; i < he.size();) {
     size_t j = i + 1;
     while (j < he.size() && he[j].lo == he[i].lo && he[j].hi == he[i].hi) ++j;
