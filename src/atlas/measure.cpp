@@ -18,12 +18,13 @@ namespace {
 
 /// Exact CPU centre counts of one chart in a window of its own, at the evaluator's 1/65536-texel
 /// snapping (at the GPU's 1/256 a sliver the packer thickened or shifted to cover a centre, by a
-/// margin of 1/1024 texel, can snap to zero area). The window's first texel is `origin`, an
-/// integer translation of the corners, which keeps the counts and is exact in float for texel
-/// coordinates under 2^24. The exact integer edge functions stay within 64 bits for windows under
-/// 4096 texels a side (larger ones use 1/256).
-std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::vector<glm::vec2>& local,
-                                  glm::ivec2* origin = nullptr, glm::uvec2* windowSize = nullptr) {
+/// margin of 1/1024 texel, can snap to zero area), into `counts` (resized and zeroed, its
+/// capacity kept between calls). The window's first texel is `origin`, an integer translation of
+/// the corners, which keeps the counts and is exact in float for texel coordinates under 2^24.
+/// The exact integer edge functions stay within 64 bits for windows under 4096 texels a side
+/// (larger ones use 1/256).
+void chartCounts(const std::vector<glm::vec2>& corners, std::vector<glm::vec2>& local, std::vector<uint32_t>& counts,
+                 glm::ivec2* origin = nullptr, glm::uvec2* windowSize = nullptr) {
   glm::vec2 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   for (const glm::vec2& p : corners) lo = glm::min(lo, p), hi = glm::max(hi, p);
   const glm::vec2 o = glm::floor(lo);
@@ -33,28 +34,36 @@ std::vector<uint32_t> chartCounts(const std::vector<glm::vec2>& corners, std::ve
   if (origin) *origin = glm::ivec2(o);
   if (windowSize) *windowSize = size;
   const uint32_t bits = std::max(size.x, size.y) < 4096 ? 16 : 8;
-  return gpu::countTrianglesCpu(local, size.x, size.y, gpu::Coverage::Centre, bits);
+  counts.assign(size_t(size.x) * size.y, 0);
+  gpu::addTrianglesCpuWindow(local, gpu::Tile{0, 0, size.x, size.y}, gpu::Coverage::Centre, counts, bits);
 }
 
-/// Per page, the sum of its charts' counts, each chart counted in a window of its own
-/// (chartCounts) and added at its place: the page's utilization and overlap texels at the same
-/// snapping as the evaluator's (a whole 32768-texel page cannot be rasterised at 1/65536 in 64
-/// bits; at 1/256 the report counted 0.010 of a page of needles the evaluator found 0.132 of).
-/// The same windows give each chart's own centre count (chartsWithoutCentre, chartsUnderMinimum).
+/// Per page, every chart counted in a window of its own (chartCounts) and added at its place: the
+/// page's utilization (texels covered) and overlap texels (covered twice, by one chart or two) at
+/// the same snapping as the evaluator's (a whole 32768-texel page cannot be rasterised at 1/65536
+/// in 64 bits; at 1/256 the report counted 0.010 of a page of needles the evaluator found 0.132
+/// of). Two bits per page texel (covered, covered twice) instead of a count: a 4096^2 page takes
+/// 4 MiB, not 64. The same windows give each chart's own centre count (chartsWithoutCentre,
+/// chartsUnderMinimum).
 void countTexels(const Placed& placed, uint32_t minTexels, Atlas& atlas) {
   size_t usedTexels = 0;
-  std::vector<uint32_t> counts;
+  std::vector<uint32_t> own;
   std::vector<glm::vec2> local;
   const int64_t W = atlas.width, H = atlas.height;
+  std::vector<uint64_t> covered, twice;
   for (uint32_t p = 0; p < atlas.pages; ++p) {
     bool any = false;
     for (size_t c = 0; c < placed.chartCorners.size(); ++c) {
       const std::vector<glm::vec2>& corners = placed.chartCorners[c];
       if (placed.chartPage[c] != p || corners.empty()) continue;
-      if (!any) counts.assign(size_t(W) * size_t(H), 0), any = true;
+      if (!any) {
+        covered.assign((size_t(W) * size_t(H) + 63) / 64, 0);
+        twice.assign(covered.size(), 0);
+        any = true;
+      }
       glm::ivec2 o;
       glm::uvec2 size;
-      const std::vector<uint32_t> own = chartCounts(corners, local, &o, &size);
+      chartCounts(corners, local, own, &o, &size);
       size_t n = 0;
       for (int64_t j = 0; j < int64_t(size.y); ++j)
         for (int64_t i = 0; i < int64_t(size.x); ++i) {
@@ -62,13 +71,21 @@ void countTexels(const Placed& placed, uint32_t minTexels, Atlas& atlas) {
           if (v == 0) continue;
           ++n;
           const int64_t x = o.x + i, y = o.y + j;
-          if (x >= 0 && x < W && y >= 0 && y < H) counts[size_t(y) * size_t(W) + size_t(x)] += v;
+          if (x < 0 || x >= W || y < 0 || y >= H) continue;
+          const size_t t = size_t(y) * size_t(W) + size_t(x);
+          const uint64_t bit = uint64_t(1) << (t & 63);
+          uint64_t& cw = covered[t >> 6];
+          uint64_t& tw = twice[t >> 6];
+          if (cw & bit) {
+            if (!(tw & bit)) tw |= bit, ++atlas.report.overlapTexels;
+          } else {
+            cw |= bit, ++usedTexels;
+            if (v > 1) tw |= bit, ++atlas.report.overlapTexels;
+          }
         }
       atlas.report.chartsWithoutCentre += n == 0;
       atlas.report.chartsUnderMinimum += n < minTexels;
     }
-    if (!any) continue;
-    for (uint32_t c : counts) usedTexels += c != 0, atlas.report.overlapTexels += c > 1;
   }
   atlas.report.utilization = double(usedTexels) / (double(W) * double(H) * double(atlas.pages));
 }
@@ -108,9 +125,10 @@ void stretch(const PreparedMesh& mesh, const std::vector<glm::vec2>& allUV, Atla
 std::vector<size_t> foldedCharts(const std::vector<std::vector<glm::vec2>>& chartCorners) {
   std::vector<size_t> out;
   std::vector<glm::vec2> local;
+  std::vector<uint32_t> counts;
   for (size_t c = 0; c < chartCorners.size(); ++c) {
     if (chartCorners[c].size() < 6) continue;
-    const std::vector<uint32_t> counts = chartCounts(chartCorners[c], local);
+    chartCounts(chartCorners[c], local, counts);
     if (std::any_of(counts.begin(), counts.end(), [](uint32_t v) { return v > 1; })) out.push_back(c);
   }
   return out;
