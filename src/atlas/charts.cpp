@@ -85,34 +85,34 @@ ChartMesh extractChart(const PreparedMesh& mesh, std::span<const uint32_t> trian
   c.triangles.assign(triangles.begin(), triangles.end());
   const size_t nt = c.triangles.size();
   // Local vertex ids in the order of the global ones (the pins and every later tie-break follow
-  // that order). A per-thread map from global to local ids, all ~0u between calls, finds each
-  // vertex once instead of sorting every corner and searching for it.
-  thread_local std::vector<uint32_t> localOf;
-  if (localOf.size() < mesh.positions.size()) localOf.resize(mesh.positions.size(), ~0u);
-  struct Restore {  // the map is all ~0u again should an allocation throw
-    std::vector<uint32_t>& map;
-    const std::vector<uint32_t>* used;
-    ~Restore() {
-      if (used)
-        for (uint32_t v : *used) map[v] = ~0u;
-    }
-  } restore{localOf, &c.vertices};
+  // that order). An open-addressing table of the chart's own size (global id -> local id) finds
+  // each vertex once instead of sorting every corner and searching for it, and keeps nothing
+  // sized by the whole mesh between calls.
+  size_t cap = 16;
+  while (cap < nt * 6) cap <<= 1;  // under half full: at most 3 nt vertices
+  const size_t mask = cap - 1;
+  std::vector<uint32_t> key(cap, ~0u), val(cap, 0);
+  auto slot = [&](uint32_t g) {
+    size_t h = size_t((uint64_t(g) * 0x9e3779b97f4a7c15ull) >> 32) & mask;
+    while (key[h] != ~0u && key[h] != g) h = (h + 1) & mask;
+    return h;
+  };
   c.vertices.reserve(nt);
   for (uint32_t t : c.triangles) {
     const glm::uvec3 f = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k)
-      if (localOf[f[k]] == ~0u) c.vertices.push_back(f[k]), localOf[f[k]] = 0;
+    for (int k = 0; k < 3; ++k) {
+      const size_t h = slot(f[k]);
+      if (key[h] == ~0u) key[h] = f[k], c.vertices.push_back(f[k]);
+    }
   }
   std::sort(c.vertices.begin(), c.vertices.end());
   const size_t nv = c.vertices.size();
-  for (size_t v = 0; v < nv; ++v) localOf[c.vertices[v]] = uint32_t(v);
+  for (size_t v = 0; v < nv; ++v) val[slot(c.vertices[v])] = uint32_t(v);
   c.tri.resize(nt);
   for (size_t i = 0; i < nt; ++i) {
     const glm::uvec3 f = mesh.triangles[c.triangles[i]];
-    c.tri[i] = glm::uvec3(localOf[f.x], localOf[f.y], localOf[f.z]);
+    c.tri[i] = glm::uvec3(val[slot(f.x)], val[slot(f.y)], val[slot(f.z)]);
   }
-  for (uint32_t v : c.vertices) localOf[v] = ~0u;
-  restore.used = nullptr;
   c.pos.resize(nv);
   for (size_t v = 0; v < nv; ++v) c.pos[v] = glm::dvec3(mesh.positions[c.vertices[v]]);
 
