@@ -126,6 +126,9 @@ struct Accepted {
   std::vector<glm::uvec3> tri;     // local vertex indices
   std::vector<glm::dvec2> uv;      // per local vertex
   uint32_t depth = 0;
+  /// 3D area and L2 excess (sum of area x (s1^2 + s2^2) / 2, less the area) of the chart's map, as
+  /// the distortion check measured it; 0 for one-triangle charts, which it does not measure.
+  double area3 = 0, l2Excess = 0;
 };
 
 /// Deterministic chart order: by smallest triangle.

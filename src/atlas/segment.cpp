@@ -38,6 +38,7 @@ struct Work {
   RasterChart raster;
   Verdict verdict = Verdict::Accept;
   bool longChart = false;  // Size because of the long-chart rule (not the page size)
+  double area3 = 0, l2Excess = 0;  // of the map in uv (Accepted::area3, l2Excess)
 };
 
 /// The CPU checks of one chart: chart mesh, parameterisation, flips, distortion, size. Sets
@@ -82,11 +83,15 @@ void parameteriseAndCheck(const SegmentInput& in, const Settings& st, const Pend
     // area-distortion bound and has a lower L2 stretch. The split decisions stay LSCM's: deciding
     // them on the relaxed map kept charts whole that LSCM splits, and the whole cost more stretch
     // than the halves (renault-scenic L2 1.000182 -> 1.000235, b9_mesh 1.000826 -> 1.000829).
+    w.area3 = m.area3;
+    w.l2Excess = std::max(0.0, m.l2Sum - m.area3);
     if (!cp.relaxed.empty()) {
       const ChartMeasure mr = measureChart(w.mesh, cp.relaxed);
       if (mr.flipped == 0 && mr.uvDegenerate == 0 && mr.l2Sum < m.l2Sum && mr.areaDistortion <= st.maxDistortion &&
-          !folds(cp.relaxed))
+          !folds(cp.relaxed)) {
         w.uv = std::move(cp.relaxed);
+        w.l2Excess = std::max(0.0, mr.l2Sum - mr.area3);
+      }
     }
   }
   const MinRect r = minimalRectangle(w.uv);
@@ -194,7 +199,7 @@ Accepted accept(Work& w, const Pending& p) {
     const MinRect r = minimalRectangle(w.uv);
     alignToRectangle(w.uv, r.angle);
   }
-  return {std::move(w.mesh.triangles), std::move(w.mesh.tri), std::move(w.uv), p.depth};
+  return {std::move(w.mesh.triangles), std::move(w.mesh.tri), std::move(w.uv), p.depth, w.area3, w.l2Excess};
 }
 
 }  // namespace
@@ -313,25 +318,6 @@ std::vector<Accepted> mergeCharts(std::vector<Accepted> acc, const SegmentInput&
     const glm::uvec3 f = mesh.triangles[t];
     return double(glm::length(mesh.positions[f[(e + 1) % 3]] - mesh.positions[f[e]]));
   };
-  // Per chart: 3D area and L2 excess (l2Sum - area: the chart's share of the mesh's L2^2 - 1).
-  auto stretchOf = [&](const Accepted& a, double& area, double& excess) {
-    double l2 = 0;
-    area = 0;
-    for (size_t i = 0; i < a.triangles.size(); ++i) {
-      const glm::uvec3 f = mesh.triangles[a.triangles[i]], l = a.tri[i];
-      const glm::dvec3 p0(mesh.positions[f.x]), p1(mesh.positions[f.y]), p2(mesh.positions[f.z]);
-      const double a3 = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-      if (!(a3 > 0)) continue;
-      double s1, s2, det;
-      triangleSingularValues(p0, p1, p2, a.uv[l.x], a.uv[l.y], a.uv[l.z], s1, s2, det);
-      area += a3;
-      l2 += a3 * 0.5 * (s1 * s1 + s2 * s2);
-    }
-    excess = std::max(0.0, l2 - area);
-  };
-  // Kept beside acc (charts change only by merges).
-  std::vector<double> area(acc.size()), excess(acc.size());
-  for (size_t c = 0; c < acc.size(); ++c) stretchOf(acc[c], area[c], excess[c]);
   // A chart is known by its smallest triangle and its size (a merge changes one or the other).
   using Key = std::tuple<uint32_t, size_t, uint32_t, size_t>;
   auto keyOf = [&](uint32_t a, uint32_t b) {
@@ -369,8 +355,9 @@ std::vector<Accepted> mergeCharts(std::vector<Accepted> acc, const SegmentInput&
     // parameterised (armadillo: 45 of the about 100 trials per round that fail on distortion).
     auto overShare = [&](uint32_t a, uint32_t b) {
       if (acc[a].triangles.size() + acc[b].triangles.size() < kStretchShareMinTriangles) return false;
-      const double ra = area[a] > 0 ? excess[a] / area[a] : 0.0, rb = area[b] > 0 ? excess[b] / area[b] : 0.0;
-      return std::min(ra, rb) * (area[a] + area[b]) > st.stretchShare * in.totalArea;
+      const Accepted &A = acc[a], &B = acc[b];
+      const double ra = A.area3 > 0 ? A.l2Excess / A.area3 : 0.0, rb = B.area3 > 0 ? B.l2Excess / B.area3 : 0.0;
+      return std::min(ra, rb) * (A.area3 + B.area3) > st.stretchShare * in.totalArea;
     };
     std::vector<Pair> pairs;
     for (size_t i = 0; i < shared.size();) {
@@ -425,15 +412,7 @@ std::vector<Accepted> mergeCharts(std::vector<Accepted> acc, const SegmentInput&
     if (merged.empty()) break;
     merges += merged.size();
     removeMoved(acc, gone);
-    size_t k = 0;  // the stretch of the charts kept, then of the merged ones
-    for (size_t c = 0; c < gone.size(); ++c)
-      if (!gone[c]) area[k] = area[c], excess[k] = excess[c], ++k;
-    area.resize(acc.size() + merged.size());
-    excess.resize(acc.size() + merged.size());
-    for (Accepted& m : merged) {
-      stretchOf(m, area[acc.size()], excess[acc.size()]);
-      acc.push_back(std::move(m));
-    }
+    for (Accepted& m : merged) acc.push_back(std::move(m));
   }
   sortCharts(acc);
   return acc;
