@@ -32,7 +32,8 @@ struct Page {
   // placement marks the columns it filled in each row it touched (dirtyLo..dirtyHi); the search
   // lists again only the runs those columns cut, when it next reads the row (every chart's search
   // reads the same rows over and over; tiny charts add a few texels to a row of hundreds of runs).
-  // A cache, hence mutable.
+  // A cache, hence mutable. maxFree stays beside it: the band filter reads many rows it never
+  // lists, and the longest run taken from these lists instead was 10-25% slower on the bench.
   struct Run {
     int start, end;
   };
